@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.22)
+project(probecal VERSION 0.1.0 LANGUAGES C CXX
+  DESCRIPTION "Calibration of 3D analog scanning probes on coordinate measuring machines")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PROBECAL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(PROBECAL_BUILD_APPS "Build the probecal command-line tool" ON)
+option(PROBECAL_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
+option(PROBECAL_USE_CCACHE "Use ccache when it is installed" ON)
+
+if(PROBECAL_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(PROBECAL_CCACHE ccache)
+  if(PROBECAL_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${PROBECAL_CCACHE}")
+    set(CMAKE_C_COMPILER_LAUNCHER "${PROBECAL_CCACHE}")
+  endif()
+endif()
+
+include(GNUInstallDirs)
+
+# Every dependency is a Debian 12 package (scripts/setup installs them).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Ceres 2.0 REQUIRED)
+if(PROBECAL_BUILD_APPS)
+  find_package(CLI11 2.0 REQUIRED)
+endif()
+
+# --- probecal::core: the firmware-safe, header-only part (Eigen only) ------
+add_library(probecal_core INTERFACE)
+add_library(probecal::core ALIAS probecal_core)
+set_target_properties(probecal_core PROPERTIES EXPORT_NAME core)
+target_include_directories(probecal_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(probecal_core INTERFACE Eigen3::Eigen)
+target_compile_features(probecal_core INTERFACE cxx_std_17)
+
+# --- probecal::core_c: the C API over the core's apply path ---------------
+# A C firmware build links this (or compiles core/c_api_impl.h into one of its
+# own C++ translation units). Built without exceptions or RTTI, as firmware is.
+add_library(probecal_core_c STATIC src/core/c_api.cc)
+add_library(probecal::core_c ALIAS probecal_core_c)
+set_target_properties(probecal_core_c PROPERTIES EXPORT_NAME core_c
+  POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(probecal_core_c PUBLIC probecal_core)
+target_compile_options(probecal_core_c PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti>)
+
+# --- probecal::probecal: datasets, I/O and (later) calibration -------------
+add_library(probecal
+  src/status.cc
+  src/io/csv.cc
+  src/io/atomic_file.cc
+  src/dataset.cc
+)
+add_library(probecal::probecal ALIAS probecal)
+set_target_properties(probecal PROPERTIES EXPORT_NAME probecal
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(probecal PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(probecal PUBLIC probecal_core
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
+target_compile_options(probecal PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+if(PROBECAL_BUILD_APPS)
+  add_subdirectory(apps/probecal)
+endif()
+
+if(PROBECAL_INSTALL)
+  include(cmake/probecalInstall.cmake)
+endif()
+
+if(PROBECAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

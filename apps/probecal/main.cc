@@ -1,0 +1,47 @@
+// probecal: calibrate 3D scanning probes on coordinate measuring machines.
+// The command table: each subcommand lives in its own file.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+#include "exit_codes.h"
+#include "inspect.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "probecal: calibrate 3D analog scanning probes on coordinate measuring "
+      "machines from scans of a reference sphere.",
+      "probecal"};
+  app.set_version_flag("--version", "probecal 0.1.0");
+  app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 success, 2 bad usage or bad input, 1 internal error.\n"
+      "Run 'probecal SUBCOMMAND --help' for a subcommand's options.");
+
+  std::vector<std::function<int()>> commands;
+  commands.push_back(probecal::cli::SetupInspect(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // Prints the message and usage hint on stderr.
+    return probecal::cli::kExitBadInput;
+  }
+  try {
+    for (const auto& run : commands) {
+      const int code = run();
+      if (code >= 0) return code;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "probecal: internal error: %s\n", e.what());
+    return probecal::cli::kExitInternal;
+  }
+  return probecal::cli::kExitBadInput;
+}

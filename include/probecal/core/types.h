@@ -1,0 +1,86 @@
+// Fixed-size Eigen types and the status code of the firmware-safe core.
+//
+// Frame convention (stated once, used everywhere; COLMAP style):
+//   tip_in_machine = scale_in_machine + machine_from_probe * deflection_in_probe
+//                    + offset_in_machine[orientation]
+// `machine_from_probe` is the 3x3 matrix A of method.md M1: its columns are the
+// probe's X, Y, Z axes in machine coordinates. Units are mm.
+#ifndef PROBECAL_CORE_TYPES_H_
+#define PROBECAL_CORE_TYPES_H_
+
+#include <Eigen/Core>
+#include <cmath>
+
+namespace probecal {
+namespace core {
+
+template <typename T>
+using Vector3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Matrix3 = Eigen::Matrix<T, 3, 3>;
+// Unaligned storage for structs that firmware keeps in arbitrary memory.
+template <typename T>
+using StoredVector3 = Eigen::Matrix<T, 3, 1, Eigen::DontAlign>;
+template <typename T>
+using StoredMatrix3 = Eigen::Matrix<T, 3, 3, Eigen::DontAlign>;
+
+// Outcome of a core call. Values are stable: the C API returns them as int.
+enum class CoreStatus : int {
+  kOk = 0,
+  // The parameters are at (or too near) a singularity of the model, e.g.
+  // paper5 with Xi ~ 0 (method.md M2), a zero quaternion, a zero-length axis.
+  kSingular = 1,
+  // The matrix is not of the model's form (e.g. not a rotation for `rigid`).
+  kNotRepresentable = 2,
+  // The deflection is too small to define a contact direction.
+  kUndefinedDirection = 3,
+  // The head orientation index is outside the calibration.
+  kBadOrientation = 4,
+  // An input or the result is NaN or infinite.
+  kNonFinite = 5,
+  // A null pointer or a count out of range (C API).
+  kInvalidArgument = 6,
+};
+
+inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
+  switch (status) {
+    case CoreStatus::kOk:
+      return "ok";
+    case CoreStatus::kSingular:
+      return "singular parameters";
+    case CoreStatus::kNotRepresentable:
+      return "matrix not representable by the model";
+    case CoreStatus::kUndefinedDirection:
+      return "deflection too small to define a contact direction";
+    case CoreStatus::kBadOrientation:
+      return "head orientation not in the calibration";
+    case CoreStatus::kNonFinite:
+      return "non-finite value";
+    case CoreStatus::kInvalidArgument:
+      return "invalid argument";
+  }
+  return "unknown status";
+}
+
+// isfinite for double, float and Ceres Jets (found by argument-dependent
+// lookup for Jets) without naming Ceres here.
+template <typename T>
+inline bool IsFinite(const T& x) noexcept {
+  using std::isfinite;
+  return isfinite(x);
+}
+
+template <typename Derived>
+inline bool AllFinite(const Eigen::MatrixBase<Derived>& m) noexcept {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (!IsFinite(m(i, j))) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace core
+}  // namespace probecal
+
+#endif  // PROBECAL_CORE_TYPES_H_

@@ -1,0 +1,24 @@
+# Test registration. Labels: `unit` (fast, one unit), `sim` (simulation
+# suite), `package` (install tree and consumers), `cli` (the tool end to end).
+# `ctest -L unit` runs one suite alone.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# probecal_add_gtest(NAME <name> SOURCES <files...> LABELS <labels...>
+#                    [LIBS <targets...>])
+function(probecal_add_gtest)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE GTest::gtest_main ${ARG_LIBS})
+  target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${ARG_NAME} PRIVATE
+    PROBECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PROBECAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${ARG_NAME}
+    PROPERTIES LABELS "${ARG_LABELS}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(package)
+add_subdirectory(cli)

@@ -1,0 +1,27 @@
+probecal_add_gtest(NAME csv_test SOURCES csv_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME dataset_test SOURCES dataset_test.cc
+  LABELS unit LIBS probecal::probecal)
+
+# The firmware-safe core.
+probecal_add_gtest(NAME probe_model_test SOURCES probe_model_test.cc
+  LABELS unit LIBS probecal::core)
+probecal_add_gtest(NAME apply_test SOURCES apply_test.cc
+  LABELS unit LIBS probecal::core)
+probecal_add_gtest(NAME core_jet_test SOURCES core_jet_test.cc
+  LABELS unit LIBS probecal::core Ceres::ceres)
+
+# As firmware builds it: no exceptions, no RTTI, no allocation at run time.
+add_executable(core_firmware_test core_firmware_test.cc)
+target_link_libraries(core_firmware_test PRIVATE probecal::core)
+target_compile_options(core_firmware_test PRIVATE -fno-exceptions -fno-rtti)
+add_test(NAME core_firmware_test COMMAND core_firmware_test)
+set_tests_properties(core_firmware_test PROPERTIES LABELS unit)
+
+# The C API from C.
+add_executable(c_api_test c_api_test.c)
+set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON
+  LINKER_LANGUAGE CXX)
+target_link_libraries(c_api_test PRIVATE probecal::core_c m)
+add_test(NAME c_api_test COMMAND c_api_test)
+set_tests_properties(c_api_test PROPERTIES LABELS unit)

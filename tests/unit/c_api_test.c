@@ -1,0 +1,84 @@
+/* The C API from C (compiled as C11): tip centre and surface point against
+ * hand-computed values, statuses for bad calls. A plain program: exit 0 on
+ * success. Tolerance: rounding of O(300 mm) coordinates, 64 ulps. */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "probecal/core/c_api.h"
+
+static int failures = 0;
+
+#define CHECK(cond)                                              \
+  do {                                                           \
+    if (!(cond)) {                                               \
+      fprintf(stderr, "%s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, #cond); \
+      ++failures;                                                \
+    }                                                            \
+  } while (0)
+
+static int near(double a, double b, double tol) { return fabs(a - b) <= tol; }
+
+int main(void) {
+  probecal_calibration cal;
+  memset(&cal, 0, sizeof cal);
+  /* A = [[0,-1,0],[1,0,0],[0,0,2]] row-major; r = 2; offset[1] = (10,20,30). */
+  const double a[9] = {0, -1, 0, 1, 0, 0, 0, 0, 2};
+  memcpy(cal.machine_from_probe, a, sizeof a);
+  cal.tip_radius = 2.0;
+  cal.num_orientations = 2;
+  cal.offset_in_machine[1][0] = 10;
+  cal.offset_in_machine[1][1] = 20;
+  cal.offset_in_machine[1][2] = 30;
+
+  const double tol = 64 * DBL_EPSILON * 300;
+  const double s[3] = {100, 200, 300};
+  const double p[3] = {0.03, 0.04, 0.05};
+  double tip[3];
+  CHECK(probecal_tip_centre(&cal, s, p, 1, tip) == PROBECAL_OK);
+  CHECK(near(tip[0], 109.96, tol));
+  CHECK(near(tip[1], 220.03, tol));
+  CHECK(near(tip[2], 330.10, tol));
+
+  const double s2[3] = {0, 0, 25};
+  const double p2[3] = {0.05, 0, 0};
+  double surface[3];
+  CHECK(probecal_surface_point(&cal, s2, p2, 0, 1e-3, surface, tip) ==
+        PROBECAL_OK);
+  CHECK(near(surface[1], 0.05 - 2.0, tol));
+  CHECK(near(surface[2], 25.0, tol));
+  CHECK(near(tip[1], 0.05, tol));
+
+  const double tiny[3] = {1e-5, 0, 0};
+  CHECK(probecal_surface_point(&cal, s2, tiny, 0, 1e-3, surface, NULL) ==
+        PROBECAL_UNDEFINED_DIRECTION);
+  CHECK(probecal_tip_centre(&cal, s, p, 2, tip) == PROBECAL_BAD_ORIENTATION);
+  CHECK(probecal_tip_centre(NULL, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
+  CHECK(probecal_tip_centre(&cal, s, p, 0, NULL) == PROBECAL_INVALID_ARGUMENT);
+  cal.num_orientations = PROBECAL_C_MAX_ORIENTATIONS + 1;
+  CHECK(probecal_tip_centre(&cal, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
+  cal.num_orientations = 2;
+  const double nan_s[3] = {NAN, 0, 0};
+  CHECK(probecal_tip_centre(&cal, nan_s, p, 0, tip) == PROBECAL_NON_FINITE);
+
+  /* float flavour. */
+  probecal_calibration_f calf;
+  memset(&calf, 0, sizeof calf);
+  for (int i = 0; i < 9; ++i) calf.machine_from_probe[i] = (float)a[i];
+  calf.tip_radius = 2.0f;
+  calf.num_orientations = 1;
+  const float sf[3] = {0, 0, 25};
+  const float pf[3] = {0.05f, 0, 0};
+  float surf_f[3], tip_f[3];
+  CHECK(probecal_surface_point_f(&calf, sf, pf, 0, 1e-3f, surf_f, tip_f) ==
+        PROBECAL_OK);
+  CHECK(fabsf(surf_f[1] - (0.05f - 2.0f)) <= 64 * FLT_EPSILON * 25);
+  CHECK(probecal_tip_centre_f(&calf, sf, pf, 0, tip_f) == PROBECAL_OK);
+
+  CHECK(strcmp(probecal_status_string(PROBECAL_OK), "ok") == 0);
+  CHECK(strcmp(probecal_status_string(99), "unknown status") == 0);
+
+  if (failures == 0) printf("c_api_test: all checks passed\n");
+  return failures == 0 ? 0 : 1;
+}
