@@ -60,6 +60,13 @@ add_library(probecal
   src/io/csv.cc
   src/io/atomic_file.cc
   src/dataset.cc
+  src/sphere_fit.cc
+  src/simulation/simulate.cc
+  src/calibration/calibrate.cc
+  src/calibration/initial_guess.cc
+  src/calibration/report.cc
+  src/io/calibration_json.cc
+  src/io/matrix_text.cc
 )
 add_library(probecal::probecal ALIAS probecal)
 set_target_properties(probecal PROPERTIES EXPORT_NAME probecal

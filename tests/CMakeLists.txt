@@ -13,7 +13,7 @@ function(probecal_add_gtest)
   target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${ARG_NAME} PRIVATE
     PROBECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    PROBECAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    PROBECAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   gtest_discover_tests(${ARG_NAME}
     PROPERTIES LABELS "${ARG_LABELS}"
     DISCOVERY_TIMEOUT 60)

@@ -2,6 +2,7 @@
 add_executable(probecal_cli
   main.cc
   inspect.cc
+  calibrate.cc
 )
 set_target_properties(probecal_cli PROPERTIES OUTPUT_NAME probecal)
 target_link_libraries(probecal_cli PRIVATE probecal::probecal CLI11::CLI11)

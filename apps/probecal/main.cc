@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "exit_codes.h"
+#include "calibrate.h"
 #include "inspect.h"
 
 int main(int argc, char** argv) {
@@ -16,11 +17,13 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "probecal 0.1.0");
   app.require_subcommand(1);
   app.footer(
-      "Exit codes: 0 success, 2 bad usage or bad input, 1 internal error.\n"
+      "Exit codes: 0 success, 1 internal error, 2 bad usage or bad input,\n"
+      "3 solver failed, 4 undetermined with --strict.\n"
       "Run 'probecal SUBCOMMAND --help' for a subcommand's options.");
 
   std::vector<std::function<int()>> commands;
   commands.push_back(probecal::cli::SetupInspect(app));
+  commands.push_back(probecal::cli::SetupCalibrate(app));
 
   try {
     app.parse(argc, argv);

@@ -17,6 +17,13 @@
 
 namespace probecal {
 
+// Head orientation ids run from 0 to this (an articulating head has at most a
+// few hundred indexed positions); readers reject larger ids so that per-
+// orientation tables stay small.
+inline constexpr int kMaxOrientationId = 1023;
+
+// The four arrays always have the same length (Add keeps them so; code that
+// fills them directly must too).
 struct Dataset {
   std::vector<Eigen::Vector3d> scale_in_machine;     // s = (sx, sy, sz)
   std::vector<Eigen::Vector3d> deflection_in_probe;  // p = (px, py, pz)

@@ -25,3 +25,9 @@ set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON
 target_link_libraries(c_api_test PRIVATE probecal::core_c m)
 add_test(NAME c_api_test COMMAND c_api_test)
 set_tests_properties(c_api_test PROPERTIES LABELS unit)
+
+# Library: sphere fit and simulator.
+probecal_add_gtest(NAME sphere_fit_test SOURCES sphere_fit_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME simulate_test SOURCES simulate_test.cc
+  LABELS unit LIBS probecal::probecal)

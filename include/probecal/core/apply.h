@@ -51,7 +51,7 @@ inline CoreStatus SurfaceFromTip(const Vector3<T>& tip_in_machine,
                                  Vector3<T>* surface_in_machine) noexcept {
   using std::sqrt;
   const T length = sqrt(deflection_in_machine.squaredNorm());
-  if (!IsFinite(length)) return CoreStatus::kNonFinite;
+  if (!IsFiniteValue(length)) return CoreStatus::kNonFinite;
   if (!(length >= min_deflection) || !(length > T(0))) {
     return CoreStatus::kUndefinedDirection;
   }

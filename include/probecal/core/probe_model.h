@@ -89,7 +89,7 @@ struct Paper5Model {
     const T& yj = params[3];
     const T& yk = params[4];
     const T x_norm = internal::Sqrt(xi * xi + xj * xj + xk * xk);
-    if (!IsFinite(x_norm) || !IsFinite(yj) || !IsFinite(yk)) {
+    if (!IsFiniteValue(x_norm) || !IsFiniteValue(yj) || !IsFiniteValue(yk)) {
       return CoreStatus::kNonFinite;
     }
     if (!(internal::Abs(xi) > T(kMinRelativeXi) * x_norm)) {
@@ -149,7 +149,7 @@ struct RigidModel {
     const T& y = q[2];
     const T& z = q[3];
     const T n2 = w * w + x * x + y * y + z * z;
-    if (!IsFinite(n2)) return CoreStatus::kNonFinite;
+    if (!IsFiniteValue(n2)) return CoreStatus::kNonFinite;
     if (!(n2 > T(0))) return CoreStatus::kSingular;
     const T s = T(2) / n2;  // Rotation of q / |q| without a square root.
     Matrix3<T>& a = *machine_from_probe;

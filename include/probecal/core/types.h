@@ -65,7 +65,7 @@ inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
 // isfinite for double, float and Ceres Jets (found by argument-dependent
 // lookup for Jets) without naming Ceres here.
 template <typename T>
-inline bool IsFinite(const T& x) noexcept {
+inline bool IsFiniteValue(const T& x) noexcept {
   using std::isfinite;
   return isfinite(x);
 }
@@ -74,7 +74,7 @@ template <typename Derived>
 inline bool AllFinite(const Eigen::MatrixBase<Derived>& m) noexcept {
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
-      if (!IsFinite(m(i, j))) return false;
+      if (!IsFiniteValue(m(i, j))) return false;
     }
   }
   return true;

@@ -2,9 +2,12 @@
 //
 // Format: a header row naming the columns, in any order. Required columns
 // `sx,sy,sz,px,py,pz` (mm); optional `group` and `orientation` (non-negative
-// integers, default 0). Comma separated, CRLF accepted, blank lines and lines
-// starting with `#` ignored. Any other column is an error (a typo in a column
-// name must not silently drop data).
+// integers, default 0; orientation at most kMaxOrientationId). Comma
+// separated, CRLF accepted, a UTF-8 byte order mark accepted, blank lines and
+// lines whose first non-blank character is `#` ignored; numbers may carry a
+// leading `+`; values that overflow or underflow a double are rejected. Any
+// other column is an error (a typo in a column name must not silently drop
+// data).
 //
 // Reading is all or nothing: on error the output dataset is left untouched
 // and the message names `file:line:column` and what was expected there.

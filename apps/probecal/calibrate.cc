@@ -1,0 +1,129 @@
+#include "calibrate.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+
+#include "exit_codes.h"
+#include "probecal/calibration/calibration.h"
+#include "probecal/calibration/report.h"
+#include "probecal/io/calibration_json.h"
+#include "probecal/io/csv.h"
+#include "probecal/io/matrix_text.h"
+
+namespace probecal::cli {
+
+std::function<int()> SetupCalibrate(CLI::App& app) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "calibrate",
+      "Calibrate the probe matrix and tip radius from a reference-sphere scan");
+  sub->add_option("DATA.csv", o->data_path, "Dataset CSV file")->required();
+  sub->add_option("--sphere-radius", o->sphere_radius,
+                  "Certified radius R of the reference sphere, mm")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--model", o->model, "Probe model")
+      ->check(CLI::IsMember({"paper5", "rigid", "linear"}))
+      ->default_str("linear");
+  sub->add_option("--tip-radius", o->tip_radius,
+                  "Tip radius start value, mm (default: from a sphere fit)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--initial-matrix", o->initial_matrix,
+                  "Start matrix A, row-major \"a11,a12,a13,a21,...,a33\" "
+                  "(default: the better of identity and a closed-form "
+                  "estimate)");
+  sub->add_option("--loss", o->loss, "Robust loss on each residual")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}))
+      ->default_str("none");
+  sub->add_option("--loss-scale", o->loss_scale, "Robust loss scale, mm")
+      ->check(CLI::PositiveNumber)
+      ->default_str("0.001");
+  sub->add_option("--undetermined-threshold", o->undetermined_threshold,
+                  "A quantity whose sd (as an effect on a point) exceeds this "
+                  "is reported undetermined, mm")
+      ->check(CLI::PositiveNumber)
+      ->default_str("0.001");
+  sub->add_option("--json", o->json_path,
+                  "Write the calibration as JSON to this file");
+  sub->add_flag("--strict", o->strict,
+                "Exit 4 when any quantity is undetermined");
+  sub->add_flag("--full-report", o->full_report,
+                "Also print the solver's full report");
+  sub->footer(
+      "Examples:\n"
+      "  probecal calibrate data/sample.csv --sphere-radius 25\n"
+      "  probecal calibrate scan.csv --sphere-radius 12.7 --model rigid "
+      "--json cal.json --strict\n"
+      "Exit codes: 0 calibrated (undetermined quantities are reported, not "
+      "fatal), 2 bad usage or bad input, 3 the solver failed, 4 with --strict "
+      "something is undetermined.");
+  return [o, sub]() -> int { return sub->parsed() ? RunCalibrate(*o) : -1; };
+}
+
+int RunCalibrate(const CalibrateOptions& o) {
+  CalibrationOptions options;
+  if (!ParseModelType(o.model, &options.model) ||
+      !ParseLossType(o.loss, &options.loss)) {
+    std::fprintf(stderr, "probecal calibrate: bad --model or --loss\n");
+    return kExitBadInput;
+  }
+  options.sphere_radius = o.sphere_radius;
+  options.tip_radius = o.tip_radius;
+  options.loss_scale = o.loss_scale;
+  options.undetermined_threshold = o.undetermined_threshold;
+  if (!o.initial_matrix.empty()) {
+    Eigen::Matrix3d m;
+    const Status status = ParseMatrixText(o.initial_matrix, &m);
+    if (!status.ok()) {
+      std::fprintf(stderr, "probecal calibrate: --initial-matrix: %s\n",
+                   status.message().c_str());
+      return kExitBadInput;
+    }
+    options.initial_matrix = m;
+  }
+  std::string error;
+  if (!options.IsValid(&error)) {
+    std::fprintf(stderr, "probecal calibrate: %s\n", error.c_str());
+    return kExitBadInput;
+  }
+
+  Dataset dataset;
+  Status status = ReadDatasetCsv(o.data_path, &dataset);
+  if (!status.ok()) {
+    std::fprintf(stderr, "probecal calibrate: %s\n", status.message().c_str());
+    return kExitBadInput;
+  }
+  CalibrationResult result;
+  status = Calibrate(dataset, options, &result);
+  if (!status.ok()) {
+    std::fprintf(stderr, "probecal calibrate: %s: %s\n", o.data_path.c_str(),
+                 status.message().c_str());
+    if (status.code() == StatusCode::kNumericalError) {
+      std::fprintf(stderr, "%s", result.summary.FullReport().c_str());
+      return kExitSolverFailed;
+    }
+    return kExitBadInput;
+  }
+  std::printf("%s: calibration\n\n%s", o.data_path.c_str(),
+              FormatCalibrationReport(result).c_str());
+  if (o.full_report) std::printf("\n%s", result.summary.FullReport().c_str());
+  if (!o.json_path.empty()) {
+    status = WriteCalibrationJson(o.json_path, result);
+    if (!status.ok()) {
+      std::fprintf(stderr, "probecal calibrate: %s\n",
+                   status.message().c_str());
+      return kExitBadInput;
+    }
+  }
+  if (o.strict && !result.determined) {
+    std::fprintf(stderr,
+                 "probecal calibrate: --strict: %zu quantities are not "
+                 "determined by the data\n",
+                 result.undetermined.size());
+    return kExitUndetermined;
+  }
+  return kExitOk;
+}
+
+}  // namespace probecal::cli

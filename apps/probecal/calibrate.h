@@ -1,0 +1,35 @@
+// `probecal calibrate DATA.csv --sphere-radius MM ...`: the calibration.
+#ifndef PROBECAL_APPS_PROBECAL_CALIBRATE_H_
+#define PROBECAL_APPS_PROBECAL_CALIBRATE_H_
+
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace probecal::cli {
+
+struct CalibrateOptions {
+  std::string data_path;
+  double sphere_radius = 0.0;
+  std::string model = "linear";
+  std::optional<double> tip_radius;
+  std::string initial_matrix;  // "a11,a12,...,a33"
+  std::string loss = "none";
+  double loss_scale = 1e-3;
+  double undetermined_threshold = 1e-3;
+  std::string json_path;
+  bool strict = false;
+  bool full_report = false;
+};
+
+std::function<int()> SetupCalibrate(CLI::App& app);
+
+int RunCalibrate(const CalibrateOptions& options);
+
+}  // namespace probecal::cli
+
+#endif  // PROBECAL_APPS_PROBECAL_CALIBRATE_H_

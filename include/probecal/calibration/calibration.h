@@ -1,0 +1,166 @@
+// The calibration engine: the paper's least-squares problem (method.md M1-M4)
+// solved with Ceres, with a standard deviation for every reported quantity and
+// the quantities the data do not determine named (physics.md P1-P4).
+//
+// Unknowns: the model's frame parameters (paper5, rigid, linear), the sphere
+// centre c, the tip radius r, one offset per head orientation k >= 1
+// (orientation 0 is the reference, method.md M4). Known: the certified sphere
+// radius R. Residual per point (method.md M3):
+//
+//   e_i = | s_i + A p_i + offset[k_i] - c | - (R + r)
+//
+// This header is Ceres-free: Ceres stays inside src/calibration/.
+#ifndef PROBECAL_CALIBRATION_CALIBRATION_H_
+#define PROBECAL_CALIBRATION_CALIBRATION_H_
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "probecal/core/probe_model.h"
+#include "probecal/dataset.h"
+#include "probecal/status.h"
+
+namespace probecal {
+
+enum class LossType { kNone, kHuber, kCauchy };
+
+// Parses "none" | "huber" | "cauchy"; false on anything else.
+bool ParseLossType(const std::string& name, LossType* loss);
+const char* LossTypeName(LossType loss);
+// Parses "paper5" | "rigid" | "linear"; false on anything else.
+bool ParseModelType(const std::string& name, core::ModelType* model);
+
+// Where the solve starts from (reported in the summary).
+enum class StartKind {
+  kIdentity,    // The paper's default X = (1,0,0), Y = (0,1,0) (method.md M8).
+  kUser,        // A matrix the user gave.
+  kClosedForm,  // The linearised sphere equation solved for A (see
+                // src/calibration/initial_guess.h).
+};
+const char* StartKindName(StartKind start);
+
+struct CalibrationOptions {
+  // The frame model (method.md M2 for paper5).
+  core::ModelType model = core::ModelType::kLinear;
+  // Certified radius R of the reference sphere, mm. Required (> 0).
+  double sphere_radius = 0.0;
+  // Start value of the tip radius, mm; unset: from a sphere fit of the data.
+  std::optional<double> tip_radius;
+  // Start matrix A (probe -> machine); unset: the better of the identity and
+  // the closed-form estimate.
+  std::optional<Eigen::Matrix3d> initial_matrix;
+  // Robust loss on each point's residual, with its scale in mm.
+  LossType loss = LossType::kNone;
+  double loss_scale = 1e-3;
+  // Stopping rules. The frame enters the residual at second order on radial
+  // data (physics.md P1, P3), so the cost is quartic in the orientation error
+  // near the optimum and the gradient vanishes as its cube: gradient and
+  // function tolerances must be far below Ceres' defaults or the solve stops
+  // early (an LM with 1e-15 tolerances stopped 5e-5 off, physics.md P3).
+  int max_iterations = 1000;
+  double function_tolerance = 1e-20;
+  double gradient_tolerance = 1e-40;
+  double parameter_tolerance = 1e-15;
+  // Threads Ceres may use for residual evaluation.
+  int num_threads = 1;
+  // A quantity is undetermined when its standard deviation, as its effect on
+  // a measured point (a matrix entry's sd times the largest |p|; the tip
+  // radius', centre's and offsets' as they are), exceeds this, mm (P4).
+  double undetermined_threshold = 1e-3;
+  // Directions of the problem whose singular value, relative to the largest
+  // of the column-scaled Jacobian, is below this are rank deficient.
+  double rank_tolerance = 1e-7;
+  // A point is an outlier when |e_i - median| exceeds outlier_sigmas robust
+  // standard deviations (1.4826 MAD) and also outlier_min_residual (mm; keeps
+  // rounding-level scatter of exact data from flagging points).
+  double outlier_sigmas = 5.0;
+  double outlier_min_residual = 1e-4;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct ResidualStatistics {
+  std::size_t count = 0;
+  double rms = 0.0;      // mm
+  double max_abs = 0.0;  // mm
+  double form = 0.0;     // max - min, mm
+};
+
+enum class TerminationType { kConvergence, kNoConvergence, kFailure };
+const char* TerminationTypeName(TerminationType type);
+
+struct SolverSummary {
+  std::string solver = "ceres";
+  StartKind start = StartKind::kIdentity;
+  TerminationType termination = TerminationType::kFailure;
+  std::string message;
+  int iterations = -1;
+  int evaluations = -1;  // residual evaluations
+  double seconds = -1.0;
+  double initial_cost = -1.0;  // 1/2 sum e_i^2, mm^2
+  double final_cost = -1.0;
+  std::string ceres_report;  // Ceres' own FullReport, when Ceres ran
+
+  // Convergence, or an iteration limit reached at a finite cost.
+  bool IsSolutionUsable() const;
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// One quantity the data do not determine, and why.
+struct Undetermined {
+  std::string quantity;  // e.g. "matrix[0][1]", "tip_radius", "frame"
+  std::string reason;
+};
+
+struct CalibrationResult {
+  core::ModelType model = core::ModelType::kLinear;
+  double sphere_radius = 0.0;
+  double tip_radius = 0.0;
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d unit_axes = Eigen::Matrix3d::Identity();  // columns
+  std::vector<Eigen::Vector3d> offsets;  // index = orientation, [0] = 0
+  std::vector<double> model_parameters;
+
+  ResidualStatistics residuals;
+  std::vector<double> point_residuals;  // e_i, mm, dataset order
+
+  // Standard deviations (1 sigma, from the covariance at the solution scaled
+  // by the residual variance).
+  double tip_radius_sd = 0.0;
+  Eigen::Vector3d sphere_center_sd = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d matrix_sd = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d unit_axes_sd = Eigen::Matrix3d::Zero();
+  std::vector<Eigen::Vector3d> offsets_sd;
+  double residual_sigma = 0.0;  // sqrt(sum e^2 / (N - dof)), mm
+  double max_deflection = 0.0;  // max |p| in the data, mm
+
+  // Identifiability.
+  int num_unknowns = 0;  // degrees of freedom of the problem
+  int rank = 0;
+  double condition_number = 0.0;  // of the column-scaled Jacobian
+  bool determined = false;
+  std::vector<Undetermined> undetermined;
+  std::vector<std::size_t> outliers;  // point indices
+
+  SolverSummary summary;
+};
+
+// Checks the dataset against the options before any solving: enough points
+// for the unknowns, every orientation populated, deflections not all zero,
+// points not coincident or coplanar, all values finite.
+Status ValidateCalibrationInput(const Dataset& dataset,
+                                const CalibrationOptions& options);
+
+// Calibrates. On a non-OK status `result` holds no calibration to use (the
+// summary says what happened where a solve ran).
+Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
+                 CalibrationResult* result);
+
+}  // namespace probecal
+
+#endif  // PROBECAL_CALIBRATION_CALIBRATION_H_

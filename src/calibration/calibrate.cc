@@ -1,0 +1,685 @@
+// The Ceres solve, covariance and identifiability (physics.md P2, P4).
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <string>
+
+#include "calibration/initial_guess.h"
+#include "calibration/sphere_residual.h"
+#include "probecal/calibration/calibration.h"
+#include "probecal/core/apply.h"
+#include "probecal/core/probe_model.h"
+
+namespace probecal {
+namespace {
+
+using internal::StartValues;
+
+int NumOrientations(const Dataset& dataset) {
+  int max_k = -1;
+  for (int k : dataset.orientation) max_k = std::max(max_k, k);
+  return max_k + 1;
+}
+
+// Degrees of freedom: frame + centre (3) + tip radius (1) + offsets.
+int NumUnknowns(core::ModelType model, int num_orientations) {
+  return core::DegreesOfFreedom(model) + 4 + 3 * (num_orientations - 1);
+}
+
+std::string Format(const char* fmt, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, fmt, value);
+  return buffer;
+}
+
+// Parameter storage of one solve; block order is the covariance's order.
+struct Parameters {
+  double model[core::kMaxModelParameters] = {};
+  double center[3] = {};
+  double tip_radius = 0.0;
+  std::vector<std::array<double, 3>> offsets;  // [0] unused
+};
+
+// Adds the residual blocks of every point, batched per orientation.
+template <typename Model>
+void AddResidualBlocks(const std::vector<Eigen::Vector3d>& scale,
+                       const std::vector<Eigen::Vector3d>& deflection,
+                       const std::vector<std::size_t>& begin_of_orientation,
+                       double sphere_radius, ceres::LossFunction* loss,
+                       Parameters* params, ceres::Problem* problem) {
+  const int batch =
+      loss == nullptr
+          ? internal::SphereRadiusResidual<Model, false>::kMaxBatch
+          : 1;
+  const int num_orientations =
+      static_cast<int>(begin_of_orientation.size()) - 1;
+  for (int k = 0; k < num_orientations; ++k) {
+    for (std::size_t i = begin_of_orientation[k];
+         i < begin_of_orientation[k + 1]; i += batch) {
+      const int count = static_cast<int>(
+          std::min<std::size_t>(batch, begin_of_orientation[k + 1] - i));
+      if (k == 0) {
+        problem->AddResidualBlock(
+            internal::SphereRadiusResidual<Model, false>::Create(
+                &scale[i], &deflection[i], count, sphere_radius),
+            loss, params->model, params->center, &params->tip_radius);
+      } else {
+        problem->AddResidualBlock(
+            internal::SphereRadiusResidual<Model, true>::Create(
+                &scale[i], &deflection[i], count, sphere_radius),
+            loss, params->model, params->center, &params->tip_radius,
+            params->offsets[k].data());
+      }
+    }
+  }
+}
+
+// d A_rc / d(model parameters) and d unit_axes / d(model parameters) through
+// the core's templates with Jets (no second implementation of the model).
+template <typename Model>
+void ModelGradients(const double* theta, Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_axes) {
+  constexpr int kN = Model::kNumParameters;
+  using Jet = ceres::Jet<double, kN>;
+  Jet jets[kN];
+  for (int i = 0; i < kN; ++i) jets[i] = Jet(theta[i], i);
+  core::Matrix3<Jet> a, axes;
+  Model::MatrixFromParameters(jets, &a);
+  core::UnitAxes(a, &axes);
+  d_matrix->setZero(9, kN);
+  d_axes->setZero(9, kN);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      for (int i = 0; i < kN; ++i) {
+        (*d_matrix)(3 * r + c, i) = a(r, c).v[i];
+        (*d_axes)(3 * r + c, i) = axes(r, c).v[i];
+      }
+    }
+  }
+}
+
+void ModelGradients(core::ModelType model, const double* theta,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_axes) {
+  switch (model) {
+    case core::ModelType::kPaper5:
+      return ModelGradients<core::Paper5Model>(theta, d_matrix, d_axes);
+    case core::ModelType::kRigid:
+      return ModelGradients<core::RigidModel>(theta, d_matrix, d_axes);
+    case core::ModelType::kLinear:
+      return ModelGradients<core::LinearModel>(theta, d_matrix, d_axes);
+  }
+}
+
+// A quantity lies in a rank-deficient direction when a step along it that
+// moves the points by 1 mm (scaled units) moves the quantity's effect on a
+// point by more than this (mm): far above the eigenvector rounding (~1e-12)
+// and far below any physical effect.
+constexpr double kNullDirectionTolerance = 1e-6;
+
+const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
+                               "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
+                               "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
+
+}  // namespace
+
+bool ParseLossType(const std::string& name, LossType* loss) {
+  if (name == "none") {
+    *loss = LossType::kNone;
+  } else if (name == "huber") {
+    *loss = LossType::kHuber;
+  } else if (name == "cauchy") {
+    *loss = LossType::kCauchy;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* LossTypeName(LossType loss) {
+  switch (loss) {
+    case LossType::kNone:
+      return "none";
+    case LossType::kHuber:
+      return "huber";
+    case LossType::kCauchy:
+      return "cauchy";
+  }
+  return "unknown";
+}
+
+bool ParseModelType(const std::string& name, core::ModelType* model) {
+  for (core::ModelType m : {core::ModelType::kPaper5, core::ModelType::kRigid,
+                            core::ModelType::kLinear}) {
+    if (name == core::ModelName(m)) {
+      *model = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* StartKindName(StartKind start) {
+  switch (start) {
+    case StartKind::kIdentity:
+      return "identity";
+    case StartKind::kUser:
+      return "user";
+    case StartKind::kClosedForm:
+      return "closed-form";
+  }
+  return "unknown";
+}
+
+const char* TerminationTypeName(TerminationType type) {
+  switch (type) {
+    case TerminationType::kConvergence:
+      return "CONVERGENCE";
+    case TerminationType::kNoConvergence:
+      return "NO_CONVERGENCE";
+    case TerminationType::kFailure:
+      return "FAILURE";
+  }
+  return "UNKNOWN";
+}
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (core::ModelName(model) == nullptr) return fail("unknown model");
+  if (!(sphere_radius > 0.0) || !std::isfinite(sphere_radius)) {
+    return fail("sphere radius must be given and positive (mm)");
+  }
+  if (tip_radius && (!(*tip_radius > 0.0) || !std::isfinite(*tip_radius))) {
+    return fail("tip radius must be positive (mm)");
+  }
+  if (initial_matrix && !initial_matrix->allFinite()) {
+    return fail("initial matrix has a non-finite entry");
+  }
+  if (initial_matrix && !(std::abs(initial_matrix->determinant()) > 0.0)) {
+    return fail("initial matrix is singular");
+  }
+  if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) {
+    return fail("loss scale must be positive (mm)");
+  }
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
+      !(parameter_tolerance >= 0.0)) {
+    return fail("tolerances must be non-negative");
+  }
+  if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (!(undetermined_threshold > 0.0)) {
+    return fail("undetermined threshold must be positive (mm)");
+  }
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
+    return fail("rank tolerance must be in (0, 1)");
+  }
+  if (!(outlier_sigmas > 0.0) || !(outlier_min_residual >= 0.0)) {
+    return fail("outlier thresholds must be positive");
+  }
+  return true;
+}
+
+bool SolverSummary::IsSolutionUsable() const {
+  return (termination == TerminationType::kConvergence ||
+          termination == TerminationType::kNoConvergence) &&
+         std::isfinite(final_cost);
+}
+
+std::string SolverSummary::BriefReport() const {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer,
+                "%s (start %s): %s after %d iterations, %d evaluations, "
+                "%.3f ms; cost %.6g -> %.6g mm^2",
+                solver.c_str(), StartKindName(start),
+                TerminationTypeName(termination), iterations, evaluations,
+                seconds * 1e3, initial_cost, final_cost);
+  return buffer;
+}
+
+std::string SolverSummary::FullReport() const {
+  std::string report = BriefReport() + "\n" + message + "\n";
+  if (!ceres_report.empty()) report += ceres_report;
+  return report;
+}
+
+Status ValidateCalibrationInput(const Dataset& dataset,
+                                const CalibrationOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::InvalidArgument(error);
+  const std::size_t n = dataset.size();
+  if (dataset.deflection_in_probe.size() != n || dataset.group.size() != n ||
+      dataset.orientation.size() != n) {
+    return Status::InvalidArgument("dataset columns have different lengths");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!dataset.scale_in_machine[i].allFinite() ||
+        !dataset.deflection_in_probe[i].allFinite()) {
+      return Status::InvalidArgument("point " + std::to_string(i) +
+                                     " has a non-finite value");
+    }
+    if (dataset.orientation[i] < 0 || dataset.group[i] < 0) {
+      return Status::InvalidArgument("point " + std::to_string(i) +
+                                     " has a negative group or orientation");
+    }
+  }
+  const int num_orientations = NumOrientations(dataset);
+  const int unknowns = NumUnknowns(options.model, std::max(num_orientations, 1));
+  if (n < static_cast<std::size_t>(unknowns) + 1) {
+    return Status::InvalidArgument(
+        std::to_string(n) + " points cannot determine the " +
+        std::to_string(unknowns) + " unknowns of the " +
+        core::ModelName(options.model) + " model with " +
+        std::to_string(std::max(num_orientations, 1)) +
+        " orientation(s): at least " + std::to_string(unknowns + 1) +
+        " points needed");
+  }
+  std::vector<std::size_t> per_orientation(num_orientations, 0);
+  for (int k : dataset.orientation) ++per_orientation[k];
+  for (int k = 0; k < num_orientations; ++k) {
+    // Each orientation needs a sphere of its own for its offset: 4 points.
+    if (per_orientation[k] < 4) {
+      return Status::InvalidArgument(
+          "orientation " + std::to_string(k) + " has " +
+          std::to_string(per_orientation[k]) +
+          " points; every orientation from 0 to " +
+          std::to_string(num_orientations - 1) + " needs at least 4");
+    }
+  }
+  double max_deflection = 0.0;
+  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
+    max_deflection = std::max(max_deflection, p.norm());
+  }
+  // Below 0.1 um a probe reading carries no direction a calibration can use.
+  constexpr double kMinUsefulDeflection = 1e-4;  // mm
+  if (max_deflection < kMinUsefulDeflection) {
+    return Status::InvalidArgument(
+        "all deflections are below 0.1 um (largest |p| = " +
+        Format("%.3g", max_deflection) +
+        " mm): the probe was not deflected, nothing to calibrate");
+  }
+  // Coincident or coplanar scale readings cannot determine a sphere: the
+  // smallest spread of the points about their mean, relative to the largest,
+  // must exceed what a planar scan with sub-mm deflections could give.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& s : dataset.scale_in_machine) mean += s;
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& s : dataset.scale_in_machine) {
+    scatter += (s - mean) * (s - mean).transpose();
+  }
+  scatter /= static_cast<double>(n);
+  const Eigen::Vector3d spread =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter)
+          .eigenvalues()
+          .cwiseMax(0.0)
+          .cwiseSqrt();
+  if (!(spread(2) > 1e-6)) {
+    return Status::InvalidArgument(
+        "all points coincide (spread " + Format("%.3g", spread(2)) +
+        " mm): they cannot determine a sphere");
+  }
+  constexpr double kMinRelativeSpread = 1e-3;
+  if (spread(0) < kMinRelativeSpread * spread(2)) {
+    return Status::InvalidArgument(
+        "the points are coplanar (out-of-plane spread " +
+        Format("%.3g", spread(0)) + " mm of " + Format("%.3g", spread(2)) +
+        " mm): a single circle cannot determine the sphere; scan at least "
+        "two circles");
+  }
+  return Status::Ok();
+}
+
+Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
+                 CalibrationResult* result) {
+  Status status = ValidateCalibrationInput(dataset, options);
+  if (!status.ok()) return status;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int num_orientations = NumOrientations(dataset);
+  const std::size_t n = dataset.size();
+
+  // Points sorted by orientation (stable), so each batch has one offset.
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return dataset.orientation[a] < dataset.orientation[b];
+  });
+  std::vector<Eigen::Vector3d> scale(n), deflection(n);
+  std::vector<std::size_t> begin_of_orientation(num_orientations + 1, 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    scale[j] = dataset.scale_in_machine[order[j]];
+    deflection[j] = dataset.deflection_in_probe[order[j]];
+    ++begin_of_orientation[dataset.orientation[order[j]] + 1];
+  }
+  std::partial_sum(begin_of_orientation.begin(), begin_of_orientation.end(),
+                   begin_of_orientation.begin());
+
+  StartValues start;
+  status = internal::ComputeStartValues(dataset, num_orientations, options,
+                                        &start);
+  if (!status.ok()) return status;
+
+  Parameters params;
+  if (core::ParametersFromMatrix(options.model, start.machine_from_probe,
+                                 params.model) != core::CoreStatus::kOk) {
+    return Status::InvalidArgument(
+        std::string("the ") + core::ModelName(options.model) +
+        " model cannot represent the start matrix" +
+        (options.model == core::ModelType::kPaper5
+             ? ": paper5 is singular where the probe X axis is perpendicular "
+               "to machine X (Xi = 0, method.md M2); use --model rigid or "
+               "linear"
+             : ""));
+  }
+  params.center[0] = start.sphere_center(0);
+  params.center[1] = start.sphere_center(1);
+  params.center[2] = start.sphere_center(2);
+  params.tip_radius = start.tip_radius;
+  params.offsets.resize(num_orientations);
+  for (int k = 0; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) params.offsets[k][j] = start.offsets[k](j);
+  }
+
+  ceres::Problem problem;
+  ceres::LossFunction* loss = nullptr;
+  if (options.loss == LossType::kHuber) {
+    loss = new ceres::HuberLoss(options.loss_scale);
+  } else if (options.loss == LossType::kCauchy) {
+    loss = new ceres::CauchyLoss(options.loss_scale);
+  }
+  switch (options.model) {
+    case core::ModelType::kPaper5:
+      AddResidualBlocks<core::Paper5Model>(scale, deflection,
+                                           begin_of_orientation,
+                                           options.sphere_radius, loss,
+                                           &params, &problem);
+      break;
+    case core::ModelType::kRigid:
+      AddResidualBlocks<core::RigidModel>(scale, deflection,
+                                          begin_of_orientation,
+                                          options.sphere_radius, loss, &params,
+                                          &problem);
+      problem.SetManifold(params.model, new ceres::QuaternionManifold);
+      break;
+    case core::ModelType::kLinear:
+      AddResidualBlocks<core::LinearModel>(scale, deflection,
+                                           begin_of_orientation,
+                                           options.sphere_radius, loss,
+                                           &params, &problem);
+      break;
+  }
+  if (options.tip_radius) problem.SetParameterBlockConstant(&params.tip_radius);
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.num_threads = options.num_threads;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &problem, &ceres_summary);
+
+  CalibrationResult out;
+  SolverSummary& summary = out.summary;
+  summary.solver = "ceres";
+  summary.start = start.kind;
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  summary.evaluations = ceres_summary.num_residual_evaluations;
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.message = ceres_summary.message;
+  summary.ceres_report = ceres_summary.FullReport();
+  switch (ceres_summary.termination_type) {
+    case ceres::CONVERGENCE:
+      summary.termination = TerminationType::kConvergence;
+      break;
+    case ceres::NO_CONVERGENCE:
+      summary.termination = TerminationType::kNoConvergence;
+      break;
+    default:
+      summary.termination = TerminationType::kFailure;
+      break;
+  }
+
+  // The solution, through the core.
+  out.model = options.model;
+  out.sphere_radius = options.sphere_radius;
+  out.model_parameters.assign(params.model,
+                              params.model + core::NumParameters(options.model));
+  Eigen::Matrix3d a;
+  const bool frame_ok =
+      core::MatrixFromParameters(options.model, params.model, &a) ==
+          core::CoreStatus::kOk &&
+      core::UnitAxes(a, &out.unit_axes) == core::CoreStatus::kOk;
+  if (!frame_ok || !std::isfinite(ceres_summary.final_cost) ||
+      !std::isfinite(params.tip_radius)) {
+    summary.termination = TerminationType::kFailure;
+  }
+  if (!summary.IsSolutionUsable()) {
+    summary.seconds = std::chrono::duration<double>(
+                          std::chrono::steady_clock::now() - t0)
+                          .count();
+    *result = std::move(out);
+    return Status::NumericalError("the solver failed: " + summary.message);
+  }
+  out.machine_from_probe = a;
+  out.tip_radius = params.tip_radius;
+  out.sphere_center =
+      Eigen::Vector3d(params.center[0], params.center[1], params.center[2]);
+  out.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    out.offsets[k] = Eigen::Vector3d(params.offsets[k][0], params.offsets[k][1],
+                                     params.offsets[k][2]);
+  }
+
+  // Residuals in dataset order, through the core's transform.
+  out.point_residuals.resize(n);
+  const double rho = out.sphere_radius + out.tip_radius;
+  double sum2 = 0.0, lo = 0.0, hi = 0.0, max_abs = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d x =
+        core::TipInMachine(a, dataset.scale_in_machine[i],
+                           dataset.deflection_in_probe[i]) +
+        out.offsets[dataset.orientation[i]];
+    const double e = (x - out.sphere_center).norm() - rho;
+    out.point_residuals[i] = e;
+    sum2 += e * e;
+    lo = i == 0 ? e : std::min(lo, e);
+    hi = i == 0 ? e : std::max(hi, e);
+    max_abs = std::max(max_abs, std::abs(e));
+    out.max_deflection =
+        std::max(out.max_deflection, dataset.deflection_in_probe[i].norm());
+  }
+  out.residuals.count = n;
+  out.residuals.rms = std::sqrt(sum2 / static_cast<double>(n));
+  out.residuals.max_abs = max_abs;
+  out.residuals.form = hi - lo;
+
+  // --- Covariance at the solution (physics.md P2) -------------------------
+  // Jacobian in the tangent space of each block (the quaternion's is 3-D),
+  // columns in the order: frame, centre, tip radius, offsets 1..K-1.
+  std::vector<double*> blocks = {params.model, params.center,
+                                 &params.tip_radius};
+  for (int k = 1; k < num_orientations; ++k) {
+    blocks.push_back(params.offsets[k].data());
+  }
+  if (options.tip_radius) problem.SetParameterBlockVariable(&params.tip_radius);
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.parameter_blocks = blocks;
+  evaluate_options.apply_loss_function = true;
+  double cost = 0.0;
+  ceres::CRSMatrix jacobian;
+  problem.Evaluate(evaluate_options, &cost, nullptr, nullptr, &jacobian);
+  const int num_frame = core::DegreesOfFreedom(options.model);
+  const int p = jacobian.num_cols;
+  out.num_unknowns = NumUnknowns(options.model, num_orientations);
+  // Column scale: a frame parameter's unit moves a point by up to max |p|;
+  // centre, radius and offsets are in mm already (physics.md P4 "effect on a
+  // measured point").
+  Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
+  column_scale.head(num_frame).setConstant(out.max_deflection);
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
+  {
+    Eigen::VectorXd row(p);
+    for (int r = 0; r < jacobian.num_rows; ++r) {
+      row.setZero();
+      for (int idx = jacobian.rows[r]; idx < jacobian.rows[r + 1]; ++idx) {
+        row(jacobian.cols[idx]) = jacobian.values[idx];
+      }
+      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    }
+    jtj = jtj.selfadjointView<Eigen::Lower>();
+  }
+  // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
+  // eigenvalues are the squared singular values of the scaled Jacobian.
+  const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
+  const Eigen::MatrixXd scaled =
+      inv_scale.asDiagonal() * jtj * inv_scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const double sv_max = sv.maxCoeff();
+  Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
+  std::vector<int> null_directions;
+  out.rank = 0;
+  for (int j = 0; j < p; ++j) {
+    if (sv(j) > options.rank_tolerance * sv_max) {
+      ++out.rank;
+      const Eigen::VectorXd v = eig.eigenvectors().col(j);
+      scaled_cov += v * v.transpose() / (sv(j) * sv(j));
+    } else {
+      null_directions.push_back(j);
+    }
+  }
+  out.condition_number =
+      sv.minCoeff() > 0.0 ? sv_max / sv.minCoeff()
+                          : std::numeric_limits<double>::infinity();
+  const int dof = std::max<int>(1, static_cast<int>(n) - out.num_unknowns);
+  const double sigma2 = 2.0 * cost / dof;  // cost = 1/2 sum rho(e^2)
+  out.residual_sigma = std::sqrt(sigma2);
+  // Parameter covariance (tangent space, physical units).
+  const Eigen::MatrixXd cov = sigma2 * inv_scale.asDiagonal() * scaled_cov *
+                              inv_scale.asDiagonal();
+
+  // Gradients of the reported quantities with respect to the tangent
+  // parameters, to propagate the covariance and test the null directions.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
+  ModelGradients(options.model, params.model, &d_matrix, &d_axes);
+  if (options.model == core::ModelType::kRigid) {
+    // Tangent basis of the quaternion at the solution (Ceres' manifold).
+    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
+    ceres::QuaternionManifold().PlusJacobian(params.model,
+                                             plus_jacobian.data());
+    d_matrix = (d_matrix * plus_jacobian).eval();
+    d_axes = (d_axes * plus_jacobian).eval();
+  }
+
+  struct Quantity {
+    std::string name;
+    Eigen::VectorXd gradient;  // d quantity / d tangent parameters
+    double effect_scale;       // sd -> effect on a measured point (mm)
+    double* sd_out;
+  };
+  std::vector<Quantity> quantities;
+  out.offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_matrix.row(e).transpose();
+    quantities.push_back({kMatrixNames[e], g, out.max_deflection,
+                          &out.matrix_sd(e / 3, e % 3)});
+  }
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_axes.row(e).transpose();
+    const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
+    quantities.push_back({std::string("axes.") + axis + "[" +
+                              std::to_string(e / 3) + "]",
+                          g, out.max_deflection,
+                          &out.unit_axes_sd(e / 3, e % 3)});
+  }
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + j) = 1.0;
+    quantities.push_back({"sphere_center[" + std::to_string(j) + "]", g, 1.0,
+                          &out.sphere_center_sd(j)});
+  }
+  {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + 3) = 1.0;
+    quantities.push_back({"tip_radius", g, 1.0, &out.tip_radius_sd});
+  }
+  for (int k = 1; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+      g(num_frame + 4 + 3 * (k - 1) + j) = 1.0;
+      quantities.push_back({"offsets[" + std::to_string(k) + "][" +
+                                std::to_string(j) + "]",
+                            g, 1.0, &out.offsets_sd[k](j)});
+    }
+  }
+
+  // Null directions in the original (unscaled) tangent coordinates.
+  std::vector<Eigen::VectorXd> nulls;
+  for (int j : null_directions) {
+    nulls.push_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
+  }
+  for (Quantity& q : quantities) {
+    const double variance = q.gradient.dot(cov * q.gradient);
+    *q.sd_out = std::sqrt(std::max(variance, 0.0));
+    // In a rank-deficient direction: the quantity changes along it by more
+    // than the threshold per unit scaled step (a 1 mm effect on the points).
+    double null_effect = 0.0;
+    for (const Eigen::VectorXd& v : nulls) {
+      null_effect = std::max(null_effect, std::abs(q.gradient.dot(v)));
+    }
+    const double sd_effect = *q.sd_out * q.effect_scale;
+    if (null_effect * q.effect_scale > kNullDirectionTolerance) {
+      out.undetermined.push_back(
+          {q.name, "lies in a rank-deficient direction of the problem "
+                   "(the data do not constrain it)"});
+    } else if (!(sd_effect <= options.undetermined_threshold)) {
+      out.undetermined.push_back(
+          {q.name, "sd " + Format("%.3g", sd_effect * 1e3) +
+                       " um as an effect on a point exceeds the threshold " +
+                       Format("%.3g", options.undetermined_threshold * 1e3) +
+                       " um"});
+    }
+  }
+  out.determined = out.undetermined.empty();
+
+  // Outliers: far outside the robust spread of the residuals.
+  {
+    std::vector<double> sorted = out.point_residuals;
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double median = sorted[n / 2];
+    for (double& v : sorted) v = std::abs(v - median);
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double robust_sigma = 1.4826 * sorted[n / 2];
+    const double limit = std::max(options.outlier_sigmas * robust_sigma,
+                                  options.outlier_min_residual);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::abs(out.point_residuals[i] - median) > limit) {
+        out.outliers.push_back(i);
+      }
+    }
+  }
+
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  *result = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace probecal

@@ -1,0 +1,202 @@
+#include "calibration/initial_guess.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <cmath>
+#include <string>
+
+#include "probecal/sphere_fit.h"
+
+namespace probecal::internal {
+namespace {
+
+// Rounds of the closed-form estimate: each round refits c and r; three rounds
+// bring a probe turned 90 degrees to ~1e-3 of the truth, close enough for the
+// solver (which then converges quadratically).
+constexpr int kClosedFormRounds = 3;
+// Eigen-directions of the 9x9 normal matrix weaker than this, relative to the
+// strongest, are left at the previous estimate (the data do not fix them).
+constexpr double kClosedFormRelativeEigenvalue = 1e-10;
+
+std::vector<Eigen::Vector3d> TipCentres(const Dataset& dataset,
+                                        const Eigen::Matrix3d& a,
+                                        const std::vector<Eigen::Vector3d>&
+                                            offsets) {
+  std::vector<Eigen::Vector3d> x(dataset.size());
+  for (std::size_t i = 0; i < dataset.size(); ++i) {
+    x[i] = dataset.scale_in_machine[i] + a * dataset.deflection_in_probe[i] +
+           offsets[dataset.orientation[i]];
+  }
+  return x;
+}
+
+}  // namespace
+
+Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
+                              const Eigen::Matrix3d& machine_from_probe,
+                              double sphere_radius,
+                              const std::optional<double>& tip_radius,
+                              StartValues* start) {
+  // Per orientation: a sphere fit of its own transformed points; the offset
+  // of orientation k moves its centre onto the reference centre (M4).
+  std::vector<std::vector<Eigen::Vector3d>> points(num_orientations);
+  for (std::size_t i = 0; i < dataset.size(); ++i) {
+    points[dataset.orientation[i]].push_back(
+        dataset.scale_in_machine[i] +
+        machine_from_probe * dataset.deflection_in_probe[i]);
+  }
+  SphereFitOptions fit_options;
+  std::vector<Eigen::Vector3d> centers(num_orientations);
+  double radius_sum = 0.0;
+  std::size_t radius_count = 0;
+  for (int k = 0; k < num_orientations; ++k) {
+    SphereFit fit;
+    const Status status =
+        tip_radius ? FitSphereFixedRadius(points[k].data(), points[k].size(),
+                                          sphere_radius + *tip_radius,
+                                          fit_options, &fit)
+                   : FitSphere(points[k].data(), points[k].size(), fit_options,
+                               &fit);
+    if (!status.ok()) {
+      return Status(status.code(), "start values, orientation " +
+                                       std::to_string(k) + ": " +
+                                       status.message());
+    }
+    centers[k] = fit.center;
+    radius_sum += fit.radius * static_cast<double>(points[k].size());
+    radius_count += points[k].size();
+  }
+  start->machine_from_probe = machine_from_probe;
+  start->sphere_center = centers[0];
+  start->tip_radius = tip_radius ? *tip_radius
+                                 : radius_sum / static_cast<double>(
+                                                    radius_count) -
+                                       sphere_radius;
+  start->offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    start->offsets[k] = centers[0] - centers[k];
+  }
+  const double rho = sphere_radius + start->tip_radius;
+  const std::vector<Eigen::Vector3d> x =
+      TipCentres(dataset, machine_from_probe, start->offsets);
+  double ssr = 0.0;
+  for (const Eigen::Vector3d& xi : x) {
+    const double e = (xi - start->sphere_center).norm() - rho;
+    ssr += e * e;
+  }
+  start->sum_squared_residuals = ssr;
+  return Status::Ok();
+}
+
+Eigen::Matrix3d ProjectToModel(core::ModelType model,
+                               const Eigen::Matrix3d& matrix) {
+  switch (model) {
+    case core::ModelType::kLinear:
+      return matrix;
+    case core::ModelType::kRigid: {
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
+          matrix, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+      d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0
+                    ? -1.0
+                    : 1.0;
+      return svd.matrixU() * d * svd.matrixV().transpose();
+    }
+    case core::ModelType::kPaper5: {
+      const Eigen::Vector3d x = matrix.col(0);
+      Eigen::Vector3d y = matrix.col(1);
+      y -= (x.dot(y) / x.squaredNorm()) * x;
+      Eigen::Matrix3d out;
+      out << x, y, x.cross(y);
+      return out;
+    }
+  }
+  return matrix;
+}
+
+Status ComputeStartValues(const Dataset& dataset, int num_orientations,
+                          const CalibrationOptions& options,
+                          StartValues* start) {
+  const double big_r = options.sphere_radius;
+  if (options.initial_matrix) {
+    Status status = FitCentreRadiusOffsets(
+        dataset, num_orientations,
+        ProjectToModel(options.model, *options.initial_matrix), big_r,
+        options.tip_radius, start);
+    start->kind = StartKind::kUser;
+    return status;
+  }
+
+  StartValues identity;
+  Status status = FitCentreRadiusOffsets(dataset, num_orientations,
+                                         Eigen::Matrix3d::Identity(), big_r,
+                                         options.tip_radius, &identity);
+  if (!status.ok()) return status;
+  identity.kind = StartKind::kIdentity;
+
+  // Closed form, from the identity start's centre, radius and offsets.
+  StartValues closed = identity;
+  closed.kind = StartKind::kClosedForm;
+  for (int round = 0; round < kClosedFormRounds; ++round) {
+    const double rho = big_r + closed.tip_radius;
+    Eigen::Matrix<double, 9, 9> normal = Eigen::Matrix<double, 9, 9>::Zero();
+    Eigen::Matrix<double, 9, 1> rhs = Eigen::Matrix<double, 9, 1>::Zero();
+    for (std::size_t i = 0; i < dataset.size(); ++i) {
+      const Eigen::Vector3d v = dataset.scale_in_machine[i] +
+                                closed.offsets[dataset.orientation[i]] -
+                                closed.sphere_center;
+      const Eigen::Vector3d& p = dataset.deflection_in_probe[i];
+      const Eigen::Vector3d ap = closed.machine_from_probe * p;
+      // Row: d(v^T A p)/dA_jk = v_j p_k (row-major A).
+      Eigen::Matrix<double, 9, 1> row;
+      for (int j = 0; j < 3; ++j) {
+        for (int k = 0; k < 3; ++k) row(3 * j + k) = v(j) * p(k);
+      }
+      const double target =
+          0.5 * (rho * rho - v.squaredNorm() - ap.squaredNorm());
+      const double misfit = target - v.dot(ap);
+      normal.noalias() += row * row.transpose();
+      rhs += row * misfit;
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(
+        normal);
+    const double lambda_max = eig.eigenvalues().maxCoeff();
+    if (!(lambda_max > 0.0)) break;
+    Eigen::Matrix<double, 9, 1> delta = Eigen::Matrix<double, 9, 1>::Zero();
+    for (int j = 0; j < 9; ++j) {
+      const double lambda = eig.eigenvalues()(j);
+      if (lambda > kClosedFormRelativeEigenvalue * lambda_max) {
+        const auto u = eig.eigenvectors().col(j);
+        delta += u * (u.dot(rhs) / lambda);
+      }
+    }
+    Eigen::Matrix3d a = closed.machine_from_probe;
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) a(j, k) += delta(3 * j + k);
+    }
+    if (!a.allFinite()) break;
+    StartValues next;
+    status = FitCentreRadiusOffsets(dataset, num_orientations,
+                                    ProjectToModel(options.model, a), big_r,
+                                    options.tip_radius, &next);
+    if (!status.ok()) break;
+    next.kind = StartKind::kClosedForm;
+    closed = next;
+  }
+  // paper5 cannot start at (or near) Xi = 0; such a start is not a candidate.
+  bool closed_usable = closed.kind == StartKind::kClosedForm;
+  if (options.model == core::ModelType::kPaper5) {
+    double params[5];
+    closed_usable = closed_usable &&
+                    core::Paper5Model::ParametersFromMatrix(
+                        closed.machine_from_probe, params) ==
+                        core::CoreStatus::kOk;
+  }
+  *start = closed_usable && closed.sum_squared_residuals <
+                                identity.sum_squared_residuals
+               ? closed
+               : identity;
+  return Status::Ok();
+}
+
+}  // namespace probecal::internal

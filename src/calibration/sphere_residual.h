@@ -1,0 +1,108 @@
+// The sphere-radius residual as a Ceres autodiff cost functor.
+//
+// Residual (method.md M3, M4), for a batch of points of one head orientation:
+//
+//   e_i = | s_i + A(theta) p_i + offset - c | - (R + r)
+//
+// A(theta) comes from the core's templated model (core/probe_model.h): the
+// one implementation of the transform builder, also used by apply, the
+// simulator and firmware. The geometric (orthogonal-distance) residual is
+// chosen over the algebraic |.|^2 - (R + r)^2 because its noise is the
+// measurement noise itself, so the covariance at the solution is the
+// Cramer-Rao form sigma^2 (J^T J)^-1 (physics.md P2).
+//
+// Points are batched (up to kMaxBatch per residual block) so that Ceres
+// handles hundreds, not hundreds of thousands, of blocks; with a robust loss
+// the batch is one point, because Ceres applies the loss per block.
+#ifndef PROBECAL_SRC_CALIBRATION_SPHERE_RESIDUAL_H_
+#define PROBECAL_SRC_CALIBRATION_SPHERE_RESIDUAL_H_
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+
+#include "probecal/core/probe_model.h"
+
+namespace probecal::internal {
+
+template <typename Model, bool kHasOffset>
+class SphereRadiusResidual {
+ public:
+  static constexpr int kMaxBatch = 64;
+
+  SphereRadiusResidual(const Eigen::Vector3d* scale_in_machine,
+                       const Eigen::Vector3d* deflection_in_probe, int count,
+                       double sphere_radius)
+      : scale_(scale_in_machine),
+        deflection_(deflection_in_probe),
+        count_(count),
+        sphere_radius_(sphere_radius) {}
+
+  template <typename T>
+  bool operator()(const T* model_parameters, const T* center,
+                  const T* tip_radius, T* residuals) const {
+    static_assert(!kHasOffset, "reference orientation: no offset block");
+    return Evaluate(model_parameters, center, tip_radius,
+                    static_cast<const T*>(nullptr), residuals);
+  }
+
+  template <typename T>
+  bool operator()(const T* model_parameters, const T* center,
+                  const T* tip_radius, const T* offset, T* residuals) const {
+    static_assert(kHasOffset, "orientation k >= 1: offset block");
+    return Evaluate(model_parameters, center, tip_radius, offset, residuals);
+  }
+
+  // Autodiff cost function for `count` points starting at the pointers.
+  static ceres::CostFunction* Create(const Eigen::Vector3d* scale_in_machine,
+                                     const Eigen::Vector3d* deflection_in_probe,
+                                     int count, double sphere_radius) {
+    auto* functor = new SphereRadiusResidual(
+        scale_in_machine, deflection_in_probe, count, sphere_radius);
+    if constexpr (kHasOffset) {
+      return new ceres::AutoDiffCostFunction<SphereRadiusResidual,
+                                             ceres::DYNAMIC,
+                                             Model::kNumParameters, 3, 1, 3>(
+          functor, count);
+    } else {
+      return new ceres::AutoDiffCostFunction<SphereRadiusResidual,
+                                             ceres::DYNAMIC,
+                                             Model::kNumParameters, 3, 1>(
+          functor, count);
+    }
+  }
+
+ private:
+  template <typename T>
+  bool Evaluate(const T* model_parameters, const T* center_ptr,
+                const T* tip_radius, const T* offset_ptr,
+                T* residuals) const {
+    core::Matrix3<T> machine_from_probe;
+    if (Model::MatrixFromParameters(model_parameters, &machine_from_probe) !=
+        core::CoreStatus::kOk) {
+      return false;  // e.g. paper5 at Xi ~ 0: Ceres rejects the step.
+    }
+    core::Vector3<T> shift(-center_ptr[0], -center_ptr[1], -center_ptr[2]);
+    if (offset_ptr != nullptr) {
+      shift += core::Vector3<T>(offset_ptr[0], offset_ptr[1], offset_ptr[2]);
+    }
+    const T radius = T(sphere_radius_) + tip_radius[0];
+    using std::sqrt;
+    for (int i = 0; i < count_; ++i) {
+      const core::Vector3<T> v = scale_[i].template cast<T>() + shift +
+                                 machine_from_probe *
+                                     deflection_[i].template cast<T>();
+      residuals[i] = sqrt(v.squaredNorm()) - radius;
+    }
+    return true;
+  }
+
+  const Eigen::Vector3d* scale_;
+  const Eigen::Vector3d* deflection_;
+  int count_;
+  double sphere_radius_;
+};
+
+}  // namespace probecal::internal
+
+#endif  // PROBECAL_SRC_CALIBRATION_SPHERE_RESIDUAL_H_

@@ -1,0 +1,525 @@
+#include "probecal/simulation/simulate.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "test_tolerances.h"
+
+namespace probecal::sim {
+namespace {
+
+using probecal::testing::kRoundingTol;
+using probecal::testing::RoundingTolAt;
+
+constexpr double kUm = 1e-3;  // mm
+constexpr double kPi = 3.14159265358979323846;
+// Statistical tests compare an estimate with its expectation within this many
+// standard deviations of the estimator: with fixed seeds the outcome is
+// deterministic, and 5 sigma leaves room for any other seed (p ~ 6e-7).
+constexpr double kStatSigmas = 5.0;
+
+// Tip centre in the machine frame from a point's readings (method.md M1, M4).
+Eigen::Vector3d Tip(const Truth& truth, const Dataset& data, std::size_t i) {
+  return data.scale_in_machine[i] +
+         truth.machine_from_probe * data.deflection_in_probe[i] +
+         truth.offset_in_machine[data.orientation[i]];
+}
+
+// The method's residual (method.md M3) at the truth.
+double Residual(const Truth& truth, const Dataset& data, std::size_t i) {
+  return (Tip(truth, data, i) - truth.sphere_center).norm() -
+         truth.sphere_radius - truth.tip_radius;
+}
+
+double ResidualRms(const Truth& truth, const Dataset& data) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    sum += std::pow(Residual(truth, data, i), 2);
+  }
+  return std::sqrt(sum / data.size());
+}
+
+bool SameBits(const Dataset& a, const Dataset& b) {
+  return a.scale_in_machine == b.scale_in_machine &&
+         a.deflection_in_probe == b.deflection_in_probe && a.group == b.group &&
+         a.orientation == b.orientation;
+}
+
+// A truth away from every special case: gains, a centre off the origin,
+// three head orientations.
+Truth GeneralTruth() {
+  Truth truth = PaperTruth();
+  truth.machine_from_probe.col(0) *= 1.01;
+  truth.machine_from_probe.col(1) *= 0.98;
+  truth.machine_from_probe(0, 2) += 0.03;
+  truth.sphere_center = Eigen::Vector3d(120.0, -340.0, 55.0);
+  truth.sphere_radius = 12.5;
+  truth.tip_radius = 2.0;
+  truth.offset_in_machine = {Eigen::Vector3d::Zero(),
+                             Eigen::Vector3d(31.0, -7.5, 112.0),
+                             Eigen::Vector3d(-80.25, 44.0, -3.0)};
+  return truth;
+}
+
+ScanPlan GeneralPlan() {
+  ScanPlan plan;
+  plan.points_per_circle = 24;
+  plan.latitude_elevations_deg = {30.0, -45.0};
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  return plan;
+}
+
+// --- Random --------------------------------------------------------------
+
+TEST(RandomTest, EngineIsTheStandardOne) {
+  // The C++ standard fixes the 10000th output of a default-seeded mt19937_64.
+  Random random(std::mt19937_64::default_seed);
+  std::uint64_t x = 0;
+  for (int i = 0; i < 10000; ++i) x = random.Bits();
+  EXPECT_EQ(x, 9981545732273789042ull);
+}
+
+TEST(RandomTest, UniformFromBitsIsExact) {
+  EXPECT_EQ(Random::UniformFromBits(0), 0.0);
+  EXPECT_EQ(Random::UniformFromBits(std::uint64_t{1} << 11), 0x1p-53);
+  EXPECT_EQ(Random::UniformFromBits(~std::uint64_t{0}), 1.0 - 0x1p-53);
+  EXPECT_EQ(Random::UniformFromBits(std::uint64_t{1} << 63), 0.5);
+}
+
+// Pins the normal stream: a change here changes every simulated data set.
+// Values from an independent Python implementation of mt19937_64 and
+// Box-Muller; tolerance: libm's log/sin/cos may differ by an ulp.
+TEST(RandomTest, NormalStreamIsPinned) {
+  Random random(1);
+  const double expected[] = {0.35099249780849107, 0.405290193321616,
+                             1.0859449105047105,  0.14429265930606544,
+                             0.789188776110496,   -0.49143895425895007};
+  for (const double e : expected) {
+    EXPECT_NEAR(random.Normal(), e, kRoundingTol<double>);
+  }
+}
+
+TEST(RandomTest, NormalMoments) {
+  constexpr int kCount = 200000;
+  Random random(42);
+  double sum = 0.0;
+  double sum2 = 0.0;
+  for (int i = 0; i < kCount; ++i) {
+    const double z = random.Normal();
+    sum += z;
+    sum2 += z * z;
+  }
+  const double mean = sum / kCount;
+  const double var = sum2 / kCount;
+  // sd(mean) = 1 / sqrt(n); sd(mean of z^2) = sqrt(2 / n).
+  EXPECT_NEAR(mean, 0.0, kStatSigmas / std::sqrt(kCount));
+  EXPECT_NEAR(var, 1.0, kStatSigmas * std::sqrt(2.0 / kCount));
+}
+
+// --- Simulate: structure --------------------------------------------------
+
+TEST(SimulateTest, SameSeedSameBitsOtherSeedDiffers) {
+  const Truth truth = GeneralTruth();
+  const ScanPlan plan = GeneralPlan();
+  ErrorModel errors = PaperErrors(4, true, 7);
+  errors.path_sigma_mm = errors.touch_sigma_mm = 1 * kUm;
+  Dataset a, b, c;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &a).ok());
+  ASSERT_TRUE(Simulate(truth, plan, errors, &b).ok());
+  EXPECT_TRUE(SameBits(a, b));
+  errors.seed = 8;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &c).ok());
+  ASSERT_EQ(a.size(), c.size());
+  EXPECT_EQ(a.group, c.group);
+  EXPECT_NE(a.scale_in_machine, c.scale_in_machine);
+  EXPECT_NE(a.deflection_in_probe, c.deflection_in_probe);
+}
+
+TEST(SimulateTest, PaperPlanCounts) {
+  Dataset data;
+  ASSERT_TRUE(
+      Simulate(PaperTruth(), PaperPlan(), PaperErrors(1, false, 1), &data)
+          .ok());
+  ASSERT_EQ(data.size(), 384u);  // method.md M8
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    EXPECT_EQ(data.group[i], static_cast<int>(i / 128));
+    EXPECT_EQ(data.orientation[i], 0);
+    EXPECT_NEAR(data.deflection_in_probe[i].norm(), 0.05, kRoundingTol<double>);
+  }
+}
+
+TEST(SimulateTest, GroupsNumberedOrientationCircleDepth) {
+  const Truth truth = GeneralTruth();
+  const ScanPlan plan = GeneralPlan();
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &data).ok());
+  const int nk = truth.NumOrientations();
+  const int nc = plan.NumCircles();
+  const int nd = static_cast<int>(plan.depths_mm.size());
+  ASSERT_EQ(nc, 5);
+  ASSERT_EQ(data.size(),
+            static_cast<std::size_t>(nk * nc * nd * plan.points_per_circle));
+  std::size_t i = 0;
+  for (int k = 0; k < nk; ++k) {
+    for (int c = 0; c < nc; ++c) {
+      for (int d = 0; d < nd; ++d) {
+        for (int j = 0; j < plan.points_per_circle; ++j, ++i) {
+          ASSERT_EQ(data.group[i], (k * nc + c) * nd + d);
+          ASSERT_EQ(data.orientation[i], k);
+          // No errors: the deflection's normal part is the nominal depth.
+          const Eigen::Vector3d n =
+              (Tip(truth, data, i) - truth.sphere_center).normalized();
+          const Eigen::Vector3d deflection =
+              truth.machine_from_probe * data.deflection_in_probe[i];
+          EXPECT_NEAR(deflection.dot(n), plan.depths_mm[d], 1e-14);
+          if (c >= 3) {  // latitude circle at its elevation
+            EXPECT_NEAR(
+                n.z(),
+                std::sin(plan.latitude_elevations_deg[c - 3] * kPi / 180.0),
+                1e-14);
+          }
+        }
+      }
+    }
+  }
+}
+
+// Orientation k repeats the path: same tip centres, scale readings shifted
+// by the offset (method.md M4).
+TEST(SimulateTest, OrientationsRepeatThePath) {
+  const Truth truth = GeneralTruth();
+  ScanPlan plan = GeneralPlan();
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &data).ok());
+  const std::size_t per_orientation = data.size() / truth.NumOrientations();
+  for (std::size_t i = 0; i < per_orientation; ++i) {
+    for (int k = 1; k < truth.NumOrientations(); ++k) {
+      const std::size_t ik = i + k * per_orientation;
+      EXPECT_EQ(data.deflection_in_probe[ik], data.deflection_in_probe[i]);
+      EXPECT_LT((data.scale_in_machine[ik] + truth.offset_in_machine[k] -
+                 data.scale_in_machine[i])
+                    .norm(),
+                RoundingTolAt(500.0));
+    }
+  }
+}
+
+// --- Simulate: the two readings of physics.md P3 -------------------------
+
+// Positioning error only: every point satisfies the model exactly, whatever
+// the error's size. Tolerance: rounding at the coordinates' magnitude
+// (|c| + R + r + |offset| < 500 mm).
+TEST(SimulateTest, PositioningErrorKeepsDataConsistent) {
+  const Truth truth = GeneralTruth();
+  const ScanPlan plan = GeneralPlan();
+  ErrorModel errors;
+  errors.seed = 3;
+  errors.path_sigma_mm = 0.5;  // large on purpose
+  errors.touch_sigma_mm = 0.005;
+  Dataset data, nominal;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &nominal).ok());
+  ASSERT_EQ(data.size(), nominal.size());
+  double max_shift = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    EXPECT_NEAR(Residual(truth, data, i), 0.0, RoundingTolAt(500.0));
+    max_shift = std::max(max_shift,
+                         (Tip(truth, data, i) - Tip(truth, nominal, i)).norm());
+  }
+  EXPECT_GT(max_shift, 0.5);  // the errors did move the points
+}
+
+TEST(SimulateTest, PaperPositioningReadingIsConsistent) {
+  const Truth truth = PaperTruth();
+  for (const int experiment : {1, 2, 3}) {
+    Dataset data;
+    ASSERT_TRUE(
+        Simulate(truth, PaperPlan(), PaperErrors(experiment, false, 11), &data)
+            .ok());
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      ASSERT_NEAR(Residual(truth, data, i), 0.0, RoundingTolAt(30.0))
+          << "experiment " << experiment << " point " << i;
+    }
+  }
+}
+
+// Measurement noise of sigma per axis shows as a residual RMS of sigma (the
+// residual is n . noise to first order; the second-order term is
+// sigma^2 / (R + r) ~ 1e-10 mm). The RMS estimator's standard deviation is
+// sigma / sqrt(2 N) for N points: tolerance kStatSigmas of it.
+void ExpectNoiseRms(const ErrorModel& errors, double expected_sigma) {
+  const Truth truth = PaperTruth();
+  ScanPlan plan = PaperPlan();
+  plan.points_per_circle = 1024;
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  const double n = static_cast<double>(data.size());
+  EXPECT_NEAR(ResidualRms(truth, data), expected_sigma,
+              kStatSigmas * expected_sigma / std::sqrt(2.0 * n));
+  double mean = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    mean += Residual(truth, data, i) / n;
+  }
+  EXPECT_NEAR(mean, 0.0, kStatSigmas * expected_sigma / std::sqrt(n));
+}
+
+TEST(SimulateTest, ScaleNoiseGivesItsSigma) {
+  ErrorModel errors;
+  errors.seed = 5;
+  errors.scale_noise_mm = 2 * kUm;
+  ExpectNoiseRms(errors, 2 * kUm);
+}
+
+TEST(SimulateTest, ProbeNoiseGivesItsSigma) {
+  ErrorModel errors;  // A is a rotation: sigma per probe axis = per normal
+  errors.seed = 6;
+  errors.probe_noise_mm = 2 * kUm;
+  ExpectNoiseRms(errors, 2 * kUm);
+}
+
+TEST(SimulateTest, FormErrorGivesItsSigma) {
+  ErrorModel errors;
+  errors.seed = 7;
+  errors.form_error_mm = 2 * kUm;
+  ExpectNoiseRms(errors, 2 * kUm);
+}
+
+TEST(SimulateTest, PaperExperimentFourNoise) {
+  // Noise reading: scale, probe and form, independent: sqrt(3) sigma.
+  ExpectNoiseRms(PaperErrors(4, true, 9), std::sqrt(3.0) * 2 * kUm);
+  // Positioning reading: the form error is left (physics.md P3).
+  ExpectNoiseRms(PaperErrors(4, false, 9), 2 * kUm);
+}
+
+// --- Simulate: geometry options ------------------------------------------
+
+// D = d (n - f t): the tangential part is f d against the scan direction
+// t = a x n / |a x n| (a: the circle's axis), and opposite to the travel.
+TEST(SimulateTest, FrictionDeflectsAgainstTheScanDirection) {
+  const Truth truth = PaperTruth();
+  ScanPlan plan = PaperPlan();
+  plan.points_per_circle = 64;
+  plan.latitude_elevations_deg = {40.0};
+  plan.depths_mm = {0.1};
+  plan.friction_ratio = 0.25;
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &data).ok());
+  ASSERT_EQ(data.size(), 4u * 64u);
+  const double d = 0.1;
+  const double f = 0.25;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const int circle = data.group[i];
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(circle < 3 ? circle : 2);
+    const Eigen::Vector3d x = Tip(truth, data, i);
+    const Eigen::Vector3d n = (x - truth.sphere_center).normalized();
+    const Eigen::Vector3d t = axis.cross(n).normalized();
+    const Eigen::Vector3d deflection =
+        truth.machine_from_probe * data.deflection_in_probe[i];
+    EXPECT_NEAR(deflection.dot(n), d, 1e-14);
+    const Eigen::Vector3d tangential = deflection - deflection.dot(n) * n;
+    EXPECT_LT((tangential + f * d * t).norm(), 1e-14) << "point " << i;
+    // The travel to the next point of the circle goes along +t.
+    const std::size_t next = (i % 64 == 63) ? i - 63 : i + 1;
+    EXPECT_LT(tangential.dot(Tip(truth, data, next) - x), 0.0);
+  }
+}
+
+// The stem at -Z with a 30 degree half angle blocks, on the 128-point X and
+// Y great circles, the 21 points within 30 degrees of the south pole
+// (q in (240, 300) and (150, 210) degrees, steps of 2.8125); the equator is
+// clear. The rest are the unblocked run's points, errors included.
+TEST(SimulateTest, StemBlocksTheCone) {
+  const Truth truth = PaperTruth();
+  const ErrorModel errors = PaperErrors(4, true, 21);
+  ScanPlan plan = PaperPlan();
+  Dataset full, blocked;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &full).ok());
+  plan.stem_half_angle_deg = 30.0;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &blocked).ok());
+  EXPECT_EQ(blocked.size(), 384u - 2u * 21u);
+  const double cos_cone = std::cos(30.0 * kPi / 180.0);
+  std::size_t b = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    const Eigen::Vector3d n =
+        (Tip(truth, full, i) - truth.sphere_center).normalized();
+    // Noise tilts n by ~1e-4 rad; the nearest point is 0.9 degree off the
+    // cone's edge.
+    if (n.dot(Eigen::Vector3d(0, 0, -1)) > cos_cone) continue;
+    ASSERT_LT(b, blocked.size());
+    EXPECT_EQ(blocked.scale_in_machine[b], full.scale_in_machine[i]);
+    EXPECT_EQ(blocked.deflection_in_probe[b], full.deflection_in_probe[i]);
+    EXPECT_EQ(blocked.group[b], full.group[i]);
+    ++b;
+  }
+  EXPECT_EQ(b, blocked.size());
+}
+
+// R(n) = R + a Re((n_x + i n_y)^3): a cos(3 q) on the Z great circle,
+// a Re((i cos q)^3) = 0 on the X great circle.
+TEST(SimulateTest, LobingFollowsItsFormula) {
+  const Truth truth = PaperTruth();
+  ErrorModel errors;
+  errors.lobing_amplitude_mm = 1.5 * kUm;
+  errors.lobing_order = 3;
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, PaperPlan(), errors, &data).ok());
+  for (int j = 0; j < 128; ++j) {
+    const double q = 2.0 * kPi * j / 128;
+    EXPECT_NEAR(Residual(truth, data, j), 0.0, RoundingTolAt(30.0));
+    EXPECT_NEAR(Residual(truth, data, 256 + j), 1.5 * kUm * std::cos(3 * q),
+                RoundingTolAt(30.0));
+  }
+}
+
+// --- Validation -----------------------------------------------------------
+
+TEST(SimulateTest, BadOptionsGiveErrors) {
+  std::string error;
+  EXPECT_TRUE(Truth().IsValid(&error));
+  EXPECT_TRUE(ScanPlan().IsValid(&error));
+  EXPECT_TRUE(ErrorModel().IsValid(&error));
+
+  auto bad_truth = [](auto edit) {
+    Truth truth;
+    edit(truth);
+    std::string message;
+    EXPECT_FALSE(truth.IsValid(&message));
+    EXPECT_FALSE(message.empty());
+  };
+  bad_truth([](Truth& t) { t.sphere_radius = 0.0; });
+  bad_truth([](Truth& t) { t.tip_radius = -1.0; });
+  bad_truth([](Truth& t) { t.sphere_center.x() = NAN; });
+  bad_truth([](Truth& t) {
+    t.machine_from_probe.col(2) = t.machine_from_probe.col(0);
+  });
+  bad_truth([](Truth& t) { t.offset_in_machine.clear(); });
+  bad_truth(
+      [](Truth& t) { t.offset_in_machine[0] = Eigen::Vector3d(1, 0, 0); });
+  bad_truth([](Truth& t) {
+    t.offset_in_machine.push_back(Eigen::Vector3d(INFINITY, 0, 0));
+  });
+
+  auto bad_plan = [](auto edit) {
+    ScanPlan plan;
+    edit(plan);
+    std::string message;
+    EXPECT_FALSE(plan.IsValid(&message));
+    EXPECT_FALSE(message.empty());
+  };
+  bad_plan([](ScanPlan& p) { p.points_per_circle = 0; });
+  bad_plan([](ScanPlan& p) { p.great_circles = false; });
+  bad_plan([](ScanPlan& p) { p.latitude_elevations_deg = {90.0}; });
+  bad_plan([](ScanPlan& p) { p.depths_mm.clear(); });
+  bad_plan([](ScanPlan& p) { p.depths_mm = {0.05, 0.0}; });
+  bad_plan([](ScanPlan& p) { p.friction_ratio = -0.1; });
+  bad_plan([](ScanPlan& p) { p.friction_ratio = 1.5; });
+  bad_plan([](ScanPlan& p) { p.stem_direction.setZero(); });
+  bad_plan([](ScanPlan& p) { p.stem_half_angle_deg = 90.0; });
+
+  auto bad_errors = [](auto edit) {
+    ErrorModel errors;
+    edit(errors);
+    std::string message;
+    EXPECT_FALSE(errors.IsValid(&message));
+    EXPECT_FALSE(message.empty());
+  };
+  bad_errors([](ErrorModel& e) { e.path_sigma_mm = -1e-3; });
+  bad_errors([](ErrorModel& e) { e.scale_noise_mm = NAN; });
+  bad_errors([](ErrorModel& e) { e.lobing_amplitude_mm = INFINITY; });
+  bad_errors([](ErrorModel& e) { e.lobing_order = 0; });
+  EXPECT_FALSE(PaperErrors(0, false, 1).IsValid(&error));
+  EXPECT_FALSE(PaperErrors(5, true, 1).IsValid(&error));
+}
+
+TEST(SimulateTest, SimulateRejectsAndLeavesOutputUntouched) {
+  Dataset data;
+  data.Add({1, 2, 3}, {4, 5, 6});
+  auto expect_rejected = [&data](const Truth& truth, const ScanPlan& plan,
+                                 const ErrorModel& errors) {
+    const Status status = Simulate(truth, plan, errors, &data);
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+    EXPECT_FALSE(status.message().empty());
+    EXPECT_EQ(data.size(), 1u);
+  };
+  Truth truth;
+  truth.tip_radius = 0.0;
+  expect_rejected(truth, ScanPlan(), ErrorModel());
+  ScanPlan plan;
+  plan.depths_mm = {5.0};  // not below the 5 mm tip radius
+  expect_rejected(Truth(), plan, ErrorModel());
+  ErrorModel errors;
+  errors.touch_sigma_mm = 0.01;  // 8 sigma above the 0.05 mm depth
+  expect_rejected(Truth(), ScanPlan(), errors);
+  errors = ErrorModel();
+  errors.form_error_mm = 4.0;  // 8 sigma above R = 25
+  expect_rejected(Truth(), ScanPlan(), errors);
+  expect_rejected(Truth(), ScanPlan(), PaperErrors(7, true, 1));
+  plan = ScanPlan();
+  plan.points_per_circle = 1 << 30;  // beyond kMaxSimulatedPoints
+  expect_rejected(Truth(), plan, ErrorModel());
+  EXPECT_EQ(Simulate(Truth(), ScanPlan(), ErrorModel(), nullptr).code(),
+            StatusCode::kInvalidArgument);
+}
+
+// --- The paper's set-up (method.md M8) -------------------------------------
+
+TEST(PaperTest, TruthAxesAreOrthonormal) {
+  const Truth truth = PaperTruth();
+  std::string error;
+  EXPECT_TRUE(truth.IsValid(&error)) << error;
+  const Eigen::Matrix3d& a = truth.machine_from_probe;
+  EXPECT_LT(
+      (a.transpose() * a - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+      kRoundingTol<double>);
+  EXPECT_NEAR(a.determinant(), 1.0, kRoundingTol<double>);
+  // Within the 6-digit print resolution of the paper's axes.
+  EXPECT_LT((a.col(0) - Eigen::Vector3d(0.998062, 0.019898, 0.058962))
+                .cwiseAbs()
+                .maxCoeff(),
+            5e-7);
+  EXPECT_LT((a.col(1) - Eigen::Vector3d(-0.017928, 0.999269, -0.033759))
+                .cwiseAbs()
+                .maxCoeff(),
+            5e-7);
+  EXPECT_EQ(truth.sphere_radius, 25.0);
+  EXPECT_EQ(truth.tip_radius, 5.0);
+  EXPECT_EQ(truth.sphere_center, Eigen::Vector3d::Zero());
+  EXPECT_EQ(truth.NumOrientations(), 1);
+}
+
+TEST(PaperTest, PlanAndErrors) {
+  const ScanPlan plan = PaperPlan();
+  EXPECT_EQ(plan.NumCircles(), 3);
+  EXPECT_EQ(plan.points_per_circle, 128);
+  EXPECT_EQ(plan.depths_mm, std::vector<double>{0.05});
+  EXPECT_EQ(plan.friction_ratio, 0.0);
+
+  const ErrorModel e1 = PaperErrors(1, true, 3);
+  EXPECT_EQ(e1.seed, 3u);
+  EXPECT_EQ(e1.scale_noise_mm + e1.probe_noise_mm + e1.form_error_mm +
+                e1.path_sigma_mm + e1.touch_sigma_mm,
+            0.0);
+  const ErrorModel p4 = PaperErrors(4, false, 3);
+  EXPECT_EQ(p4.path_sigma_mm, 2 * kUm);
+  EXPECT_EQ(p4.touch_sigma_mm, 2 * kUm);
+  EXPECT_EQ(p4.form_error_mm, 2 * kUm);
+  EXPECT_EQ(p4.scale_noise_mm + p4.probe_noise_mm, 0.0);
+  const ErrorModel n3 = PaperErrors(3, true, 3);
+  EXPECT_EQ(n3.scale_noise_mm, 2 * kUm);
+  EXPECT_EQ(n3.probe_noise_mm, 2 * kUm);
+  EXPECT_EQ(n3.form_error_mm + n3.path_sigma_mm + n3.touch_sigma_mm, 0.0);
+  const ErrorModel n2 = PaperErrors(2, true, 3);
+  EXPECT_EQ(n2.scale_noise_mm, 2 * kUm);
+  EXPECT_EQ(n2.probe_noise_mm, 0.0);
+}
+
+}  // namespace
+}  // namespace probecal::sim
