@@ -57,6 +57,15 @@ std::string FormatPoint(const Eigen::Vector3d& p) {
          FormatDouble(p.z()) + ")";
 }
 
+// "caller: " before a message, built only when a message is: a successful
+// fit allocates nothing.
+struct Prefix {
+  const char* caller;
+};
+std::string operator+(const Prefix& prefix, const std::string& message) {
+  return std::string(prefix.caller) + ": " + message;
+}
+
 // Which fit the points are for: it sets what their shape must be.
 enum class FitKind {
   kSphere,           // centre and radius: >= 4 points, not coplanar
@@ -79,7 +88,7 @@ struct Moments {
 // count, finiteness and shape for `kind`; `caller` prefixes messages.
 Status ComputeMoments(const char* caller, const Eigen::Vector3d* points,
                       std::size_t count, FitKind kind, Moments* m) {
-  const std::string prefix = std::string(caller) + ": ";
+  const Prefix prefix{caller};
   const bool fixed_radius = kind != FitKind::kSphere;
   if (points == nullptr && count > 0) {
     return Status::InvalidArgument(prefix + "points is null");
@@ -362,7 +371,7 @@ Status FinishFit(const char* caller, const Eigen::Vector3d* points,
                  std::size_t count, const Eigen::Vector3d& shift,
                  double step_tolerance, const MinimizeSummary& summary,
                  const Eigen::Vector3d& offset, double radius, SphereFit* fit) {
-  const std::string prefix = std::string(caller) + ": ";
+  const Prefix prefix{caller};
   if (summary.outcome == Outcome::kSingular) {
     return Status::NumericalError(
         prefix + "the normal equations are singular (reciprocal condition " +

@@ -20,5 +20,6 @@ function(probecal_add_gtest)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(sim)
 add_subdirectory(package)
 add_subdirectory(cli)

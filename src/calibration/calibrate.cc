@@ -418,7 +418,6 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                                            &params, &problem);
       break;
   }
-  if (options.tip_radius) problem.SetParameterBlockConstant(&params.tip_radius);
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -515,7 +514,6 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
   for (int k = 1; k < num_orientations; ++k) {
     blocks.push_back(params.offsets[k].data());
   }
-  if (options.tip_radius) problem.SetParameterBlockVariable(&params.tip_radius);
   ceres::Problem::EvaluateOptions evaluate_options;
   evaluate_options.parameter_blocks = blocks;
   evaluate_options.apply_loss_function = true;

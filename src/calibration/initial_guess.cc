@@ -10,10 +10,10 @@
 namespace probecal::internal {
 namespace {
 
-// Rounds of the closed-form estimate: each round refits c and r; three rounds
-// bring a probe turned 90 degrees to ~1e-3 of the truth, close enough for the
-// solver (which then converges quadratically).
-constexpr int kClosedFormRounds = 3;
+// Rounds of the closed-form estimate, each refitting c and r: measured on a
+// probe turned 90 degrees (linear model, two depths, friction 0.2), round 3
+// is 3e-2 from the truth and round 8 is 7e-5; O(N) each, so 8 is cheap.
+constexpr int kClosedFormRounds = 8;
 // Eigen-directions of the 9x9 normal matrix weaker than this, relative to the
 // strongest, are left at the previous estimate (the data do not fix them).
 constexpr double kClosedFormRelativeEigenvalue = 1e-10;
@@ -138,32 +138,42 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
   StartValues closed = identity;
   closed.kind = StartKind::kClosedForm;
   for (int round = 0; round < kClosedFormRounds; ++round) {
+    // Unknowns: the change of A (9, row-major) and of k = (R + r)^2, so that
+    // a poor start radius is not absorbed into the gain of A.
+    using Vector10 = Eigen::Matrix<double, 10, 1>;
+    using Matrix10 = Eigen::Matrix<double, 10, 10>;
     const double rho = big_r + closed.tip_radius;
-    Eigen::Matrix<double, 9, 9> normal = Eigen::Matrix<double, 9, 9>::Zero();
-    Eigen::Matrix<double, 9, 1> rhs = Eigen::Matrix<double, 9, 1>::Zero();
+    Matrix10 normal = Matrix10::Zero();
+    Vector10 rhs = Vector10::Zero();
     for (std::size_t i = 0; i < dataset.size(); ++i) {
       const Eigen::Vector3d v = dataset.scale_in_machine[i] +
                                 closed.offsets[dataset.orientation[i]] -
                                 closed.sphere_center;
       const Eigen::Vector3d& p = dataset.deflection_in_probe[i];
       const Eigen::Vector3d ap = closed.machine_from_probe * p;
-      // Row: d(v^T A p)/dA_jk = v_j p_k (row-major A).
-      Eigen::Matrix<double, 9, 1> row;
+      // Row: d(v^T A p)/dA_jk = v_j p_k, and -1/2 for k.
+      Vector10 row;
       for (int j = 0; j < 3; ++j) {
         for (int k = 0; k < 3; ++k) row(3 * j + k) = v(j) * p(k);
       }
+      row(9) = -0.5;
       const double target =
           0.5 * (rho * rho - v.squaredNorm() - ap.squaredNorm());
       const double misfit = target - v.dot(ap);
       normal.noalias() += row * row.transpose();
       rhs += row * misfit;
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(
-        normal);
+    // Scale k's column to the others' size before the eigen-decomposition.
+    const double k_scale =
+        std::sqrt(normal.diagonal().head<9>().mean() / normal(9, 9));
+    normal.col(9) *= k_scale;
+    normal.row(9) *= k_scale;
+    rhs(9) *= k_scale;
+    const Eigen::SelfAdjointEigenSolver<Matrix10> eig(normal);
     const double lambda_max = eig.eigenvalues().maxCoeff();
     if (!(lambda_max > 0.0)) break;
-    Eigen::Matrix<double, 9, 1> delta = Eigen::Matrix<double, 9, 1>::Zero();
-    for (int j = 0; j < 9; ++j) {
+    Vector10 delta = Vector10::Zero();
+    for (int j = 0; j < 10; ++j) {
       const double lambda = eig.eigenvalues()(j);
       if (lambda > kClosedFormRelativeEigenvalue * lambda_max) {
         const auto u = eig.eigenvectors().col(j);
@@ -183,19 +193,28 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
     next.kind = StartKind::kClosedForm;
     closed = next;
   }
-  // paper5 cannot start at (or near) Xi = 0; such a start is not a candidate.
-  bool closed_usable = closed.kind == StartKind::kClosedForm;
-  if (options.model == core::ModelType::kPaper5) {
+  const bool closed_better =
+      closed.sum_squared_residuals < identity.sum_squared_residuals;
+  // paper5 cannot represent a probe whose X axis is (near) perpendicular to
+  // machine X (method.md M2). When the data say the probe is mounted so, no
+  // paper5 solution can be trusted: refuse rather than return a distorted
+  // frame near the singularity.
+  if (options.model == core::ModelType::kPaper5 && closed_better) {
     double params[5];
-    closed_usable = closed_usable &&
-                    core::Paper5Model::ParametersFromMatrix(
-                        closed.machine_from_probe, params) ==
-                        core::CoreStatus::kOk;
+    if (core::Paper5Model::ParametersFromMatrix(closed.machine_from_probe,
+                                                params) ==
+        core::CoreStatus::kSingular) {
+      return Status::InvalidArgument(
+          "the probe's X axis is perpendicular to machine X (start estimate "
+          "X = (" +
+          std::to_string(closed.machine_from_probe(0, 0)) + ", " +
+          std::to_string(closed.machine_from_probe(1, 0)) + ", " +
+          std::to_string(closed.machine_from_probe(2, 0)) +
+          ")): paper5 is singular at Xi = 0 (method.md M2) and cannot "
+          "calibrate this probe; use --model rigid or linear");
+    }
   }
-  *start = closed_usable && closed.sum_squared_residuals <
-                                identity.sum_squared_residuals
-               ? closed
-               : identity;
+  *start = closed_better ? closed : identity;
   return Status::Ok();
 }
 

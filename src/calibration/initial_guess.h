@@ -6,12 +6,13 @@
 //  - identity: the paper's default X = (1,0,0), Y = (0,1,0);
 //  - closed form: with the centre c fixed, the sphere equation
 //      |s - c + A p|^2 = (R + r)^2
-//    is linear in A once |A p|^2 is taken from the previous estimate:
-//      (s - c)^T A p = ((R + r)^2 - |s - c|^2 - |A_prev p|^2) / 2.
+//    is linear in A and k = (R + r)^2 once |A p|^2 is taken from the
+//    previous estimate:
+//      (s - c)^T A p - k / 2 = (-|s - c|^2 - |A_prev p|^2) / 2.
 //    Solved for the change from the previous A in the directions the data
-//    determine (rotation about the normals is invisible on radial data,
-//    physics.md P1, and stays at its previous value), then c and r are refit
-//    from the transformed points; three rounds.
+//    determine (rotation is invisible on radial data, physics.md P1, and
+//    stays at its previous value), then c and r are refit from the
+//    transformed points; eight rounds.
 // Centre, tip radius and head offsets of either start come from geometric
 // sphere fits of the transformed points s + A p.
 #ifndef PROBECAL_SRC_CALIBRATION_INITIAL_GUESS_H_

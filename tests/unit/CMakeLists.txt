@@ -31,3 +31,10 @@ probecal_add_gtest(NAME sphere_fit_test SOURCES sphere_fit_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME simulate_test SOURCES simulate_test.cc
   LABELS unit LIBS probecal::probecal)
+
+# Calibration engine.
+probecal_add_gtest(NAME sphere_residual_test SOURCES sphere_residual_test.cc
+  LABELS unit LIBS probecal::probecal Ceres::ceres)
+target_include_directories(sphere_residual_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+probecal_add_gtest(NAME calibrate_test SOURCES calibrate_test.cc
+  LABELS unit LIBS probecal::probecal)

@@ -71,8 +71,11 @@ struct CalibrationOptions {
   // radius', centre's and offsets' as they are), exceeds this, mm (P4).
   double undetermined_threshold = 1e-3;
   // Directions of the problem whose singular value, relative to the largest
-  // of the column-scaled Jacobian, is below this are rank deficient.
-  double rank_tolerance = 1e-7;
+  // of the column-scaled Jacobian, is below this are rank deficient. Good
+  // scan plans give condition numbers of 10-1000; a frame direction seen 1e6
+  // times more weakly than the tip radius is one that enters only at second
+  // order (physics.md P1), where the linearised covariance means nothing.
+  double rank_tolerance = 1e-6;
   // A point is an outlier when |e_i - median| exceeds outlier_sigmas robust
   // standard deviations (1.4826 MAD) and also outlier_min_residual (mm; keeps
   // rounding-level scatter of exact data from flagging points).

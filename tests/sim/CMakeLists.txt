@@ -1,0 +1,4 @@
+# The simulation suite (label `sim`): the paper's experiments and accuracy
+# against the physical limit. `ctest -L sim` runs it alone.
+probecal_add_gtest(NAME paper_experiments_test SOURCES paper_experiments_test.cc
+  LABELS sim LIBS probecal::probecal)

@@ -1,0 +1,147 @@
+// The paper's experiments 1-4 (method.md M8) under both readings of its
+// errors (physics.md P3), with the Ceres solver from the paper's start value
+// (r = 5.000, X = (1,0,0), Y = (0,1,0)). Prints the paper's value, ours and
+// the truth side by side (Tables 2, 4, 6, 8).
+//
+// Tolerances:
+//  - positioning reading: the data are exactly consistent, so the truth must
+//    come back to solver precision. The frame enters at second order
+//    (physics.md P1), so residual rounding (~3e-15 mm) limits the axes to
+//    ~sqrt(3e-15 / (d^2 / 2(R+r))) / sqrt(N) ~ 1e-7; 1e-6 is the issue's
+//    figure and holds with a factor 5 to spare. The tip radius enters at first
+//    order: 0.1 um (1e-4 mm) is far above its ~1e-12 mm precision.
+//  - measurement-noise reading: nothing to compare with a bound here (that is
+//    the simulation suite's job); the frame must be reported undetermined.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "probecal/calibration/calibration.h"
+#include "probecal/simulation/simulate.h"
+
+namespace probecal {
+namespace {
+
+constexpr double kAxisTol = 1e-6;
+constexpr double kTipRadiusTol = 1e-4;  // mm (0.1 um)
+constexpr std::uint64_t kSeed = 2013;
+
+// The paper's published results (method.md M8 table).
+struct PaperRow {
+  double r;
+  double x[3];
+  double y[3];
+};
+const PaperRow kPaper[5] = {
+    {},
+    {5.000, {0.998062, 0.019898, 0.058963}, {-0.017928, 0.999269, -0.033760}},
+    {5.000, {0.998062, 0.019898, 0.058961}, {-0.017928, 0.999269, -0.033759}},
+    {5.000, {0.998062, 0.019898, 0.058961}, {-0.017928, 0.999269, -0.033759}},
+    {5.000, {0.998062, 0.019898, 0.058961}, {-0.017928, 0.999269, -0.033759}},
+};
+
+CalibrationResult RunExperiment(int experiment, bool noise_reading,
+                                core::ModelType model) {
+  const sim::Truth truth = sim::PaperTruth();
+  Dataset data;
+  const Status sim_status =
+      sim::Simulate(truth, sim::PaperPlan(),
+                    sim::PaperErrors(experiment, noise_reading, kSeed), &data);
+  EXPECT_TRUE(sim_status.ok()) << sim_status.message();
+  CalibrationOptions options;
+  options.model = model;
+  options.sphere_radius = truth.sphere_radius;
+  options.tip_radius = 5.0;
+  options.initial_matrix = Eigen::Matrix3d::Identity();
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  EXPECT_TRUE(status.ok()) << status.message();
+
+  const PaperRow& paper = kPaper[experiment];
+  Eigen::Matrix3d truth_axes;
+  core::UnitAxes<double>(truth.machine_from_probe, &truth_axes);
+  std::printf(
+      "exp %d %-11s %-6s | r: paper %.3f ours %.6f truth %.3f | X: paper "
+      "(%.6f %.6f %.6f) ours (%.6f %.6f %.6f) | Y: paper (%.6f %.6f %.6f) "
+      "ours (%.6f %.6f %.6f) | truth X (%.6f %.6f %.6f) Y (%.6f %.6f %.6f) | "
+      "rms %.2e mm | %s\n",
+      experiment, noise_reading ? "noise" : "positioning",
+      core::ModelName(model), paper.r, result.tip_radius, truth.tip_radius,
+      paper.x[0], paper.x[1], paper.x[2], result.unit_axes(0, 0),
+      result.unit_axes(1, 0), result.unit_axes(2, 0), paper.y[0], paper.y[1],
+      paper.y[2], result.unit_axes(0, 1), result.unit_axes(1, 1),
+      result.unit_axes(2, 1), truth_axes(0, 0), truth_axes(1, 0),
+      truth_axes(2, 0), truth_axes(0, 1), truth_axes(1, 1), truth_axes(2, 1),
+      result.residuals.rms,
+      result.determined ? "determined" : "FRAME/QUANTITIES UNDETERMINED");
+  return result;
+}
+
+double AxisError(const CalibrationResult& result) {
+  Eigen::Matrix3d truth_axes;
+  core::UnitAxes<double>(sim::PaperTruth().machine_from_probe, &truth_axes);
+  return (result.unit_axes - truth_axes).cwiseAbs().maxCoeff();
+}
+
+bool FrameFlagged(const CalibrationResult& result) {
+  for (const Undetermined& u : result.undetermined) {
+    if (u.quantity.rfind("axes.", 0) == 0) return true;
+  }
+  return false;
+}
+
+class PaperPositioning : public ::testing::TestWithParam<int> {};
+
+TEST_P(PaperPositioning, RigidFrameRecoveredToOneMicroradian) {
+  const CalibrationResult result =
+      RunExperiment(GetParam(), false, core::ModelType::kRigid);
+  EXPECT_LE(AxisError(result), kAxisTol);
+  EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
+  // Exact data, but the frame is a second-order direction at the solution:
+  // the covariance cannot vouch for it (physics.md P1, P4).
+  EXPECT_FALSE(result.determined);
+}
+
+TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
+  // paper5's two gains and the tip radius cancel every rotation of radial
+  // single-depth data to second order (docs/results.md): the frame is then
+  // fixed only at fourth order, below double-precision rounding, and must
+  // be reported undetermined however small the residual.
+  const CalibrationResult result =
+      RunExperiment(GetParam(), false, core::ModelType::kPaper5);
+  EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
+  EXPECT_LT(result.residuals.rms, 1e-12);
+  EXPECT_FALSE(result.determined);
+  std::printf("  paper5 axis error %.2e (rigid reaches < %.0e)\n",
+              AxisError(result), kAxisTol);
+}
+
+INSTANTIATE_TEST_SUITE_P(Experiments1to3, PaperPositioning,
+                         ::testing::Values(1, 2, 3));
+
+class PaperNoise : public ::testing::TestWithParam<int> {};
+
+TEST_P(PaperNoise, FrameReportedUndetermined) {
+  for (core::ModelType model : {core::ModelType::kPaper5,
+                                core::ModelType::kRigid,
+                                core::ModelType::kLinear}) {
+    const CalibrationResult result = RunExperiment(GetParam(), true, model);
+    EXPECT_FALSE(result.determined) << core::ModelName(model);
+    EXPECT_TRUE(FrameFlagged(result)) << core::ModelName(model);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Experiments2to4, PaperNoise,
+                         ::testing::Values(2, 3, 4));
+
+TEST(PaperExperiment4, FormErrorIsReported) {
+  // Experiment 4's 2 um sphere error is form error: measurement noise in
+  // either reading (physics.md P3). Report what it gives, whatever it is.
+  const CalibrationResult result =
+      RunExperiment(4, false, core::ModelType::kRigid);
+  EXPECT_GT(result.residuals.rms, 1e-3);  // ~2 um of form error remains
+  EXPECT_FALSE(result.determined);
+}
+
+}  // namespace
+}  // namespace probecal

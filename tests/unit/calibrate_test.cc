@@ -1,0 +1,357 @@
+// The calibration engine (method.md M1-M4, physics.md P1-P4): noise-free
+// recovery over seeded random truths, noisy recovery against the reported
+// standard deviations, identifiability flags, robust loss and outliers, and
+// every bad input rejected before solving.
+#include "probecal/calibration/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "probecal/core/probe_model.h"
+#include "probecal/simulation/simulate.h"
+
+namespace probecal {
+namespace {
+
+// Exact data: residuals are computed to ~2 eps |x| ~ 2e-13 mm (coordinates up
+// to ~500 mm); a parameter is then known to that times the condition number
+// (10-1000 for these plans) over its effect on a point (0.05-0.3 mm for frame
+// entries, 1 for lengths). 1e-9 holds with a factor >10 to spare.
+constexpr double kExactMatrixTol = 1e-9;  // matrix entries, unit axes
+constexpr double kExactLengthTol = 1e-9;  // mm: tip radius, centre, offsets
+// Noisy data: an estimate differs from the truth by its sd times a normal
+// draw; 5 sd fails by chance with p ~ 6e-7 per quantity.
+constexpr double kSdMultiple = 5.0;
+
+// A plan that determines every unknown of the linear model (physics.md P1):
+// great circles plus latitude circles, two depths, tangential deflection.
+sim::ScanPlan ObservablePlan(int points_per_circle = 36) {
+  sim::ScanPlan plan;
+  plan.points_per_circle = points_per_circle;
+  plan.latitude_elevations_deg = {30.0, 60.0};
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  plan.stem_half_angle_deg = 30.0;
+  return plan;
+}
+
+Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> normal;
+  double q[4] = {normal(rng), normal(rng), normal(rng), normal(rng)};
+  Eigen::Matrix3d r;
+  EXPECT_EQ(core::RigidModel::MatrixFromParameters(q, &r), core::CoreStatus::kOk);
+  return r;
+}
+
+Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan,
+                      const sim::ErrorModel& errors) {
+  Dataset data;
+  const Status status = sim::Simulate(truth, plan, errors, &data);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return data;
+}
+
+double MaxAbs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
+
+struct RecoveryCase {
+  core::ModelType model;
+  int orientations;
+};
+
+class NoiseFreeRecovery : public ::testing::TestWithParam<RecoveryCase> {};
+
+TEST_P(NoiseFreeRecovery, RandomTruths) {
+  const RecoveryCase c = GetParam();
+  std::mt19937_64 rng(1000 + static_cast<int>(c.model) * 10 + c.orientations);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    sim::Truth truth;
+    truth.sphere_radius = 5.0 + 45.0 * (0.5 + 0.5 * u(rng));  // 5..50 mm
+    truth.tip_radius = 0.5 + 4.5 * (0.5 + 0.5 * u(rng));
+    truth.sphere_center = Eigen::Vector3d(400 * u(rng), 400 * u(rng),
+                                          -300 + 200 * u(rng));
+    Eigen::Matrix3d a = RandomRotation(rng);
+    if (c.model == core::ModelType::kLinear) {
+      // Gains within 5% and cross-talk within 1%.
+      Eigen::Matrix3d g = Eigen::Matrix3d::Identity();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) g(i, j) += (i == j ? 0.05 : 0.01) * u(rng);
+      }
+      a = a * g;
+    }
+    truth.machine_from_probe = a;
+    truth.offset_in_machine.assign(1, Eigen::Vector3d::Zero());
+    for (int k = 1; k < c.orientations; ++k) {
+      truth.offset_in_machine.push_back(
+          Eigen::Vector3d(20 * u(rng), 20 * u(rng), 50 * u(rng)));
+    }
+    sim::ErrorModel errors;
+    errors.seed = 77 + trial;
+    errors.path_sigma_mm = 0.002;   // positioning error: data stay exact
+    errors.touch_sigma_mm = 0.002;
+    const Dataset data = SimulateOrDie(truth, ObservablePlan(), errors);
+
+    CalibrationOptions options;
+    options.model = c.model;
+    options.sphere_radius = truth.sphere_radius;
+    CalibrationResult result;
+    const Status status = Calibrate(data, options, &result);
+    ASSERT_TRUE(status.ok()) << status.message();
+    SCOPED_TRACE("trial " + std::to_string(trial) + ", start " +
+                 StartKindName(result.summary.start));
+    EXPECT_LE(MaxAbs(result.machine_from_probe - a), kExactMatrixTol);
+    EXPECT_NEAR(result.tip_radius, truth.tip_radius, kExactLengthTol);
+    EXPECT_LE(MaxAbs(result.sphere_center - truth.sphere_center),
+              kExactLengthTol);
+    for (int k = 1; k < c.orientations; ++k) {
+      EXPECT_LE(MaxAbs(result.offsets[k] - truth.offset_in_machine[k]),
+                kExactLengthTol);
+    }
+    EXPECT_LT(result.residuals.rms, 1e-12);
+    EXPECT_TRUE(result.determined);
+    EXPECT_EQ(result.rank, result.num_unknowns);
+    EXPECT_TRUE(result.outliers.empty());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models, NoiseFreeRecovery,
+    ::testing::Values(RecoveryCase{core::ModelType::kRigid, 1},
+                      RecoveryCase{core::ModelType::kRigid, 3},
+                      RecoveryCase{core::ModelType::kLinear, 1},
+                      RecoveryCase{core::ModelType::kLinear, 3}),
+    [](const ::testing::TestParamInfo<RecoveryCase>& info) {
+      return std::string(core::ModelName(info.param.model)) + "_" +
+             std::to_string(info.param.orientations) + "orientations";
+    });
+
+TEST(Calibrate, Paper5RecoversAFrameNearTheMachineAxes) {
+  sim::Truth truth = sim::PaperTruth();
+  truth.sphere_center = Eigen::Vector3d(250, -120, -380);
+  const Dataset data = SimulateOrDie(truth, ObservablePlan(), {});
+  CalibrationOptions options;
+  options.model = core::ModelType::kPaper5;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
+  EXPECT_LE(MaxAbs(result.machine_from_probe - truth.machine_from_probe),
+            kExactMatrixTol);
+  EXPECT_NEAR(result.tip_radius, truth.tip_radius, kExactLengthTol);
+  EXPECT_TRUE(result.determined);
+}
+
+TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
+  // A probe on an articulating head turned 90 degrees: X -> machine Y.
+  sim::Truth truth;
+  truth.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  truth.sphere_center = Eigen::Vector3d(100, 200, -300);
+  const Dataset data = SimulateOrDie(truth, ObservablePlan(), {});
+  for (core::ModelType model : {core::ModelType::kRigid, core::ModelType::kLinear}) {
+    CalibrationOptions options;
+    options.model = model;
+    options.sphere_radius = truth.sphere_radius;
+    CalibrationResult result;
+    ASSERT_TRUE(Calibrate(data, options, &result).ok()) << core::ModelName(model);
+    EXPECT_EQ(result.summary.start, StartKind::kClosedForm);
+    EXPECT_LE(MaxAbs(result.machine_from_probe - truth.machine_from_probe),
+              kExactMatrixTol)
+        << core::ModelName(model);
+  }
+  // paper5 cannot represent it (Xi = 0, method.md M2) and says so.
+  CalibrationOptions options;
+  options.model = core::ModelType::kPaper5;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("Xi = 0"), std::string::npos)
+      << status.message();
+  EXPECT_NE(status.message().find("rigid or linear"), std::string::npos);
+}
+
+TEST(Calibrate, NoisyEstimatesAgreeWithTheirStandardDeviations) {
+  sim::Truth truth = sim::PaperTruth();
+  truth.machine_from_probe *= 1.01;
+  truth.sphere_center = Eigen::Vector3d(-50, 80, -200);
+  sim::ErrorModel errors;
+  errors.seed = 5;
+  errors.scale_noise_mm = 0.5e-3;
+  errors.probe_noise_mm = 0.2e-3;
+  const Dataset data = SimulateOrDie(truth, ObservablePlan(96), errors);
+  CalibrationOptions options;
+  options.model = core::ModelType::kLinear;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
+  EXPECT_TRUE(result.determined);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_GT(result.matrix_sd(i, j), 0.0);
+      EXPECT_NEAR(result.machine_from_probe(i, j),
+                  truth.machine_from_probe(i, j),
+                  kSdMultiple * result.matrix_sd(i, j));
+    }
+    EXPECT_NEAR(result.sphere_center(i), truth.sphere_center(i),
+                kSdMultiple * result.sphere_center_sd(i));
+  }
+  EXPECT_NEAR(result.tip_radius, truth.tip_radius,
+              kSdMultiple * result.tip_radius_sd);
+  // The residual sigma estimates the noise projected on the normal:
+  // sqrt(0.5^2 + 0.2^2) um within 10% (N ~ 1000 points: 2.2% rms).
+  EXPECT_NEAR(result.residual_sigma, std::hypot(0.5e-3, 0.2e-3),
+              0.1 * std::hypot(0.5e-3, 0.2e-3));
+}
+
+TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
+  // physics.md P3, second reading: radial deflection, 2 um random noise.
+  const sim::Truth truth = sim::PaperTruth();
+  const Dataset data = SimulateOrDie(truth, sim::PaperPlan(),
+                                     sim::PaperErrors(2, true, 3));
+  for (core::ModelType model : {core::ModelType::kPaper5,
+                                core::ModelType::kRigid,
+                                core::ModelType::kLinear}) {
+    CalibrationOptions options;
+    options.model = model;
+    options.sphere_radius = 25.0;
+    options.tip_radius = 5.0;
+    options.initial_matrix = Eigen::Matrix3d::Identity();
+    CalibrationResult result;
+    ASSERT_TRUE(Calibrate(data, options, &result).ok()) << core::ModelName(model);
+    EXPECT_FALSE(result.determined) << core::ModelName(model);
+    bool frame_flagged = false;
+    for (const Undetermined& u : result.undetermined) {
+      frame_flagged |= u.quantity.rfind("axes.", 0) == 0;
+    }
+    EXPECT_TRUE(frame_flagged) << core::ModelName(model);
+  }
+}
+
+TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
+  sim::Truth truth = sim::PaperTruth();
+  sim::ErrorModel errors;
+  errors.seed = 9;
+  errors.scale_noise_mm = 0.2e-3;
+  Dataset data = SimulateOrDie(truth, ObservablePlan(), errors);
+  // Five gross errors of 50 um (dust on the sphere) along the normal.
+  const std::size_t bad[] = {3, 50, 101, 222, 300};
+  for (std::size_t i : bad) {
+    const Eigen::Vector3d n =
+        (data.scale_in_machine[i] - truth.sphere_center).normalized();
+    data.scale_in_machine[i] += 0.05 * n;
+  }
+  CalibrationOptions options;
+  options.model = core::ModelType::kLinear;
+  options.sphere_radius = truth.sphere_radius;
+  options.loss = LossType::kHuber;
+  options.loss_scale = 1e-3;
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
+  ASSERT_EQ(result.outliers.size(), 5u);
+  for (int j = 0; j < 5; ++j) EXPECT_EQ(result.outliers[j], bad[j]);
+  EXPECT_NEAR(result.tip_radius, truth.tip_radius,
+              kSdMultiple * result.tip_radius_sd);
+  // Without the robust loss the same outliers are still listed.
+  options.loss = LossType::kNone;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
+  EXPECT_EQ(result.outliers.size(), 5u);
+}
+
+// --- Bad input, rejected before solving. ----------------------------------
+
+Dataset GoodData() {
+  return SimulateOrDie(sim::PaperTruth(), ObservablePlan(12), {});
+}
+
+void ExpectInvalid(const Dataset& data, const CalibrationOptions& options,
+                   const std::string& fragment) {
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << status.message();
+  EXPECT_NE(status.message().find(fragment), std::string::npos)
+      << "message: " << status.message() << "\nexpected: " << fragment;
+}
+
+CalibrationOptions Options() {
+  CalibrationOptions options;
+  options.sphere_radius = 25.0;
+  return options;
+}
+
+TEST(CalibrateBadInput, SphereRadiusMissingOrNotPositive) {
+  CalibrationOptions options;
+  ExpectInvalid(GoodData(), options, "sphere radius");
+  options.sphere_radius = -1.0;
+  ExpectInvalid(GoodData(), options, "sphere radius");
+}
+
+TEST(CalibrateBadInput, FewerPointsThanUnknowns) {
+  Dataset data = GoodData();
+  Dataset few;
+  for (int i = 0; i < 13; ++i) {
+    few.Add(data.scale_in_machine[i * 7], data.deflection_in_probe[i * 7]);
+  }
+  ExpectInvalid(few, Options(), "13 points cannot determine the 13 unknowns");
+  CalibrationOptions rigid = Options();
+  rigid.model = core::ModelType::kRigid;
+  few.scale_in_machine.resize(7);
+  few.deflection_in_probe.resize(7);
+  few.group.resize(7);
+  few.orientation.resize(7);
+  ExpectInvalid(few, rigid, "7 points cannot determine the 7 unknowns");
+}
+
+TEST(CalibrateBadInput, OrientationWithNoPoints) {
+  Dataset data = GoodData();
+  for (std::size_t i = 0; i < data.size(); i += 2) data.orientation[i] = 2;
+  ExpectInvalid(data, Options(), "orientation 1 has 0 points");
+}
+
+TEST(CalibrateBadInput, AllDeflectionsNearZero) {
+  Dataset data = GoodData();
+  for (auto& p : data.deflection_in_probe) p *= 1e-4;
+  ExpectInvalid(data, Options(), "all deflections are below 0.1 um");
+}
+
+TEST(CalibrateBadInput, CoincidentPoints) {
+  Dataset data;
+  for (int i = 0; i < 50; ++i) {
+    data.Add(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.05, 0, 0));
+  }
+  ExpectInvalid(data, Options(), "all points coincide");
+}
+
+TEST(CalibrateBadInput, CoplanarPoints) {
+  // One great circle only.
+  sim::ScanPlan plan = ObservablePlan(64);
+  plan.great_circles = false;
+  plan.latitude_elevations_deg = {0.0};
+  const Dataset data = SimulateOrDie(sim::PaperTruth(), plan, {});
+  ExpectInvalid(data, Options(), "coplanar");
+}
+
+TEST(CalibrateBadInput, NonFiniteNumbers) {
+  Dataset data = GoodData();
+  data.deflection_in_probe[5](1) = std::numeric_limits<double>::quiet_NaN();
+  ExpectInvalid(data, Options(), "point 5 has a non-finite value");
+  CalibrationOptions options = Options();
+  options.initial_matrix = Eigen::Matrix3d::Identity();
+  (*options.initial_matrix)(1, 1) = std::numeric_limits<double>::infinity();
+  ExpectInvalid(GoodData(), options, "initial matrix has a non-finite entry");
+}
+
+TEST(CalibrateBadInput, BadOptions) {
+  CalibrationOptions options = Options();
+  options.tip_radius = -2.0;
+  ExpectInvalid(GoodData(), options, "tip radius");
+  options = Options();
+  options.initial_matrix = Eigen::Matrix3d::Zero();
+  ExpectInvalid(GoodData(), options, "initial matrix is singular");
+  options = Options();
+  options.loss_scale = 0.0;
+  ExpectInvalid(GoodData(), options, "loss scale");
+}
+
+}  // namespace
+}  // namespace probecal
