@@ -82,6 +82,9 @@ struct Moments {
   Eigen::Matrix3d scatter;   // sum (y - mean_y)(y - mean_y)^T / n
   Eigen::Vector3d mean_q_y;  // sum |y|^2 y / n
   double mean_q = 0.0;       // sum |y|^2 / n
+  // The scatter's eigen-decomposition, eigenvalues ascending.
+  Eigen::Vector3d eigenvalues;
+  Eigen::Matrix3d eigenvectors;
 };
 
 // Two passes: validation, sum and scale; then the centred moments. Checks
@@ -139,6 +142,12 @@ Status ComputeMoments(const char* caller, const Eigen::Vector3d* points,
   m->mean_q_y = sum_q_y / n;
   m->mean_q = sum_q / n;
 
+  if (!m->scatter.allFinite() || !std::isfinite(m->mean_q)) {
+    return Status::InvalidArgument(
+        prefix + "the points' squared distances from their mean overflow " +
+        "(largest coordinate " + FormatDouble(scale) + " mm)");
+  }
+
   // Shape, from the scatter's eigenvalues l3 <= l2 <= l1 (ascending here).
   const double rms_spread = std::sqrt(std::max(m->scatter.trace(), 0.0));
   if (!(rms_spread > kSphereFitMinAbsoluteSpread * scale)) {
@@ -147,9 +156,15 @@ Status ComputeMoments(const char* caller, const Eigen::Vector3d* points,
         FormatDouble(rms_spread) + " mm, is below sqrt(epsilon) times their " +
         "largest coordinate (" + FormatDouble(scale) + " mm)");
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(m->scatter,
-                                                       Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d l = eigen.eigenvalues().cwiseMax(0.0);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(m->scatter);
+  if (eigen.info() != Eigen::Success) {
+    return Status::NumericalError(prefix +
+                                  "the eigen-decomposition of the points' "
+                                  "scatter did not converge");
+  }
+  m->eigenvalues = eigen.eigenvalues();
+  m->eigenvectors = eigen.eigenvectors();
+  const Eigen::Vector3d l = m->eigenvalues.cwiseMax(0.0);
   const double across_line = std::sqrt(l(1) / l(2));
   if (!(across_line > kSphereFitMinRelativeSpread)) {
     return Status::InvalidArgument(
@@ -186,15 +201,13 @@ Status ComputeMoments(const char* caller, const Eigen::Vector3d* points,
 // definite (ComputeMoments checked its smallest eigenvalue).
 Status SolveAlgebraic(const char* caller, const Moments& m,
                       Eigen::Vector3d* offset, double* radius) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(m.scatter);
   const Eigen::Vector3d rhs = 0.5 * (m.mean_q_y - m.mean_q * m.mean_y);
-  const Eigen::Matrix3d& v = eigen.eigenvectors();
+  const Eigen::Matrix3d& v = m.eigenvectors;
   const Eigen::Vector3d c =
-      v * (v.transpose() * rhs).cwiseQuotient(eigen.eigenvalues());
+      v * (v.transpose() * rhs).cwiseQuotient(m.eigenvalues);
   // rho^2 = d + |c'|^2 = mean |y - c'|^2 > 0.
   const double rho2 = m.mean_q - 2.0 * m.mean_y.dot(c) + c.squaredNorm();
-  if (eigen.info() != Eigen::Success || !c.allFinite() ||
-      !std::isfinite(rho2) || !(rho2 > 0.0)) {
+  if (!c.allFinite() || !std::isfinite(rho2) || !(rho2 > 0.0)) {
     return Status::NumericalError(std::string(caller) +
                                   ": the algebraic sphere fit failed");
   }

@@ -466,12 +466,29 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
       !std::isfinite(params.tip_radius)) {
     summary.termination = TerminationType::kFailure;
   }
+  // A solve can also end in a non-physical optimum: every tip centre
+  // collapsed onto the centre (R + r -> 0, huge gains) fits radial data with
+  // a small residual. That is a failure, never a calibration.
+  if (summary.IsSolutionUsable() &&
+      (!(params.tip_radius > 0.0) || !internal::IsPlausibleProbeMatrix(a))) {
+    summary.termination = TerminationType::kFailure;
+    summary.message =
+        "the solver reached a non-physical optimum (tip radius " +
+        Format("%.6g", params.tip_radius) +
+        " mm, probe gains " + Format("%.3g", a.col(0).norm()) + ", " +
+        Format("%.3g", a.col(1).norm()) + ", " +
+        Format("%.3g", a.col(2).norm()) +
+        "); give --tip-radius and --initial-matrix start values, or scan "
+        "with more than one deflection depth";
+  }
   if (!summary.IsSolutionUsable()) {
     summary.seconds = std::chrono::duration<double>(
                           std::chrono::steady_clock::now() - t0)
                           .count();
-    *result = std::move(out);
-    return Status::NumericalError("the solver failed: " + summary.message);
+    Status failed =
+        Status::NumericalError("the solver failed: " + summary.message);
+    *result = std::move(out);  // `summary` refers into `out`: read it first.
+    return failed;
   }
   out.machine_from_probe = a;
   out.tip_radius = params.tip_radius;

@@ -32,6 +32,14 @@ std::vector<Eigen::Vector3d> TipCentres(const Dataset& dataset,
 
 }  // namespace
 
+bool IsPlausibleProbeMatrix(const Eigen::Matrix3d& machine_from_probe) {
+  for (int j = 0; j < 3; ++j) {
+    const double gain = machine_from_probe.col(j).norm();
+    if (!(gain >= kMinPlausibleGain && gain <= kMaxPlausibleGain)) return false;
+  }
+  return true;
+}
+
 Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
                               const Eigen::Matrix3d& machine_from_probe,
                               double sphere_radius,
@@ -184,12 +192,15 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
     for (int j = 0; j < 3; ++j) {
       for (int k = 0; k < 3; ++k) a(j, k) += delta(3 * j + k);
     }
-    if (!a.allFinite()) break;
+    if (!a.allFinite() || !IsPlausibleProbeMatrix(a)) break;
     StartValues next;
     status = FitCentreRadiusOffsets(dataset, num_orientations,
                                     ProjectToModel(options.model, a), big_r,
                                     options.tip_radius, &next);
-    if (!status.ok()) break;
+    // On radial data the linearised equation is also solved exactly by the
+    // collapse A = -(R + r - d)/d I, k = 0 (every tip centre at c): such a
+    // round is no estimate, and the previous one is kept.
+    if (!status.ok() || !(next.tip_radius > 0.0)) break;
     next.kind = StartKind::kClosedForm;
     closed = next;
   }

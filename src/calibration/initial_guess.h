@@ -49,6 +49,13 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
                           const CalibrationOptions& options,
                           StartValues* start);
 
+// Probe readings are in mm (dataset.h), so each probe axis' gain |A e_j| is
+// near 1; a matrix whose gains lie outside [1/5, 5] is a numerical artefact
+// (e.g. the collapse of all tip centres onto the sphere centre), not a probe.
+inline constexpr double kMinPlausibleGain = 0.2;
+inline constexpr double kMaxPlausibleGain = 5.0;
+bool IsPlausibleProbeMatrix(const Eigen::Matrix3d& machine_from_probe);
+
 // Nearest matrix of the model's form (rigid: nearest rotation; paper5: X and Y
 // from the first two columns, Y made orthogonal to X, Z = X x Y).
 Eigen::Matrix3d ProjectToModel(core::ModelType model,

@@ -43,3 +43,63 @@ probecal_cli_test(NAME inspect_missing_column CODE 2
   ARGS inspect ${bad}/missing_column.csv STDERR "missing_column.csv:1:.*pz")
 probecal_cli_test(NAME inspect_binary CODE 2 ARGS inspect ${bad}/binary.csv
   STDERR "binary.csv:[0-9]+:[0-9]+:")
+
+# --- calibrate ---------------------------------------------------------------
+set(out ${CMAKE_CURRENT_BINARY_DIR})
+add_executable(write_paper_data tools/write_paper_data.cc)
+target_link_libraries(write_paper_data PRIVATE probecal::probecal)
+add_test(NAME cli.fixture_paper_data
+  COMMAND write_paper_data ${out})
+set_tests_properties(cli.fixture_paper_data PROPERTIES
+  LABELS cli FIXTURES_SETUP paper_data)
+
+probecal_cli_test(NAME calibrate_sample CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --json ${out}/sample_cal.json
+  STDOUT "determined +yes")
+probecal_cli_test(NAME calibrate_sample_strict CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --strict)
+probecal_cli_test(NAME calibrate_paper_noise CODE 0
+  ARGS calibrate ${out}/paper_exp2_noise.csv --sphere-radius 25 --model paper5
+       --tip-radius 5 --initial-matrix 1,0,0,0,1,0,0,0,1
+  STDOUT "WARNING: [0-9]+ quantities are NOT DETERMINED.*axes")
+probecal_cli_test(NAME calibrate_paper_noise_strict CODE 4
+  ARGS calibrate ${out}/paper_exp2_noise.csv --sphere-radius 25 --strict
+       --model rigid --json ${out}/strict.json
+  STDERR "--strict")
+# The linear model on single-depth radial data: gain and tip radius slide
+# together (physics.md P1) to a non-physical optimum; a failure, exit 3, and
+# no JSON written.
+probecal_cli_test(NAME calibrate_paper_noise_linear_fails CODE 3
+  ARGS calibrate ${out}/paper_exp2_noise.csv --sphere-radius 25
+       --json ${out}/failed.json
+  STDERR "non-physical optimum" NO_FILE ${out}/failed.json)
+set_tests_properties(cli.calibrate_paper_noise cli.calibrate_paper_noise_strict
+  cli.calibrate_paper_noise_linear_fails
+  PROPERTIES FIXTURES_REQUIRED paper_data)
+probecal_cli_test(NAME calibrate_missing_radius CODE 2
+  ARGS calibrate ${data}/sample.csv STDERR "sphere-radius")
+probecal_cli_test(NAME calibrate_negative_radius CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius -3 STDERR "sphere-radius")
+probecal_cli_test(NAME calibrate_bad_model CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --model quadratic
+  STDERR "model")
+probecal_cli_test(NAME calibrate_bad_matrix CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --initial-matrix 1,0,0,0,1
+  STDERR "--initial-matrix: expected ',' after entry 5")
+probecal_cli_test(NAME calibrate_bad_file CODE 2
+  ARGS calibrate ${bad}/bad_value.csv --sphere-radius 25
+  STDERR "bad_value.csv:4:5:")
+probecal_cli_test(NAME calibrate_too_few_points CODE 2
+  ARGS calibrate ${bad}/bad_value.csv --sphere-radius 25
+  STDERR "bad_value.csv")
+probecal_cli_test(NAME calibrate_json_unwritable CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25
+       --json ${out}/no_such_dir/cal.json
+  STDERR "no_such_dir" NO_FILE ${out}/no_such_dir/cal.json)
+
+# The JSON a calibration writes has every documented key.
+add_test(NAME cli.calibrate_json_keys
+  COMMAND ${CMAKE_COMMAND} -DJSON=${out}/sample_cal.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
+set_tests_properties(cli.calibrate_json_keys PROPERTIES LABELS cli
+  DEPENDS cli.calibrate_sample)

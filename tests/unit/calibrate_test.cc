@@ -218,7 +218,14 @@ TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
     options.tip_radius = 5.0;
     options.initial_matrix = Eigen::Matrix3d::Identity();
     CalibrationResult result;
-    ASSERT_TRUE(Calibrate(data, options, &result).ok()) << core::ModelName(model);
+    const Status status = Calibrate(data, options, &result);
+    if (!status.ok()) {
+      // The linear model's gain and tip radius slide together on one depth
+      // (physics.md P1); ending at a non-physical optimum is a failure.
+      EXPECT_EQ(status.code(), StatusCode::kNumericalError);
+      EXPECT_NE(status.message().find("non-physical"), std::string::npos);
+      continue;
+    }
     EXPECT_FALSE(result.determined) << core::ModelName(model);
     bool frame_flagged = false;
     for (const Undetermined& u : result.undetermined) {

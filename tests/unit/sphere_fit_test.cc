@@ -531,6 +531,12 @@ TEST(SphereFitBadInputTest, CoincidentPoints) {
   ExpectAllFail(points, "coincide");
 }
 
+TEST(SphereFitBadInputTest, OverflowingCoordinates) {
+  auto points = GoodPoints();
+  for (auto& p : points) p *= 1e160;  // finite, but |p|^2 is not
+  ExpectAllFail(points, "overflow");
+}
+
 TEST(SphereFitBadInputTest, CollinearPoints) {
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < 20; ++i) {
