@@ -505,11 +505,13 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
   const double rho = out.sphere_radius + out.tip_radius;
   double sum2 = 0.0, lo = 0.0, hi = 0.0, max_abs = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d x =
-        core::TipInMachine(a, dataset.scale_in_machine[i],
-                           dataset.deflection_in_probe[i]) +
-        out.offsets[dataset.orientation[i]];
-    const double e = (x - out.sphere_center).norm() - rho;
+    // Same order of operations as the cost functor (s - c first).
+    const Eigen::Vector3d x_from_center = core::TipInMachine(
+        a,
+        dataset.scale_in_machine[i] +
+            (out.offsets[dataset.orientation[i]] - out.sphere_center),
+        dataset.deflection_in_probe[i]);
+    const double e = x_from_center.norm() - rho;
     out.point_residuals[i] = e;
     sum2 += e * e;
     lo = i == 0 ? e : std::min(lo, e);

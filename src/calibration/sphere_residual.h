@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "probecal/core/apply.h"
 #include "probecal/core/probe_model.h"
 
 namespace probecal::internal {
@@ -89,9 +90,13 @@ class SphereRadiusResidual {
     const T radius = T(sphere_radius_) + tip_radius[0];
     using std::sqrt;
     for (int i = 0; i < count_; ++i) {
-      const core::Vector3<T> v = scale_[i].template cast<T>() + shift +
-                                 machine_from_probe *
-                                     deflection_[i].template cast<T>();
+      // Tip centre relative to the sphere centre. s - c is formed first: s
+      // and c are both far from the origin (metres, on a large machine) and
+      // nearly cancel exactly, so only the small remainder carries rounding.
+      const core::Vector3<T> v =
+          core::TipInMachine(machine_from_probe,
+                             scale_[i].template cast<T>() + shift,
+                             deflection_[i].template cast<T>());
       residuals[i] = sqrt(v.squaredNorm()) - radius;
     }
     return true;
