@@ -13,6 +13,7 @@ endif()
 option(PROBECAL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(PROBECAL_BUILD_APPS "Build the probecal command-line tool" ON)
 option(PROBECAL_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
+option(PROBECAL_BUILD_BENCHMARKS "Build the benchmark suite (bench/)" OFF)
 option(PROBECAL_USE_CCACHE "Use ccache when it is installed" ON)
 
 if(PROBECAL_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -65,8 +66,11 @@ add_library(probecal
   src/calibration/calibrate.cc
   src/calibration/initial_guess.cc
   src/calibration/report.cc
+  src/calibration/progressive.cc
+  src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
   src/io/matrix_text.cc
+  src/optimizers/simplex_ga.cc
 )
 add_library(probecal::probecal ALIAS probecal)
 set_target_properties(probecal PROPERTIES EXPORT_NAME probecal
@@ -82,6 +86,10 @@ target_compile_options(probecal PRIVATE
 
 if(PROBECAL_BUILD_APPS)
   add_subdirectory(apps/probecal)
+endif()
+
+if(PROBECAL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()
 
 if(PROBECAL_INSTALL)

@@ -26,6 +26,19 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
   sub->add_option("--model", o->model, "Probe model")
       ->check(CLI::IsMember({"paper5", "rigid", "linear"}))
       ->default_str("linear");
+  sub->add_option("--solver", o->solver,
+                  "Minimiser: Levenberg-Marquardt (ceres) or the paper's "
+                  "hybrid Nelder-Mead/GA (simplex-ga)")
+      ->check(CLI::IsMember({"ceres", "simplex-ga"}))
+      ->default_str("ceres");
+  sub->add_option("--progressive", o->progressive,
+                  "Progressive-subset driver: none, paper (first 2^j points "
+                  "of each group) or spread (spread over each group)")
+      ->check(CLI::IsMember({"none", "paper", "spread"}))
+      ->default_str("none");
+  sub->add_option("--seed", o->seed,
+                  "Seed of the simplex-ga solver's genetic step")
+      ->default_str("1");
   sub->add_option("--tip-radius", o->tip_radius,
                   "Tip radius start value, mm (default: from a sphere fit)")
       ->check(CLI::PositiveNumber);
@@ -55,6 +68,8 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       "  probecal calibrate data/sample.csv --sphere-radius 25\n"
       "  probecal calibrate scan.csv --sphere-radius 12.7 --model rigid "
       "--json cal.json --strict\n"
+      "  probecal calibrate scan.csv --sphere-radius 25 --solver simplex-ga "
+      "--progressive spread\n"
       "Exit codes: 0 calibrated (undetermined quantities are reported, not "
       "fatal), 2 bad usage or bad input, 3 the solver failed, 4 with --strict "
       "something is undetermined.");
@@ -64,11 +79,16 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
 int RunCalibrate(const CalibrateOptions& o) {
   CalibrationOptions options;
   if (!ParseModelType(o.model, &options.model) ||
-      !ParseLossType(o.loss, &options.loss)) {
-    std::fprintf(stderr, "probecal calibrate: bad --model or --loss\n");
+      !ParseLossType(o.loss, &options.loss) ||
+      !ParseSolverType(o.solver, &options.solver) ||
+      !ParseProgressiveOrder(o.progressive, &options.progressive)) {
+    std::fprintf(stderr,
+                 "probecal calibrate: bad --model, --loss, --solver or "
+                 "--progressive\n");
     return kExitBadInput;
   }
   options.sphere_radius = o.sphere_radius;
+  options.simplex_ga.seed = o.seed;
   options.tip_radius = o.tip_radius;
   options.loss_scale = o.loss_scale;
   options.undetermined_threshold = o.undetermined_threshold;

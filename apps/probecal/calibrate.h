@@ -2,6 +2,7 @@
 #ifndef PROBECAL_APPS_PROBECAL_CALIBRATE_H_
 #define PROBECAL_APPS_PROBECAL_CALIBRATE_H_
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -16,6 +17,9 @@ struct CalibrateOptions {
   std::string data_path;
   double sphere_radius = 0.0;
   std::string model = "linear";
+  std::string solver = "ceres";
+  std::string progressive = "none";
+  std::uint64_t seed = 1;
   std::optional<double> tip_radius;
   std::string initial_matrix;  // "a11,a12,...,a33"
   std::string loss = "none";

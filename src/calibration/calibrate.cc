@@ -13,6 +13,8 @@
 #include <string>
 
 #include "calibration/initial_guess.h"
+#include "calibration/progressive.h"
+#include "calibration/simplex_ga_solver.h"
 #include "calibration/sphere_residual.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/apply.h"
@@ -167,6 +169,46 @@ bool ParseModelType(const std::string& name, core::ModelType* model) {
   return false;
 }
 
+bool ParseSolverType(const std::string& name, SolverType* solver) {
+  if (name == "ceres") {
+    *solver = SolverType::kCeres;
+  } else if (name == "simplex-ga") {
+    *solver = SolverType::kSimplexGa;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* SolverTypeName(SolverType solver) {
+  return solver == SolverType::kCeres ? "ceres" : "simplex-ga";
+}
+
+bool ParseProgressiveOrder(const std::string& name, ProgressiveOrder* order) {
+  if (name == "none") {
+    *order = ProgressiveOrder::kNone;
+  } else if (name == "paper") {
+    *order = ProgressiveOrder::kPaper;
+  } else if (name == "spread") {
+    *order = ProgressiveOrder::kSpread;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* ProgressiveOrderName(ProgressiveOrder order) {
+  switch (order) {
+    case ProgressiveOrder::kNone:
+      return "none";
+    case ProgressiveOrder::kPaper:
+      return "paper";
+    case ProgressiveOrder::kSpread:
+      return "spread";
+  }
+  return "unknown";
+}
+
 const char* StartKindName(StartKind start) {
   switch (start) {
     case StartKind::kIdentity:
@@ -218,6 +260,13 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("tolerances must be non-negative");
   }
   if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (solver == SolverType::kSimplexGa && loss != LossType::kNone) {
+    return fail("a robust loss is available with the ceres solver only");
+  }
+  std::string simplex_error;
+  if (solver == SolverType::kSimplexGa && !simplex_ga.IsValid(&simplex_error)) {
+    return fail("simplex-ga options: " + simplex_error);
+  }
   if (!(undetermined_threshold > 0.0)) {
     return fail("undetermined threshold must be positive (mm)");
   }
@@ -342,8 +391,19 @@ Status ValidateCalibrationInput(const Dataset& dataset,
 
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result) {
-  Status status = ValidateCalibrationInput(dataset, options);
+  const Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
+  if (options.progressive != ProgressiveOrder::kNone) {
+    return internal::CalibrateProgressive(dataset, options, result);
+  }
+  return internal::CalibrateOnce(dataset, options, result);
+}
+
+namespace internal {
+
+Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
+                     CalibrationResult* result) {
+  Status status;
   const auto t0 = std::chrono::steady_clock::now();
   const int num_orientations = NumOrientations(dataset);
   const std::size_t n = dataset.size();
@@ -419,37 +479,62 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
       break;
   }
 
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.num_threads = options.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &problem, &ceres_summary);
-
   CalibrationResult out;
   SolverSummary& summary = out.summary;
-  summary.solver = "ceres";
   summary.start = start.kind;
-  summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
-  summary.evaluations = ceres_summary.num_residual_evaluations;
-  summary.initial_cost = ceres_summary.initial_cost;
-  summary.final_cost = ceres_summary.final_cost;
-  summary.message = ceres_summary.message;
-  summary.ceres_report = ceres_summary.FullReport();
-  switch (ceres_summary.termination_type) {
-    case ceres::CONVERGENCE:
-      summary.termination = TerminationType::kConvergence;
-      break;
-    case ceres::NO_CONVERGENCE:
-      summary.termination = TerminationType::kNoConvergence;
-      break;
-    default:
-      summary.termination = TerminationType::kFailure;
-      break;
+  if (options.solver == SolverType::kSimplexGa) {
+    // The paper's hybrid (method.md M7) over the frame parameters; centre,
+    // tip radius and offsets follow from sphere fits of each trial frame.
+    internal::FrameSolution solution;
+    solution.model_parameters.assign(
+        params.model, params.model + core::NumParameters(options.model));
+    solution.sphere_center = start.sphere_center;
+    solution.tip_radius = start.tip_radius;
+    solution.offsets = start.offsets;
+    status = internal::SolveSimplexGa(dataset, num_orientations, options,
+                                      &solution, &summary);
+    if (!status.ok()) return status;
+    std::copy(solution.model_parameters.begin(),
+              solution.model_parameters.end(), params.model);
+    for (int j = 0; j < 3; ++j) params.center[j] = solution.sphere_center(j);
+    params.tip_radius = solution.tip_radius;
+    for (int k = 1; k < num_orientations; ++k) {
+      for (int j = 0; j < 3; ++j) params.offsets[k][j] = solution.offsets[k](j);
+    }
+    double cost = 0.0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr,
+                     nullptr, nullptr);
+    summary.final_cost = cost;
+  } else {
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.max_num_iterations = options.max_iterations;
+    solver_options.function_tolerance = options.function_tolerance;
+    solver_options.gradient_tolerance = options.gradient_tolerance;
+    solver_options.parameter_tolerance = options.parameter_tolerance;
+    solver_options.num_threads = options.num_threads;
+    solver_options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary ceres_summary;
+    ceres::Solve(solver_options, &problem, &ceres_summary);
+    summary.solver = "ceres";
+    summary.iterations =
+        static_cast<int>(ceres_summary.iterations.size()) - 1;
+    summary.evaluations = ceres_summary.num_residual_evaluations;
+    summary.initial_cost = ceres_summary.initial_cost;
+    summary.final_cost = ceres_summary.final_cost;
+    summary.message = ceres_summary.message;
+    summary.ceres_report = ceres_summary.FullReport();
+    switch (ceres_summary.termination_type) {
+      case ceres::CONVERGENCE:
+        summary.termination = TerminationType::kConvergence;
+        break;
+      case ceres::NO_CONVERGENCE:
+        summary.termination = TerminationType::kNoConvergence;
+        break;
+      default:
+        summary.termination = TerminationType::kFailure;
+        break;
+    }
   }
 
   // The solution, through the core.
@@ -462,7 +547,7 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
       core::MatrixFromParameters(options.model, params.model, &a) ==
           core::CoreStatus::kOk &&
       core::UnitAxes(a, &out.unit_axes) == core::CoreStatus::kOk;
-  if (!frame_ok || !std::isfinite(ceres_summary.final_cost) ||
+  if (!frame_ok || !std::isfinite(summary.final_cost) ||
       !std::isfinite(params.tip_radius)) {
     summary.termination = TerminationType::kFailure;
   }
@@ -699,4 +784,5 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
   return Status::Ok();
 }
 
+}  // namespace internal
 }  // namespace probecal

@@ -72,6 +72,17 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
          r.max_deflection);
   Append(&out, "determined     %s\n", r.determined ? "yes" : "NO");
   Append(&out, "solver         %s\n", r.summary.BriefReport().c_str());
+  if (!r.summary.stages.empty()) {
+    Append(&out, "progressive    %s, %zu stages\n", r.summary.progressive.c_str(),
+           r.summary.stages.size());
+    for (const StageSummary& st : r.summary.stages) {
+      Append(&out,
+             "  %7zu points  %5d iterations  %7d evaluations  %8.3f ms  cost "
+             "%.6g\n",
+             st.points, st.iterations, st.evaluations, st.seconds * 1e3,
+             st.cost);
+    }
+  }
   return out;
 }
 

@@ -44,6 +44,14 @@ std::string CalibrationToJson(const CalibrationResult& r) {
     undetermined_detail.push_back(
         json{{"quantity", u.quantity}, {"reason", u.reason}});
   }
+  json stages = json::array();
+  for (const StageSummary& st : r.summary.stages) {
+    stages.push_back(json{{"points", st.points},
+                          {"iterations", st.iterations},
+                          {"evaluations", st.evaluations},
+                          {"seconds", Number(st.seconds)},
+                          {"cost", Number(st.cost)}});
+  }
   json doc = {
       {"format", "probecal-calibration"},
       {"version", 1},
@@ -78,6 +86,8 @@ std::string CalibrationToJson(const CalibrationResult& r) {
       {"outliers", r.outliers},
       {"solver",
        {{"name", r.summary.solver},
+        {"progressive", r.summary.progressive},
+        {"stages", stages},
         {"start", StartKindName(r.summary.start)},
         {"iterations", r.summary.iterations},
         {"evaluations", r.summary.evaluations},

@@ -103,3 +103,21 @@ add_test(NAME cli.calibrate_json_keys
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
 set_tests_properties(cli.calibrate_json_keys PROPERTIES LABELS cli
   DEPENDS cli.calibrate_sample)
+
+# The hybrid solver with the progressive driver, end to end.
+probecal_cli_test(NAME calibrate_simplex_progressive CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --model rigid
+       --solver simplex-ga --progressive spread --json ${out}/sga.json
+  STDOUT "simplex-ga.*progressive +spread, [0-9]+ stages")
+probecal_cli_test(NAME calibrate_bad_solver CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --solver newton
+  STDERR "solver")
+probecal_cli_test(NAME calibrate_simplex_with_loss CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --solver simplex-ga
+       --loss huber
+  STDERR "robust loss is available with the ceres solver only")
+add_test(NAME cli.calibrate_json_stages
+  COMMAND ${CMAKE_COMMAND} -DJSON=${out}/sga.json -DEXPECT_STAGES=ON
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
+set_tests_properties(cli.calibrate_json_stages PROPERTIES LABELS cli
+  DEPENDS cli.calibrate_simplex_progressive)

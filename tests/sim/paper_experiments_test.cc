@@ -42,7 +42,8 @@ const PaperRow kPaper[5] = {
 
 CalibrationResult RunExperiment(int experiment, bool noise_reading,
                                 core::ModelType model,
-                                Status* status_out = nullptr) {
+                                Status* status_out = nullptr,
+                                SolverType solver = SolverType::kCeres) {
   const sim::Truth truth = sim::PaperTruth();
   Dataset data;
   const Status sim_status =
@@ -54,6 +55,7 @@ CalibrationResult RunExperiment(int experiment, bool noise_reading,
   options.sphere_radius = truth.sphere_radius;
   options.tip_radius = 5.0;
   options.initial_matrix = Eigen::Matrix3d::Identity();
+  options.solver = solver;
   CalibrationResult result;
   const Status status = Calibrate(data, options, &result);
   if (status_out != nullptr) {
@@ -71,12 +73,12 @@ CalibrationResult RunExperiment(int experiment, bool noise_reading,
   Eigen::Matrix3d truth_axes;
   core::UnitAxes<double>(truth.machine_from_probe, &truth_axes);
   std::printf(
-      "exp %d %-11s %-6s | r: paper %.3f ours %.6f truth %.3f | X: paper "
+      "exp %d %-11s %-6s %-10s | r: paper %.3f ours %.6f truth %.3f | X: paper "
       "(%.6f %.6f %.6f) ours (%.6f %.6f %.6f) | Y: paper (%.6f %.6f %.6f) "
       "ours (%.6f %.6f %.6f) | truth X (%.6f %.6f %.6f) Y (%.6f %.6f %.6f) | "
       "rms %.2e mm | %s\n",
       experiment, noise_reading ? "noise" : "positioning",
-      core::ModelName(model), paper.r, result.tip_radius, truth.tip_radius,
+      core::ModelName(model), SolverTypeName(solver), paper.r, result.tip_radius, truth.tip_radius,
       paper.x[0], paper.x[1], paper.x[2], result.unit_axes(0, 0),
       result.unit_axes(1, 0), result.unit_axes(2, 0), paper.y[0], paper.y[1],
       paper.y[2], result.unit_axes(0, 1), result.unit_axes(1, 1),
@@ -124,6 +126,24 @@ TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
   EXPECT_FALSE(result.determined);
   std::printf("  paper5 axis error %.2e (rigid reaches < %.0e)\n",
               AxisError(result), kAxisTol);
+}
+
+TEST_P(PaperPositioning, HybridReachesTheCeresOptimum) {
+  // method.md M7 as a calibration solver: the same optimum as Ceres, unit
+  // vectors within 1e-6 of the truth and of Ceres' answer; the covariance
+  // machinery is the same, so the same quantities are flagged.
+  const CalibrationResult ceres =
+      RunExperiment(GetParam(), false, core::ModelType::kRigid);
+  const CalibrationResult hybrid =
+      RunExperiment(GetParam(), false, core::ModelType::kRigid, nullptr,
+                    SolverType::kSimplexGa);
+  EXPECT_EQ(hybrid.summary.solver, "simplex-ga");
+  EXPECT_LE(AxisError(hybrid), kAxisTol);
+  EXPECT_LE((hybrid.unit_axes - ceres.unit_axes).cwiseAbs().maxCoeff(),
+            kAxisTol);
+  EXPECT_NEAR(hybrid.tip_radius, 5.0, kTipRadiusTol);
+  EXPECT_EQ(hybrid.determined, ceres.determined);
+  EXPECT_EQ(hybrid.rank, ceres.rank);
 }
 
 INSTANTIATE_TEST_SUITE_P(Experiments1to3, PaperPositioning,

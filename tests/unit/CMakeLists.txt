@@ -38,3 +38,10 @@ probecal_add_gtest(NAME sphere_residual_test SOURCES sphere_residual_test.cc
 target_include_directories(sphere_residual_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME calibrate_test SOURCES calibrate_test.cc
   LABELS unit LIBS probecal::probecal)
+
+# Optimizers.
+probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME progressive_test SOURCES progressive_test.cc
+  LABELS unit LIBS probecal::probecal)
+target_include_directories(progressive_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

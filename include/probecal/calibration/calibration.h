@@ -21,6 +21,7 @@
 
 #include "probecal/core/probe_model.h"
 #include "probecal/dataset.h"
+#include "probecal/optimizers/simplex_ga.h"
 #include "probecal/status.h"
 
 namespace probecal {
@@ -32,6 +33,26 @@ bool ParseLossType(const std::string& name, LossType* loss);
 const char* LossTypeName(LossType loss);
 // Parses "paper5" | "rigid" | "linear"; false on anything else.
 bool ParseModelType(const std::string& name, core::ModelType* model);
+
+// Which minimiser solves the problem.
+enum class SolverType {
+  kCeres,      // Levenberg-Marquardt on all unknowns, autodiff Jacobians.
+  kSimplexGa,  // The paper's hybrid Nelder-Mead / GA over the frame
+               // parameters (method.md M7); centre, tip radius and offsets
+               // from sphere fits of each trial frame.
+};
+bool ParseSolverType(const std::string& name, SolverType* solver);
+const char* SolverTypeName(SolverType solver);
+
+// The progressive-subset driver (method.md M6): stage j uses 2^j points of
+// each group, seeded by the previous stage; the last stage uses all points.
+enum class ProgressiveOrder {
+  kNone,    // One solve on all points.
+  kPaper,   // The first 2^j points of each group, literally as M6.
+  kSpread,  // Each stage spread evenly over its group (bit-reversed order).
+};
+bool ParseProgressiveOrder(const std::string& name, ProgressiveOrder* order);
+const char* ProgressiveOrderName(ProgressiveOrder order);
 
 // Where the solve starts from (reported in the summary).
 enum class StartKind {
@@ -45,6 +66,11 @@ const char* StartKindName(StartKind start);
 struct CalibrationOptions {
   // The frame model (method.md M2 for paper5).
   core::ModelType model = core::ModelType::kLinear;
+  SolverType solver = SolverType::kCeres;
+  ProgressiveOrder progressive = ProgressiveOrder::kNone;
+  // The hybrid solver's own options (its step L is set per model by the
+  // calibration: see src/calibration/simplex_ga_solver.h).
+  SimplexGaOptions simplex_ga;
   // Certified radius R of the reference sphere, mm. Required (> 0).
   double sphere_radius = 0.0;
   // Start value of the tip radius, mm; unset: from a sphere fit of the data.
@@ -95,8 +121,19 @@ struct ResidualStatistics {
 enum class TerminationType { kConvergence, kNoConvergence, kFailure };
 const char* TerminationTypeName(TerminationType type);
 
+// One stage of the progressive driver.
+struct StageSummary {
+  std::size_t points = 0;
+  int iterations = -1;   // Ceres iterations, or hybrid restarts
+  int evaluations = -1;  // residual / objective evaluations
+  double seconds = -1.0;
+  double cost = -1.0;  // final 1/2 sum e_i^2 of the stage, mm^2
+};
+
 struct SolverSummary {
   std::string solver = "ceres";
+  std::string progressive = "none";
+  std::vector<StageSummary> stages;  // empty without the progressive driver
   StartKind start = StartKind::kIdentity;
   TerminationType termination = TerminationType::kFailure;
   std::string message;

@@ -10,7 +10,9 @@
 //  "identifiability": {"unknowns", "rank", "condition_number",
 //                      "residual_sigma", "max_deflection"},
 //  "determined": bool, "undetermined": [strings], "outliers": [indices],
-//  "solver": {"name", "start", "iterations", "evaluations", "seconds",
+//  "solver": {"name", "progressive", "stages": [{"points", "iterations",
+//             "evaluations", "seconds", "cost"}], "start", "iterations",
+//             "evaluations", "seconds",
 //             "termination", "message", "initial_cost", "final_cost"}}
 #ifndef PROBECAL_IO_CALIBRATION_JSON_H_
 #define PROBECAL_IO_CALIBRATION_JSON_H_

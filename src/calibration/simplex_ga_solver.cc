@@ -1,0 +1,175 @@
+#include "calibration/simplex_ga_solver.h"
+
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "probecal/core/probe_model.h"
+#include "probecal/optimizers/simplex_ga.h"
+#include "probecal/sphere_fit.h"
+
+namespace probecal::internal {
+namespace {
+
+constexpr double kFrameStep = 0.01;  // L: ~0.6 degree, 1% gain
+// Joint sphere refinement: Gauss-Newton iterations and the step (mm) below
+// which it has converged (far below any residual of interest).
+constexpr int kJointIterations = 20;
+constexpr double kJointStepTolerance = 1e-15;
+
+// Quaternion (w, x, y, z) product a * b.
+void QuaternionProduct(const double* a, const double* b, double* out) {
+  out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+  out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+  out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+  out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+// Model parameters from the search variables.
+void ModelFromSearch(core::ModelType model, const double* start,
+                     const double* v, double* params) {
+  if (model == core::ModelType::kRigid) {
+    const double angle = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    double dq[4] = {1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]};
+    if (angle > 0.0) {
+      const double s = std::sin(0.5 * angle) / angle;
+      dq[0] = std::cos(0.5 * angle);
+      dq[1] = s * v[0];
+      dq[2] = s * v[1];
+      dq[3] = s * v[2];
+    }
+    QuaternionProduct(start, dq, params);
+    return;
+  }
+  for (int i = 0; i < core::NumParameters(model); ++i) params[i] = v[i];
+}
+
+}  // namespace
+
+double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
+                          const Eigen::Matrix3d& a, double sphere_radius,
+                          FrameSolution* solution) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const std::size_t n = dataset.size();
+  std::vector<std::vector<Eigen::Vector3d>> points(num_orientations);
+  for (std::size_t i = 0; i < n; ++i) {
+    points[dataset.orientation[i]].push_back(
+        dataset.scale_in_machine[i] + a * dataset.deflection_in_probe[i]);
+  }
+  std::vector<Eigen::Vector3d> centers(num_orientations);
+  double rho = 0.0;
+  SphereFitOptions fit_options;
+  for (int k = 0; k < num_orientations; ++k) {
+    SphereFit fit;
+    if (!FitSphere(points[k], fit_options, &fit).ok()) return kInf;
+    centers[k] = fit.center;
+    rho += fit.radius * static_cast<double>(points[k].size());
+  }
+  rho /= static_cast<double>(n);
+  if (num_orientations > 1) {
+    // Joint Gauss-Newton: unknowns c_0 .. c_{K-1}, rho; residual
+    // |x_i - c_k| - rho, Jacobian (-u_i at block k, -1).
+    const int m = 3 * num_orientations + 1;
+    for (int it = 0; it < kJointIterations; ++it) {
+      Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(m, m);
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
+      for (int k = 0; k < num_orientations; ++k) {
+        for (const Eigen::Vector3d& x : points[k]) {
+          const Eigen::Vector3d d = x - centers[k];
+          const double dist = d.norm();
+          const Eigen::Vector3d u = d / dist;
+          const double e = dist - rho;
+          // J row: [-u^T at 3k, -1 at m-1]; normal += J^T J, rhs -= J^T e.
+          normal.block<3, 3>(3 * k, 3 * k) += u * u.transpose();
+          normal.block<3, 1>(3 * k, m - 1) += u;
+          normal.block<1, 3>(m - 1, 3 * k) += u.transpose();
+          normal(m - 1, m - 1) += 1.0;
+          rhs.segment<3>(3 * k) += u * e;
+          rhs(m - 1) += e;
+        }
+      }
+      const Eigen::VectorXd step = normal.ldlt().solve(rhs);
+      if (!step.allFinite()) return kInf;
+      for (int k = 0; k < num_orientations; ++k) {
+        centers[k] += step.segment<3>(3 * k);
+      }
+      rho += step(m - 1);
+      if (step.cwiseAbs().maxCoeff() < kJointStepTolerance) break;
+    }
+  }
+  long double ssr = 0.0L;
+  for (int k = 0; k < num_orientations; ++k) {
+    for (const Eigen::Vector3d& x : points[k]) {
+      const long double dx = static_cast<long double>(x(0)) - centers[k](0);
+      const long double dy = static_cast<long double>(x(1)) - centers[k](1);
+      const long double dz = static_cast<long double>(x(2)) - centers[k](2);
+      const long double e = std::sqrt(dx * dx + dy * dy + dz * dz) - rho;
+      ssr += e * e;
+    }
+  }
+  solution->sphere_center = centers[0];
+  solution->tip_radius = rho - sphere_radius;
+  solution->offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    solution->offsets[k] = centers[0] - centers[k];
+  }
+  return std::isfinite(static_cast<double>(ssr)) ? static_cast<double>(ssr)
+                                                 : kInf;
+}
+
+Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
+                      const CalibrationOptions& options,
+                      FrameSolution* solution, SolverSummary* summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const core::ModelType model = options.model;
+  const std::vector<double> start = solution->model_parameters;
+  const int n = model == core::ModelType::kRigid ? 3
+                                                 : core::NumParameters(model);
+  std::vector<double> x(n, 0.0);
+  if (model != core::ModelType::kRigid) x = start;
+  const std::vector<double> step(n, kFrameStep);
+
+  double params[core::kMaxModelParameters];
+  FrameSolution trial;
+  auto objective = [&](const double* v) -> double {
+    ModelFromSearch(model, start.data(), v, params);
+    Eigen::Matrix3d a;
+    if (core::MatrixFromParameters(model, params, &a) !=
+        core::CoreStatus::kOk) {
+      return std::numeric_limits<double>::infinity();
+    }
+    // 1/2 sum e^2, the same cost Ceres reports.
+    return 0.5 * FitSpheresForFrame(dataset, num_orientations, a,
+                                    options.sphere_radius, &trial);
+  };
+  summary->solver = "simplex-ga";
+  summary->initial_cost = objective(x.data());
+  SimplexGaSummary ga;
+  const Status status = MinimizeSimplexGa(objective, n, step.data(),
+                                          options.simplex_ga, x.data(), &ga);
+  summary->seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  summary->iterations = ga.restarts;
+  summary->evaluations = ga.evaluations;
+  summary->message = ga.message;
+  if (!status.ok()) {
+    return Status(status.code(), "simplex-ga: " + status.message());
+  }
+  summary->termination = ga.IsSolutionUsable() ? TerminationType::kConvergence
+                                               : TerminationType::kFailure;
+  ModelFromSearch(model, start.data(), x.data(), params);
+  solution->model_parameters.assign(params, params + core::NumParameters(model));
+  Eigen::Matrix3d a;
+  if (core::MatrixFromParameters(model, params, &a) != core::CoreStatus::kOk) {
+    summary->termination = TerminationType::kFailure;
+    return Status::Ok();  // Reported through the summary.
+  }
+  summary->final_cost = 0.5 * FitSpheresForFrame(dataset, num_orientations, a,
+                                                  options.sphere_radius,
+                                                  solution);
+  return Status::Ok();
+}
+
+}  // namespace probecal::internal

@@ -1,0 +1,48 @@
+// The hybrid simplex/GA optimizer as a calibration solver (method.md M7).
+//
+// As in the paper it searches only the frame parameters; for each trial frame
+// A the tip centres x_i = s_i + A p_i are fitted with spheres (one centre per
+// head orientation, one common radius R + r: the joint geometric least
+// squares), so the objective is the sum of squared residuals minimised over
+// everything else. Search variables and steps L per model:
+//   paper5  (Xi, Xj, Xk, Yj, Yk), L = 0.01 each;
+//   rigid   a rotation vector w about the start, A = A0 exp([w]x), L = 0.01 rad
+//           (3 variables: the quaternion's norm is no search direction);
+//   linear  the nine entries of A, L = 0.01.
+// The objective is accumulated in long double: near the optimum the frame
+// enters at second order (physics.md P1), the cost at fourth, and double
+// rounding of the sum would hide the last decades from a method that only
+// compares values.
+#ifndef PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
+#define PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "probecal/calibration/calibration.h"
+
+namespace probecal::internal {
+
+struct FrameSolution {
+  std::vector<double> model_parameters;  // the model's own parameters
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
+  double tip_radius = 0.0;
+  std::vector<Eigen::Vector3d> offsets;  // [0] = 0
+};
+
+// Fits the spheres for a fixed frame: centres per orientation and a common
+// radius by Gauss-Newton from per-orientation free fits. Returns the sum of
+// squared residuals, or +inf when the points cannot be fitted.
+double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
+                          const Eigen::Matrix3d& machine_from_probe,
+                          double sphere_radius, FrameSolution* solution);
+
+// `solution` holds the start (model parameters, and the sphere values as a
+// fallback) on input and the optimum on output.
+Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
+                      const CalibrationOptions& options,
+                      FrameSolution* solution, SolverSummary* summary);
+
+}  // namespace probecal::internal
+
+#endif  // PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
