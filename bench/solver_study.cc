@@ -69,9 +69,9 @@ Run Calibrate(const Dataset& data, const sim::Truth& truth,
     CalibrationResult result;
     const auto t0 = std::chrono::steady_clock::now();
     const probecal::Status status = probecal::Calibrate(data, options, &result);
-    times.push_back(std::chrono::duration<double>(
-                        std::chrono::steady_clock::now() - t0)
-                        .count());
+    times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count());
     run.ok = status.ok();
     if (!run.ok) return run;
     run.evaluations = result.summary.evaluations;
@@ -85,9 +85,8 @@ Run Calibrate(const Dataset& data, const sim::Truth& truth,
   return run;
 }
 
-void SpeedTable(const char* title, const Dataset& data,
-                const sim::Truth& truth, core::ModelType model,
-                bool paper_start, int repeats) {
+void SpeedTable(const char* title, const Dataset& data, const sim::Truth& truth,
+                core::ModelType model, bool paper_start, int repeats) {
   std::printf("\n### %s (%zu points, model %s)\n\n", title, data.size(),
               core::ModelName(model));
   std::printf(
@@ -103,7 +102,10 @@ void SpeedTable(const char* title, const Dataset& data,
       options.tip_radius = 5.0;
       options.initial_matrix = Eigen::Matrix3d::Identity();
     }
-    const Run run = Calibrate(data, truth, options, repeats);
+    // The hybrid takes seconds on large sets: one timed run is enough there.
+    const int runs =
+        c.solver == SolverType::kSimplexGa && data.size() > 1000 ? 1 : repeats;
+    const Run run = Calibrate(data, truth, options, runs);
     if (!run.ok) {
       std::printf("| %s | failed | | | | |\n", c.name);
       continue;
@@ -133,7 +135,8 @@ void StartTable(int seeds) {
       "Truth: a random rotation (rigid model), plan with two depths, 20%% "
       "friction and latitude circles, positioning error only; start: the "
       "truth turned by the angle about a random axis.\n\n");
-  std::printf("| solver / driver | 30 deg | 90 deg | 180 deg |\n|---|---|---|---|\n");
+  std::printf(
+      "| solver / driver | 30 deg | 90 deg | 180 deg |\n|---|---|---|---|\n");
   const double angles[3] = {30, 90, 180};
   for (const Config& c : kConfigs) {
     int success[3] = {0, 0, 0};
@@ -179,6 +182,7 @@ void StartTable(int seeds) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Tables appear as measured.
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const int repeats = quick ? 3 : 7;
   std::printf("## Solver and driver study (probecal bench/solver_study%s)\n",
@@ -188,14 +192,18 @@ int main(int argc, char** argv) {
   {
     const sim::Truth truth = sim::PaperTruth();
     Dataset data;
-    sim::Simulate(truth, sim::PaperPlan(), sim::PaperErrors(3, false, 2013),
-                  &data);
-    SpeedTable("The paper's data set: experiment 3, positioning reading, "
-               "from the paper's start",
-               data, truth, core::ModelType::kRigid, true, repeats);
+    if (!sim::Simulate(truth, sim::PaperPlan(),
+                       sim::PaperErrors(3, false, 2013), &data)
+             .ok()) {
+      return 1;
+    }
+    SpeedTable(
+        "The paper's data set: experiment 3, positioning reading, "
+        "from the paper's start",
+        data, truth, core::ModelType::kRigid, true, repeats);
   }
   // A realistic data set: five circles, two depths, friction, 0.5 um noise.
-  for (int points_per_circle : {100, 1000}) {
+  for (int points_per_circle : {120, 500}) {
     sim::Truth truth = sim::PaperTruth();
     truth.machine_from_probe *= 1.01;
     truth.sphere_center = Eigen::Vector3d(250, -120, -380);
@@ -210,10 +218,11 @@ int main(int argc, char** argv) {
     errors.scale_noise_mm = 0.5e-3;
     errors.probe_noise_mm = 0.2e-3;
     Dataset data;
-    sim::Simulate(truth, plan, errors, &data);
-    SpeedTable("A realistic data set: 3 great + 2 latitude circles, depths "
-               "0.05/0.3 mm, 20% friction, 0.5 um scale + 0.2 um probe noise",
-               data, truth, core::ModelType::kLinear, false, repeats);
+    if (!sim::Simulate(truth, plan, errors, &data).ok()) return 1;
+    SpeedTable(
+        "A realistic data set: 3 great + 2 latitude circles, depths "
+        "0.05/0.3 mm, 20% friction, 0.5 um scale + 0.2 um probe noise",
+        data, truth, core::ModelType::kLinear, false, repeats);
   }
   StartTable(quick ? 5 : 20);
   return 0;

@@ -41,8 +41,8 @@ struct Dataset {
 // What `probecal inspect` prints: counts and ranges of a dataset.
 struct DatasetSummary {
   std::size_t num_points = 0;
-  int num_groups = 0;            // distinct group ids
-  int num_orientations = 0;      // distinct orientation ids
+  int num_groups = 0;        // distinct group ids
+  int num_orientations = 0;  // distinct orientation ids
   int max_group = -1;
   int max_orientation = -1;
   std::vector<std::size_t> points_per_orientation;  // index = orientation id

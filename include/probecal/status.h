@@ -14,9 +14,9 @@ namespace probecal {
 enum class StatusCode {
   kOk = 0,
   kInvalidArgument,  // Bad options or bad data handed to the library.
-  kParseError,       // A file's content is malformed (message names file:line:col).
-  kIoError,          // A file could not be opened, read or written.
-  kNumericalError,   // A computation failed (singular, diverged, non-finite).
+  kParseError,  // A file's content is malformed (message names file:line:col).
+  kIoError,     // A file could not be opened, read or written.
+  kNumericalError,  // A computation failed (singular, diverged, non-finite).
 };
 
 class [[nodiscard]] Status {

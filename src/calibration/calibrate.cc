@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "calibration/initial_guess.h"
@@ -58,9 +59,8 @@ void AddResidualBlocks(const std::vector<Eigen::Vector3d>& scale,
                        double sphere_radius, ceres::LossFunction* loss,
                        Parameters* params, ceres::Problem* problem) {
   const int batch =
-      loss == nullptr
-          ? internal::SphereRadiusResidual<Model, false>::kMaxBatch
-          : 1;
+      loss == nullptr ? internal::SphereRadiusResidual<Model, false>::kMaxBatch
+                      : 1;
   const int num_orientations =
       static_cast<int>(begin_of_orientation.size()) - 1;
   for (int k = 0; k < num_orientations; ++k) {
@@ -87,7 +87,8 @@ void AddResidualBlocks(const std::vector<Eigen::Vector3d>& scale,
 // d A_rc / d(model parameters) and d unit_axes / d(model parameters) through
 // the core's templates with Jets (no second implementation of the model).
 template <typename Model>
-void ModelGradients(const double* theta, Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
+void ModelGradients(const double* theta,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
                     Eigen::Matrix<double, 9, Eigen::Dynamic>* d_axes) {
   constexpr int kN = Model::kNumParameters;
   using Jet = ceres::Jet<double, kN>;
@@ -130,6 +131,226 @@ constexpr double kNullDirectionTolerance = 1e-6;
 const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
                                "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
                                "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
+
+// Points sorted by orientation (stable), so each batch has one offset.
+struct SortedPoints {
+  std::vector<Eigen::Vector3d> scale, deflection;
+  std::vector<std::size_t> begin_of_orientation;  // size K + 1
+};
+
+SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations) {
+  const std::size_t n = dataset.size();
+  SortedPoints sorted;
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) {
+                     return dataset.orientation[a] < dataset.orientation[b];
+                   });
+  sorted.scale.resize(n);
+  sorted.deflection.resize(n);
+  sorted.begin_of_orientation.assign(num_orientations + 1, 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    sorted.scale[j] = dataset.scale_in_machine[order[j]];
+    sorted.deflection[j] = dataset.deflection_in_probe[order[j]];
+    ++sorted.begin_of_orientation[dataset.orientation[order[j]] + 1];
+  }
+  std::partial_sum(sorted.begin_of_orientation.begin(),
+                   sorted.begin_of_orientation.end(),
+                   sorted.begin_of_orientation.begin());
+  return sorted;
+}
+
+// The residual blocks, loss and manifold of the problem (method.md M3).
+void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
+                  Parameters* params, ceres::Problem* problem) {
+  ceres::LossFunction* loss = nullptr;
+  if (options.loss == LossType::kHuber) {
+    loss = new ceres::HuberLoss(options.loss_scale);
+  } else if (options.loss == LossType::kCauchy) {
+    loss = new ceres::CauchyLoss(options.loss_scale);
+  }
+  switch (options.model) {
+    case core::ModelType::kPaper5:
+      AddResidualBlocks<core::Paper5Model>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          options.sphere_radius, loss, params, problem);
+      break;
+    case core::ModelType::kRigid:
+      AddResidualBlocks<core::RigidModel>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          options.sphere_radius, loss, params, problem);
+      problem->SetManifold(params->model, new ceres::QuaternionManifold);
+      break;
+    case core::ModelType::kLinear:
+      AddResidualBlocks<core::LinearModel>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          options.sphere_radius, loss, params, problem);
+      break;
+  }
+}
+
+// Covariance at `params` (physics.md P2), standard deviations of every
+// reported quantity, rank, conditioning and the undetermined list (P4).
+// Needs out->max_deflection. `known_sigma` unset: scale by the residual
+// variance; set: the Cramer-Rao bound for that noise.
+void FillUncertainty(const CalibrationOptions& options, int num_orientations,
+                     std::size_t n, Parameters* params, ceres::Problem* problem,
+                     std::optional<double> known_sigma,
+                     CalibrationResult* out) {
+  // --- Covariance at the solution (physics.md P2) -------------------------
+  // Jacobian in the tangent space of each block (the quaternion's is 3-D),
+  // columns in the order: frame, centre, tip radius, offsets 1..K-1.
+  std::vector<double*> blocks = {params->model, params->center,
+                                 &params->tip_radius};
+  for (int k = 1; k < num_orientations; ++k) {
+    blocks.push_back(params->offsets[k].data());
+  }
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.parameter_blocks = blocks;
+  evaluate_options.apply_loss_function = true;
+  double cost = 0.0;
+  ceres::CRSMatrix jacobian;
+  problem->Evaluate(evaluate_options, &cost, nullptr, nullptr, &jacobian);
+  const int num_frame = core::DegreesOfFreedom(options.model);
+  const int p = jacobian.num_cols;
+  out->num_unknowns = NumUnknowns(options.model, num_orientations);
+  // Column scale: a frame parameter's unit moves a point by up to max |p|;
+  // centre, radius and offsets are in mm already (physics.md P4 "effect on a
+  // measured point").
+  Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
+  column_scale.head(num_frame).setConstant(out->max_deflection);
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
+  {
+    Eigen::VectorXd row(p);
+    for (int r = 0; r < jacobian.num_rows; ++r) {
+      row.setZero();
+      for (int idx = jacobian.rows[r]; idx < jacobian.rows[r + 1]; ++idx) {
+        row(jacobian.cols[idx]) = jacobian.values[idx];
+      }
+      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    }
+    jtj = jtj.selfadjointView<Eigen::Lower>();
+  }
+  // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
+  // eigenvalues are the squared singular values of the scaled Jacobian.
+  const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
+  const Eigen::MatrixXd scaled =
+      inv_scale.asDiagonal() * jtj * inv_scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const double sv_max = sv.maxCoeff();
+  Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
+  std::vector<int> null_directions;
+  out->rank = 0;
+  for (int j = 0; j < p; ++j) {
+    if (sv(j) > options.rank_tolerance * sv_max) {
+      ++out->rank;
+      const Eigen::VectorXd v = eig.eigenvectors().col(j);
+      scaled_cov += v * v.transpose() / (sv(j) * sv(j));
+    } else {
+      null_directions.push_back(j);
+    }
+  }
+  out->condition_number = sv.minCoeff() > 0.0
+                              ? sv_max / sv.minCoeff()
+                              : std::numeric_limits<double>::infinity();
+  const int dof = std::max<int>(1, static_cast<int>(n) - out->num_unknowns);
+  // The residual variance from the fit (cost = 1/2 sum rho(e^2)), or the
+  // noise the caller knows (the Cramer-Rao bound, physics.md P2).
+  const double sigma2 =
+      known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  out->residual_sigma = std::sqrt(sigma2);
+  // Parameter covariance (tangent space, physical units).
+  const Eigen::MatrixXd cov =
+      sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();
+
+  // Gradients of the reported quantities with respect to the tangent
+  // parameters, to propagate the covariance and test the null directions.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
+  ModelGradients(options.model, params->model, &d_matrix, &d_axes);
+  if (options.model == core::ModelType::kRigid) {
+    // Tangent basis of the quaternion at the solution (Ceres' manifold).
+    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
+    ceres::QuaternionManifold().PlusJacobian(params->model,
+                                             plus_jacobian.data());
+    d_matrix = (d_matrix * plus_jacobian).eval();
+    d_axes = (d_axes * plus_jacobian).eval();
+  }
+
+  struct Quantity {
+    std::string name;
+    Eigen::VectorXd gradient;  // d quantity / d tangent parameters
+    double effect_scale;       // sd -> effect on a measured point (mm)
+    double* sd_out;
+  };
+  std::vector<Quantity> quantities;
+  out->offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_matrix.row(e).transpose();
+    quantities.push_back({kMatrixNames[e], g, out->max_deflection,
+                          &out->matrix_sd(e / 3, e % 3)});
+  }
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_axes.row(e).transpose();
+    const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
+    quantities.push_back(
+        {std::string("axes.") + axis + "[" + std::to_string(e / 3) + "]", g,
+         out->max_deflection, &out->unit_axes_sd(e / 3, e % 3)});
+  }
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + j) = 1.0;
+    quantities.push_back({"sphere_center[" + std::to_string(j) + "]", g, 1.0,
+                          &out->sphere_center_sd(j)});
+  }
+  {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + 3) = 1.0;
+    quantities.push_back({"tip_radius", g, 1.0, &out->tip_radius_sd});
+  }
+  for (int k = 1; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+      g(num_frame + 4 + 3 * (k - 1) + j) = 1.0;
+      quantities.push_back(
+          {"offsets[" + std::to_string(k) + "][" + std::to_string(j) + "]", g,
+           1.0, &out->offsets_sd[k](j)});
+    }
+  }
+
+  // Null directions in the original (unscaled) tangent coordinates.
+  std::vector<Eigen::VectorXd> nulls;
+  for (int j : null_directions) {
+    nulls.push_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
+  }
+  for (Quantity& q : quantities) {
+    const double variance = q.gradient.dot(cov * q.gradient);
+    *q.sd_out = std::sqrt(std::max(variance, 0.0));
+    // In a rank-deficient direction: the quantity changes along it by more
+    // than the threshold per unit scaled step (a 1 mm effect on the points).
+    double null_effect = 0.0;
+    for (const Eigen::VectorXd& v : nulls) {
+      null_effect = std::max(null_effect, std::abs(q.gradient.dot(v)));
+    }
+    const double sd_effect = *q.sd_out * q.effect_scale;
+    if (null_effect * q.effect_scale > kNullDirectionTolerance) {
+      out->undetermined.push_back(
+          {q.name,
+           "lies in a rank-deficient direction of the problem "
+           "(the data do not constrain it)"});
+    } else if (!(sd_effect <= options.undetermined_threshold)) {
+      out->undetermined.push_back(
+          {q.name, "sd " + Format("%.3g", sd_effect * 1e3) +
+                       " um as an effect on a point exceeds the threshold " +
+                       Format("%.3g", options.undetermined_threshold * 1e3) +
+                       " um"});
+    }
+  }
+  out->determined = out->undetermined.empty();
+}
 
 }  // namespace
 
@@ -323,7 +544,8 @@ Status ValidateCalibrationInput(const Dataset& dataset,
     }
   }
   const int num_orientations = NumOrientations(dataset);
-  const int unknowns = NumUnknowns(options.model, std::max(num_orientations, 1));
+  const int unknowns =
+      NumUnknowns(options.model, std::max(num_orientations, 1));
   if (n < static_cast<std::size_t>(unknowns) + 1) {
     return Status::InvalidArgument(
         std::to_string(n) + " points cannot determine the " +
@@ -374,9 +596,9 @@ Status ValidateCalibrationInput(const Dataset& dataset,
           .cwiseMax(0.0)
           .cwiseSqrt();
   if (!(spread(2) > 1e-6)) {
-    return Status::InvalidArgument(
-        "all points coincide (spread " + Format("%.3g", spread(2)) +
-        " mm): they cannot determine a sphere");
+    return Status::InvalidArgument("all points coincide (spread " +
+                                   Format("%.3g", spread(2)) +
+                                   " mm): they cannot determine a sphere");
   }
   constexpr double kMinRelativeSpread = 1e-3;
   if (spread(0) < kMinRelativeSpread * spread(2)) {
@@ -399,6 +621,56 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
   return internal::CalibrateOnce(dataset, options, result);
 }
 
+Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
+                      const CalibrationResult& at, double sigma,
+                      CalibrationResult* bound) {
+  Status status = ValidateCalibrationInput(dataset, options);
+  if (!status.ok()) return status;
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    return Status::InvalidArgument("the noise sigma must be positive (mm)");
+  }
+  const int num_orientations = NumOrientations(dataset);
+  if (static_cast<int>(at.offsets.size()) < num_orientations) {
+    return Status::InvalidArgument(
+        "the parameters need one offset per "
+        "orientation of the dataset");
+  }
+  Parameters params;
+  if (core::ParametersFromMatrix(options.model, at.machine_from_probe,
+                                 params.model) != core::CoreStatus::kOk) {
+    return Status::InvalidArgument(std::string("the matrix is not of the ") +
+                                   core::ModelName(options.model) +
+                                   " model's form");
+  }
+  for (int j = 0; j < 3; ++j) params.center[j] = at.sphere_center(j);
+  params.tip_radius = at.tip_radius;
+  params.offsets.resize(num_orientations);
+  for (int k = 0; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) params.offsets[k][j] = at.offsets[k](j);
+  }
+  CalibrationOptions plain = options;
+  plain.loss = LossType::kNone;  // The bound is for the least-squares model.
+  const SortedPoints sorted = SortByOrientation(dataset, num_orientations);
+  ceres::Problem problem;
+  BuildProblem(plain, sorted, &params, &problem);
+  CalibrationResult out;
+  out.model = options.model;
+  out.sphere_radius = options.sphere_radius;
+  out.machine_from_probe = at.machine_from_probe;
+  core::UnitAxes<double>(at.machine_from_probe, &out.unit_axes);
+  out.tip_radius = at.tip_radius;
+  out.sphere_center = at.sphere_center;
+  out.offsets.assign(at.offsets.begin(), at.offsets.begin() + num_orientations);
+  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
+    out.max_deflection = std::max(out.max_deflection, p.norm());
+  }
+  FillUncertainty(plain, num_orientations, dataset.size(), &params, &problem,
+                  sigma, &out);
+  out.summary.solver = "cramer-rao";
+  *bound = std::move(out);
+  return Status::Ok();
+}
+
 namespace internal {
 
 Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
@@ -408,25 +680,15 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   const int num_orientations = NumOrientations(dataset);
   const std::size_t n = dataset.size();
 
-  // Points sorted by orientation (stable), so each batch has one offset.
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return dataset.orientation[a] < dataset.orientation[b];
-  });
-  std::vector<Eigen::Vector3d> scale(n), deflection(n);
-  std::vector<std::size_t> begin_of_orientation(num_orientations + 1, 0);
-  for (std::size_t j = 0; j < n; ++j) {
-    scale[j] = dataset.scale_in_machine[order[j]];
-    deflection[j] = dataset.deflection_in_probe[order[j]];
-    ++begin_of_orientation[dataset.orientation[order[j]] + 1];
-  }
-  std::partial_sum(begin_of_orientation.begin(), begin_of_orientation.end(),
-                   begin_of_orientation.begin());
+  const SortedPoints sorted = SortByOrientation(dataset, num_orientations);
+  const std::vector<Eigen::Vector3d>& scale = sorted.scale;
+  const std::vector<Eigen::Vector3d>& deflection = sorted.deflection;
+  const std::vector<std::size_t>& begin_of_orientation =
+      sorted.begin_of_orientation;
 
   StartValues start;
-  status = internal::ComputeStartValues(dataset, num_orientations, options,
-                                        &start);
+  status =
+      internal::ComputeStartValues(dataset, num_orientations, options, &start);
   if (!status.ok()) return status;
 
   Parameters params;
@@ -451,33 +713,7 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   }
 
   ceres::Problem problem;
-  ceres::LossFunction* loss = nullptr;
-  if (options.loss == LossType::kHuber) {
-    loss = new ceres::HuberLoss(options.loss_scale);
-  } else if (options.loss == LossType::kCauchy) {
-    loss = new ceres::CauchyLoss(options.loss_scale);
-  }
-  switch (options.model) {
-    case core::ModelType::kPaper5:
-      AddResidualBlocks<core::Paper5Model>(scale, deflection,
-                                           begin_of_orientation,
-                                           options.sphere_radius, loss,
-                                           &params, &problem);
-      break;
-    case core::ModelType::kRigid:
-      AddResidualBlocks<core::RigidModel>(scale, deflection,
-                                          begin_of_orientation,
-                                          options.sphere_radius, loss, &params,
-                                          &problem);
-      problem.SetManifold(params.model, new ceres::QuaternionManifold);
-      break;
-    case core::ModelType::kLinear:
-      AddResidualBlocks<core::LinearModel>(scale, deflection,
-                                           begin_of_orientation,
-                                           options.sphere_radius, loss,
-                                           &params, &problem);
-      break;
-  }
+  BuildProblem(options, sorted, &params, &problem);
 
   CalibrationResult out;
   SolverSummary& summary = out.summary;
@@ -502,8 +738,8 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
       for (int j = 0; j < 3; ++j) params.offsets[k][j] = solution.offsets[k](j);
     }
     double cost = 0.0;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr,
-                     nullptr, nullptr);
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,
+                     nullptr);
     summary.final_cost = cost;
   } else {
     ceres::Solver::Options solver_options;
@@ -517,8 +753,7 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     ceres::Solver::Summary ceres_summary;
     ceres::Solve(solver_options, &problem, &ceres_summary);
     summary.solver = "ceres";
-    summary.iterations =
-        static_cast<int>(ceres_summary.iterations.size()) - 1;
+    summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
     summary.evaluations = ceres_summary.num_residual_evaluations;
     summary.initial_cost = ceres_summary.initial_cost;
     summary.final_cost = ceres_summary.final_cost;
@@ -540,8 +775,8 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   // The solution, through the core.
   out.model = options.model;
   out.sphere_radius = options.sphere_radius;
-  out.model_parameters.assign(params.model,
-                              params.model + core::NumParameters(options.model));
+  out.model_parameters.assign(
+      params.model, params.model + core::NumParameters(options.model));
   Eigen::Matrix3d a;
   const bool frame_ok =
       core::MatrixFromParameters(options.model, params.model, &a) ==
@@ -559,17 +794,17 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     summary.termination = TerminationType::kFailure;
     summary.message =
         "the solver reached a non-physical optimum (tip radius " +
-        Format("%.6g", params.tip_radius) +
-        " mm, probe gains " + Format("%.3g", a.col(0).norm()) + ", " +
+        Format("%.6g", params.tip_radius) + " mm, probe gains " +
+        Format("%.3g", a.col(0).norm()) + ", " +
         Format("%.3g", a.col(1).norm()) + ", " +
         Format("%.3g", a.col(2).norm()) +
         "); give --tip-radius and --initial-matrix start values, or scan "
         "with more than one deflection depth";
   }
   if (!summary.IsSolutionUsable()) {
-    summary.seconds = std::chrono::duration<double>(
-                          std::chrono::steady_clock::now() - t0)
-                          .count();
+    summary.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
     Status failed =
         Status::NumericalError("the solver failed: " + summary.message);
     *result = std::move(out);  // `summary` refers into `out`: read it first.
@@ -610,155 +845,8 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   out.residuals.max_abs = max_abs;
   out.residuals.form = hi - lo;
 
-  // --- Covariance at the solution (physics.md P2) -------------------------
-  // Jacobian in the tangent space of each block (the quaternion's is 3-D),
-  // columns in the order: frame, centre, tip radius, offsets 1..K-1.
-  std::vector<double*> blocks = {params.model, params.center,
-                                 &params.tip_radius};
-  for (int k = 1; k < num_orientations; ++k) {
-    blocks.push_back(params.offsets[k].data());
-  }
-  ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.parameter_blocks = blocks;
-  evaluate_options.apply_loss_function = true;
-  double cost = 0.0;
-  ceres::CRSMatrix jacobian;
-  problem.Evaluate(evaluate_options, &cost, nullptr, nullptr, &jacobian);
-  const int num_frame = core::DegreesOfFreedom(options.model);
-  const int p = jacobian.num_cols;
-  out.num_unknowns = NumUnknowns(options.model, num_orientations);
-  // Column scale: a frame parameter's unit moves a point by up to max |p|;
-  // centre, radius and offsets are in mm already (physics.md P4 "effect on a
-  // measured point").
-  Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
-  column_scale.head(num_frame).setConstant(out.max_deflection);
-  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
-  {
-    Eigen::VectorXd row(p);
-    for (int r = 0; r < jacobian.num_rows; ++r) {
-      row.setZero();
-      for (int idx = jacobian.rows[r]; idx < jacobian.rows[r + 1]; ++idx) {
-        row(jacobian.cols[idx]) = jacobian.values[idx];
-      }
-      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    }
-    jtj = jtj.selfadjointView<Eigen::Lower>();
-  }
-  // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
-  // eigenvalues are the squared singular values of the scaled Jacobian.
-  const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
-  const Eigen::MatrixXd scaled =
-      inv_scale.asDiagonal() * jtj * inv_scale.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
-  const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  const double sv_max = sv.maxCoeff();
-  Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
-  std::vector<int> null_directions;
-  out.rank = 0;
-  for (int j = 0; j < p; ++j) {
-    if (sv(j) > options.rank_tolerance * sv_max) {
-      ++out.rank;
-      const Eigen::VectorXd v = eig.eigenvectors().col(j);
-      scaled_cov += v * v.transpose() / (sv(j) * sv(j));
-    } else {
-      null_directions.push_back(j);
-    }
-  }
-  out.condition_number =
-      sv.minCoeff() > 0.0 ? sv_max / sv.minCoeff()
-                          : std::numeric_limits<double>::infinity();
-  const int dof = std::max<int>(1, static_cast<int>(n) - out.num_unknowns);
-  const double sigma2 = 2.0 * cost / dof;  // cost = 1/2 sum rho(e^2)
-  out.residual_sigma = std::sqrt(sigma2);
-  // Parameter covariance (tangent space, physical units).
-  const Eigen::MatrixXd cov = sigma2 * inv_scale.asDiagonal() * scaled_cov *
-                              inv_scale.asDiagonal();
-
-  // Gradients of the reported quantities with respect to the tangent
-  // parameters, to propagate the covariance and test the null directions.
-  Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
-  ModelGradients(options.model, params.model, &d_matrix, &d_axes);
-  if (options.model == core::ModelType::kRigid) {
-    // Tangent basis of the quaternion at the solution (Ceres' manifold).
-    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
-    ceres::QuaternionManifold().PlusJacobian(params.model,
-                                             plus_jacobian.data());
-    d_matrix = (d_matrix * plus_jacobian).eval();
-    d_axes = (d_axes * plus_jacobian).eval();
-  }
-
-  struct Quantity {
-    std::string name;
-    Eigen::VectorXd gradient;  // d quantity / d tangent parameters
-    double effect_scale;       // sd -> effect on a measured point (mm)
-    double* sd_out;
-  };
-  std::vector<Quantity> quantities;
-  out.offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
-  for (int e = 0; e < 9; ++e) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g.head(num_frame) = d_matrix.row(e).transpose();
-    quantities.push_back({kMatrixNames[e], g, out.max_deflection,
-                          &out.matrix_sd(e / 3, e % 3)});
-  }
-  for (int e = 0; e < 9; ++e) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g.head(num_frame) = d_axes.row(e).transpose();
-    const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
-    quantities.push_back({std::string("axes.") + axis + "[" +
-                              std::to_string(e / 3) + "]",
-                          g, out.max_deflection,
-                          &out.unit_axes_sd(e / 3, e % 3)});
-  }
-  for (int j = 0; j < 3; ++j) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g(num_frame + j) = 1.0;
-    quantities.push_back({"sphere_center[" + std::to_string(j) + "]", g, 1.0,
-                          &out.sphere_center_sd(j)});
-  }
-  {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g(num_frame + 3) = 1.0;
-    quantities.push_back({"tip_radius", g, 1.0, &out.tip_radius_sd});
-  }
-  for (int k = 1; k < num_orientations; ++k) {
-    for (int j = 0; j < 3; ++j) {
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-      g(num_frame + 4 + 3 * (k - 1) + j) = 1.0;
-      quantities.push_back({"offsets[" + std::to_string(k) + "][" +
-                                std::to_string(j) + "]",
-                            g, 1.0, &out.offsets_sd[k](j)});
-    }
-  }
-
-  // Null directions in the original (unscaled) tangent coordinates.
-  std::vector<Eigen::VectorXd> nulls;
-  for (int j : null_directions) {
-    nulls.push_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
-  }
-  for (Quantity& q : quantities) {
-    const double variance = q.gradient.dot(cov * q.gradient);
-    *q.sd_out = std::sqrt(std::max(variance, 0.0));
-    // In a rank-deficient direction: the quantity changes along it by more
-    // than the threshold per unit scaled step (a 1 mm effect on the points).
-    double null_effect = 0.0;
-    for (const Eigen::VectorXd& v : nulls) {
-      null_effect = std::max(null_effect, std::abs(q.gradient.dot(v)));
-    }
-    const double sd_effect = *q.sd_out * q.effect_scale;
-    if (null_effect * q.effect_scale > kNullDirectionTolerance) {
-      out.undetermined.push_back(
-          {q.name, "lies in a rank-deficient direction of the problem "
-                   "(the data do not constrain it)"});
-    } else if (!(sd_effect <= options.undetermined_threshold)) {
-      out.undetermined.push_back(
-          {q.name, "sd " + Format("%.3g", sd_effect * 1e3) +
-                       " um as an effect on a point exceeds the threshold " +
-                       Format("%.3g", options.undetermined_threshold * 1e3) +
-                       " um"});
-    }
-  }
-  out.determined = out.undetermined.empty();
+  FillUncertainty(options, num_orientations, n, &params, &problem, std::nullopt,
+                  &out);
 
   // Outliers: far outside the robust spread of the residuals.
   {

@@ -18,10 +18,9 @@ constexpr int kClosedFormRounds = 8;
 // strongest, are left at the previous estimate (the data do not fix them).
 constexpr double kClosedFormRelativeEigenvalue = 1e-10;
 
-std::vector<Eigen::Vector3d> TipCentres(const Dataset& dataset,
-                                        const Eigen::Matrix3d& a,
-                                        const std::vector<Eigen::Vector3d>&
-                                            offsets) {
+std::vector<Eigen::Vector3d> TipCentres(
+    const Dataset& dataset, const Eigen::Matrix3d& a,
+    const std::vector<Eigen::Vector3d>& offsets) {
   std::vector<Eigen::Vector3d> x(dataset.size());
   for (std::size_t i = 0; i < dataset.size(); ++i) {
     x[i] = dataset.scale_in_machine[i] + a * dataset.deflection_in_probe[i] +
@@ -60,11 +59,11 @@ Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
   for (int k = 0; k < num_orientations; ++k) {
     SphereFit fit;
     const Status status =
-        tip_radius ? FitSphereFixedRadius(points[k].data(), points[k].size(),
-                                          sphere_radius + *tip_radius,
-                                          fit_options, &fit)
-                   : FitSphere(points[k].data(), points[k].size(), fit_options,
-                               &fit);
+        tip_radius
+            ? FitSphereFixedRadius(points[k].data(), points[k].size(),
+                                   sphere_radius + *tip_radius, fit_options,
+                                   &fit)
+            : FitSphere(points[k].data(), points[k].size(), fit_options, &fit);
     if (!status.ok()) {
       return Status(status.code(), "start values, orientation " +
                                        std::to_string(k) + ": " +
@@ -76,10 +75,10 @@ Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
   }
   start->machine_from_probe = machine_from_probe;
   start->sphere_center = centers[0];
-  start->tip_radius = tip_radius ? *tip_radius
-                                 : radius_sum / static_cast<double>(
-                                                    radius_count) -
-                                       sphere_radius;
+  start->tip_radius =
+      tip_radius
+          ? *tip_radius
+          : radius_sum / static_cast<double>(radius_count) - sphere_radius;
   start->offsets.assign(num_orientations, Eigen::Vector3d::Zero());
   for (int k = 1; k < num_orientations; ++k) {
     start->offsets[k] = centers[0] - centers[k];
@@ -212,9 +211,8 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
   // frame near the singularity.
   if (options.model == core::ModelType::kPaper5 && closed_better) {
     double params[5];
-    if (core::Paper5Model::ParametersFromMatrix(closed.machine_from_probe,
-                                                params) ==
-        core::CoreStatus::kSingular) {
+    if (core::Paper5Model::ParametersFromMatrix(
+            closed.machine_from_probe, params) == core::CoreStatus::kSingular) {
       return Status::InvalidArgument(
           "the probe's X axis is perpendicular to machine X (start estimate "
           "X = (" +

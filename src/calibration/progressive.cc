@@ -85,8 +85,7 @@ Status CalibrateProgressive(const Dataset& dataset,
   std::optional<StartKind> first_start;
   for (std::size_t j = 0; j < stages.size(); ++j) {
     const bool final_stage = j + 1 == stages.size();
-    const Dataset subset =
-        final_stage ? Dataset() : Subset(dataset, stages[j]);
+    const Dataset subset = final_stage ? Dataset() : Subset(dataset, stages[j]);
     const Dataset& data = final_stage ? dataset : subset;
     if (!final_stage && !ValidateCalibrationInput(data, stage_options).ok()) {
       continue;  // Too few points for the unknowns: nothing to solve yet.

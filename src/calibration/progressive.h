@@ -22,8 +22,8 @@ namespace probecal::internal {
 
 // Point indices (dataset order within each stage) of every stage, the last
 // being all points.
-std::vector<std::vector<std::size_t>> ProgressiveStages(
-    const Dataset& dataset, ProgressiveOrder order);
+std::vector<std::vector<std::size_t>> ProgressiveStages(const Dataset& dataset,
+                                                        ProgressiveOrder order);
 
 Status CalibrateProgressive(const Dataset& dataset,
                             const CalibrationOptions& options,

@@ -25,7 +25,8 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
            "(physics.md P1-P4).\n"
            "!! Do not use them: the scan plan cannot fix them at this noise "
            "level.\n",
-           r.undetermined.size(), r.undetermined.size() == 1 ? "y is" : "ies are");
+           r.undetermined.size(),
+           r.undetermined.size() == 1 ? "y is" : "ies are");
     for (const Undetermined& u : r.undetermined) {
       Append(&out, "!!   %-18s %s\n", u.quantity.c_str(), u.reason.c_str());
     }
@@ -35,7 +36,8 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   Append(&out, "sphere radius  %.6f mm (given)\n", r.sphere_radius);
   Append(&out, "tip radius     %.6f mm  sd %.3f um\n", r.tip_radius,
          r.tip_radius_sd * 1e3);
-  Append(&out, "sphere centre  (%.6f, %.6f, %.6f) mm  sd (%.3f, %.3f, %.3f) um\n",
+  Append(&out,
+         "sphere centre  (%.6f, %.6f, %.6f) mm  sd (%.3f, %.3f, %.3f) um\n",
          r.sphere_center(0), r.sphere_center(1), r.sphere_center(2),
          r.sphere_center_sd(0) * 1e3, r.sphere_center_sd(1) * 1e3,
          r.sphere_center_sd(2) * 1e3);
@@ -54,8 +56,8 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   }
   for (std::size_t k = 1; k < r.offsets.size(); ++k) {
     Append(&out,
-           "offset %zu       (%.6f, %.6f, %.6f) mm  sd (%.3f, %.3f, %.3f) um\n", k,
-           r.offsets[k](0), r.offsets[k](1), r.offsets[k](2),
+           "offset %zu       (%.6f, %.6f, %.6f) mm  sd (%.3f, %.3f, %.3f) um\n",
+           k, r.offsets[k](0), r.offsets[k](1), r.offsets[k](2),
            r.offsets_sd[k](0) * 1e3, r.offsets_sd[k](1) * 1e3,
            r.offsets_sd[k](2) * 1e3);
   }
@@ -73,8 +75,8 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   Append(&out, "determined     %s\n", r.determined ? "yes" : "NO");
   Append(&out, "solver         %s\n", r.summary.BriefReport().c_str());
   if (!r.summary.stages.empty()) {
-    Append(&out, "progressive    %s, %zu stages\n", r.summary.progressive.c_str(),
-           r.summary.stages.size());
+    Append(&out, "progressive    %s, %zu stages\n",
+           r.summary.progressive.c_str(), r.summary.stages.size());
     for (const StageSummary& st : r.summary.stages) {
       Append(&out,
              "  %7zu points  %5d iterations  %7d evaluations  %8.3f ms  cost "

@@ -124,8 +124,8 @@ Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
   const auto t0 = std::chrono::steady_clock::now();
   const core::ModelType model = options.model;
   const std::vector<double> start = solution->model_parameters;
-  const int n = model == core::ModelType::kRigid ? 3
-                                                 : core::NumParameters(model);
+  const int n =
+      model == core::ModelType::kRigid ? 3 : core::NumParameters(model);
   std::vector<double> x(n, 0.0);
   if (model != core::ModelType::kRigid) x = start;
   const std::vector<double> step(n, kFrameStep);
@@ -160,15 +160,16 @@ Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
   summary->termination = ga.IsSolutionUsable() ? TerminationType::kConvergence
                                                : TerminationType::kFailure;
   ModelFromSearch(model, start.data(), x.data(), params);
-  solution->model_parameters.assign(params, params + core::NumParameters(model));
+  solution->model_parameters.assign(params,
+                                    params + core::NumParameters(model));
   Eigen::Matrix3d a;
   if (core::MatrixFromParameters(model, params, &a) != core::CoreStatus::kOk) {
     summary->termination = TerminationType::kFailure;
     return Status::Ok();  // Reported through the summary.
   }
-  summary->final_cost = 0.5 * FitSpheresForFrame(dataset, num_orientations, a,
-                                                  options.sphere_radius,
-                                                  solution);
+  summary->final_cost =
+      0.5 * FitSpheresForFrame(dataset, num_orientations, a,
+                               options.sphere_radius, solution);
   return Status::Ok();
 }
 

@@ -61,14 +61,12 @@ class SphereRadiusResidual {
     auto* functor = new SphereRadiusResidual(
         scale_in_machine, deflection_in_probe, count, sphere_radius);
     if constexpr (kHasOffset) {
-      return new ceres::AutoDiffCostFunction<SphereRadiusResidual,
-                                             ceres::DYNAMIC,
-                                             Model::kNumParameters, 3, 1, 3>(
+      return new ceres::AutoDiffCostFunction<
+          SphereRadiusResidual, ceres::DYNAMIC, Model::kNumParameters, 3, 1, 3>(
           functor, count);
     } else {
-      return new ceres::AutoDiffCostFunction<SphereRadiusResidual,
-                                             ceres::DYNAMIC,
-                                             Model::kNumParameters, 3, 1>(
+      return new ceres::AutoDiffCostFunction<
+          SphereRadiusResidual, ceres::DYNAMIC, Model::kNumParameters, 3, 1>(
           functor, count);
     }
   }
@@ -76,8 +74,7 @@ class SphereRadiusResidual {
  private:
   template <typename T>
   bool Evaluate(const T* model_parameters, const T* center_ptr,
-                const T* tip_radius, const T* offset_ptr,
-                T* residuals) const {
+                const T* tip_radius, const T* offset_ptr, T* residuals) const {
     core::Matrix3<T> machine_from_probe;
     if (Model::MatrixFromParameters(model_parameters, &machine_from_probe) !=
         core::CoreStatus::kOk) {
@@ -93,10 +90,9 @@ class SphereRadiusResidual {
       // Tip centre relative to the sphere centre. s - c is formed first: s
       // and c are both far from the origin (metres, on a large machine) and
       // nearly cancel exactly, so only the small remainder carries rounding.
-      const core::Vector3<T> v =
-          core::TipInMachine(machine_from_probe,
-                             scale_[i].template cast<T>() + shift,
-                             deflection_[i].template cast<T>());
+      const core::Vector3<T> v = core::TipInMachine(
+          machine_from_probe, scale_[i].template cast<T>() + shift,
+          deflection_[i].template cast<T>());
       residuals[i] = sqrt(v.squaredNorm()) - radius;
     }
     return true;

@@ -25,9 +25,10 @@ Status ParseMatrixText(std::string_view text, Eigen::Matrix3d* matrix) {
     while (pos < text.size() && (text[pos] == ' ' || text[pos] == '\t')) ++pos;
     if (entry < 8) {
       if (pos >= text.size() || text[pos] != ',') {
-        return Status::InvalidArgument(
-            "expected ',' after entry " + std::to_string(entry + 1) +
-            " at column " + std::to_string(pos + 1) + "; a matrix has 9 entries");
+        return Status::InvalidArgument("expected ',' after entry " +
+                                       std::to_string(entry + 1) +
+                                       " at column " + std::to_string(pos + 1) +
+                                       "; a matrix has 9 entries");
       }
       ++pos;
     }

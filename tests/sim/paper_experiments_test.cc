@@ -78,13 +78,13 @@ CalibrationResult RunExperiment(int experiment, bool noise_reading,
       "ours (%.6f %.6f %.6f) | truth X (%.6f %.6f %.6f) Y (%.6f %.6f %.6f) | "
       "rms %.2e mm | %s\n",
       experiment, noise_reading ? "noise" : "positioning",
-      core::ModelName(model), SolverTypeName(solver), paper.r, result.tip_radius, truth.tip_radius,
-      paper.x[0], paper.x[1], paper.x[2], result.unit_axes(0, 0),
-      result.unit_axes(1, 0), result.unit_axes(2, 0), paper.y[0], paper.y[1],
-      paper.y[2], result.unit_axes(0, 1), result.unit_axes(1, 1),
-      result.unit_axes(2, 1), truth_axes(0, 0), truth_axes(1, 0),
-      truth_axes(2, 0), truth_axes(0, 1), truth_axes(1, 1), truth_axes(2, 1),
-      result.residuals.rms,
+      core::ModelName(model), SolverTypeName(solver), paper.r,
+      result.tip_radius, truth.tip_radius, paper.x[0], paper.x[1], paper.x[2],
+      result.unit_axes(0, 0), result.unit_axes(1, 0), result.unit_axes(2, 0),
+      paper.y[0], paper.y[1], paper.y[2], result.unit_axes(0, 1),
+      result.unit_axes(1, 1), result.unit_axes(2, 1), truth_axes(0, 0),
+      truth_axes(1, 0), truth_axes(2, 0), truth_axes(0, 1), truth_axes(1, 1),
+      truth_axes(2, 1), result.residuals.rms,
       result.determined ? "determined" : "FRAME/QUANTITIES UNDETERMINED");
   return result;
 }
@@ -152,9 +152,9 @@ INSTANTIATE_TEST_SUITE_P(Experiments1to3, PaperPositioning,
 class PaperNoise : public ::testing::TestWithParam<int> {};
 
 TEST_P(PaperNoise, FrameReportedUndetermined) {
-  for (core::ModelType model : {core::ModelType::kPaper5,
-                                core::ModelType::kRigid,
-                                core::ModelType::kLinear}) {
+  for (core::ModelType model :
+       {core::ModelType::kPaper5, core::ModelType::kRigid,
+        core::ModelType::kLinear}) {
     Status status;
     const CalibrationResult result =
         RunExperiment(GetParam(), true, model, &status);

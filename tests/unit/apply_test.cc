@@ -20,8 +20,8 @@ class ApplyTest : public ::testing::Test {
   // 2), r = 2 mm, orientation 1 offset (10, 20, 30) mm.
   void SetUp() override {
     cal_.SetIdentity();
-    cal_.machine_from_probe << T(0), T(-1), T(0), T(1), T(0), T(0), T(0),
-        T(0), T(2);
+    cal_.machine_from_probe << T(0), T(-1), T(0), T(1), T(0), T(0), T(0), T(0),
+        T(2);
     cal_.tip_radius = T(2);
     cal_.num_orientations = 2;
     cal_.offset_in_machine[1] = StoredVector3<T>(T(10), T(20), T(30));
@@ -55,8 +55,8 @@ TYPED_TEST(ApplyTest, SurfacePointOppositeTheDeflection) {
   // the contact lies r = 2 mm along machine -Y from the tip centre.
   const Vector3<T> p(T(0.05), T(0), T(0));
   Vector3<T> surface, tip;
-  ASSERT_EQ(this->cal_.SurfacePoint(s, p, 0, T(kDefaultMinDeflection),
-                                    &surface, &tip),
+  ASSERT_EQ(this->cal_.SurfacePoint(s, p, 0, T(kDefaultMinDeflection), &surface,
+                                    &tip),
             CoreStatus::kOk);
   const T tol = RoundingTolAt(T(25));
   EXPECT_NEAR(tip(1), T(0.05), tol);
@@ -71,8 +71,8 @@ TYPED_TEST(ApplyTest, SmallDeflectionHasNoDirection) {
   const Vector3<T> s(T(1), T(2), T(3));
   const Vector3<T> p(T(0.0004), T(0), T(0));  // 0.4 um < 1 um threshold
   Vector3<T> surface(T(-1), T(-1), T(-1)), tip;
-  EXPECT_EQ(this->cal_.SurfacePoint(s, p, 0, T(kDefaultMinDeflection),
-                                    &surface, &tip),
+  EXPECT_EQ(this->cal_.SurfacePoint(s, p, 0, T(kDefaultMinDeflection), &surface,
+                                    &tip),
             CoreStatus::kUndefinedDirection);
   EXPECT_EQ(surface, Vector3<T>(T(-1), T(-1), T(-1))) << "left untouched";
   EXPECT_NEAR(tip(1), T(2.0004), RoundingTolAt(T(3)));

@@ -1,21 +1,21 @@
 /* The C API from C (compiled as C11): tip centre and surface point against
  * hand-computed values, statuses for bad calls. A plain program: exit 0 on
  * success. Tolerance: rounding of O(300 mm) coordinates, 64 ulps. */
+#include "probecal/core/c_api.h"
+
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#include "probecal/core/c_api.h"
-
 static int failures = 0;
 
-#define CHECK(cond)                                              \
-  do {                                                           \
-    if (!(cond)) {                                               \
+#define CHECK(cond)                                                            \
+  do {                                                                         \
+    if (!(cond)) {                                                             \
       fprintf(stderr, "%s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, #cond); \
-      ++failures;                                                \
-    }                                                            \
+      ++failures;                                                              \
+    }                                                                          \
   } while (0)
 
 static int near(double a, double b, double tol) { return fabs(a - b) <= tol; }

@@ -2,13 +2,12 @@
 // recovery over seeded random truths, noisy recovery against the reported
 // standard deviations, identifiability flags, robust loss and outliers, and
 // every bad input rejected before solving.
-#include "probecal/calibration/calibration.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "probecal/calibration/calibration.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/simulate.h"
 
@@ -41,7 +40,8 @@ Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
   double q[4] = {normal(rng), normal(rng), normal(rng), normal(rng)};
   Eigen::Matrix3d r;
-  EXPECT_EQ(core::RigidModel::MatrixFromParameters(q, &r), core::CoreStatus::kOk);
+  EXPECT_EQ(core::RigidModel::MatrixFromParameters(q, &r),
+            core::CoreStatus::kOk);
   return r;
 }
 
@@ -70,8 +70,8 @@ TEST_P(NoiseFreeRecovery, RandomTruths) {
     sim::Truth truth;
     truth.sphere_radius = 5.0 + 45.0 * (0.5 + 0.5 * u(rng));  // 5..50 mm
     truth.tip_radius = 0.5 + 4.5 * (0.5 + 0.5 * u(rng));
-    truth.sphere_center = Eigen::Vector3d(400 * u(rng), 400 * u(rng),
-                                          -300 + 200 * u(rng));
+    truth.sphere_center =
+        Eigen::Vector3d(400 * u(rng), 400 * u(rng), -300 + 200 * u(rng));
     Eigen::Matrix3d a = RandomRotation(rng);
     if (c.model == core::ModelType::kLinear) {
       // Gains within 5% and cross-talk within 1%.
@@ -89,7 +89,7 @@ TEST_P(NoiseFreeRecovery, RandomTruths) {
     }
     sim::ErrorModel errors;
     errors.seed = 77 + trial;
-    errors.path_sigma_mm = 0.002;   // positioning error: data stay exact
+    errors.path_sigma_mm = 0.002;  // positioning error: data stay exact
     errors.touch_sigma_mm = 0.002;
     const Dataset data = SimulateOrDie(truth, ObservablePlan(), errors);
 
@@ -148,12 +148,14 @@ TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
   truth.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   truth.sphere_center = Eigen::Vector3d(100, 200, -300);
   const Dataset data = SimulateOrDie(truth, ObservablePlan(), {});
-  for (core::ModelType model : {core::ModelType::kRigid, core::ModelType::kLinear}) {
+  for (core::ModelType model :
+       {core::ModelType::kRigid, core::ModelType::kLinear}) {
     CalibrationOptions options;
     options.model = model;
     options.sphere_radius = truth.sphere_radius;
     CalibrationResult result;
-    ASSERT_TRUE(Calibrate(data, options, &result).ok()) << core::ModelName(model);
+    ASSERT_TRUE(Calibrate(data, options, &result).ok())
+        << core::ModelName(model);
     EXPECT_EQ(result.summary.start, StartKind::kClosedForm);
     EXPECT_LE(MaxAbs(result.machine_from_probe - truth.machine_from_probe),
               kExactMatrixTol)
@@ -207,11 +209,11 @@ TEST(Calibrate, NoisyEstimatesAgreeWithTheirStandardDeviations) {
 TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
   // physics.md P3, second reading: radial deflection, 2 um random noise.
   const sim::Truth truth = sim::PaperTruth();
-  const Dataset data = SimulateOrDie(truth, sim::PaperPlan(),
-                                     sim::PaperErrors(2, true, 3));
-  for (core::ModelType model : {core::ModelType::kPaper5,
-                                core::ModelType::kRigid,
-                                core::ModelType::kLinear}) {
+  const Dataset data =
+      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 3));
+  for (core::ModelType model :
+       {core::ModelType::kPaper5, core::ModelType::kRigid,
+        core::ModelType::kLinear}) {
     CalibrationOptions options;
     options.model = model;
     options.sphere_radius = 25.0;

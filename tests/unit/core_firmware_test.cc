@@ -15,8 +15,8 @@ static long g_new_calls = 0;
 // Eigen reports a disallowed allocation through eigen_assert (also in release
 // builds, because we define it).
 #define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x)   \
-  do {                    \
+#define eigen_assert(x)          \
+  do {                           \
     if (!(x)) ++g_eigen_mallocs; \
   } while (false)
 
@@ -38,13 +38,13 @@ void* operator new(std::size_t size) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
-#define CHECK(cond)                                                    \
-  do {                                                                 \
-    if (!(cond)) {                                                     \
+#define CHECK(cond)                                                         \
+  do {                                                                      \
+    if (!(cond)) {                                                          \
       std::fprintf(stderr, "%s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, \
-                   #cond);                                             \
-      ++g_failures;                                                    \
-    }                                                                  \
+                   #cond);                                                  \
+      ++g_failures;                                                         \
+    }                                                                       \
   } while (false)
 
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)

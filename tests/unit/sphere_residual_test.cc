@@ -6,13 +6,13 @@
 // h^2 |e'''| / 6 ~ 1e-13 (third derivatives of |v| are ~1/|v|^2 ~ 1e-3 here)
 // and rounding error eps |e| / h ~ 3e-9 (|v| ~ 30 mm), so 1e-7 (relative to
 // entries of order 1) separates a wrong derivative from noise.
+#include "calibration/sphere_residual.h"
+
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
-
-#include "calibration/sphere_residual.h"
 
 namespace probecal::internal {
 namespace {

@@ -201,6 +201,18 @@ Status ValidateCalibrationInput(const Dataset& dataset,
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result);
 
+// The Cramer-Rao bound (physics.md P2): for the dataset's points, the
+// options' model and sphere radius, the parameters `at` (a calibration or the
+// simulation truth: machine_from_probe, tip_radius, sphere_center, offsets;
+// the matrix must be of the model's form) and independent Gaussian residual
+// noise `sigma` (mm), fills `bound` with sigma^2 (J^T J)^-1 at `at`: the *_sd
+// fields are the bound's standard deviations, with rank, condition number and
+// the quantities in rank-deficient directions (or above the undetermined
+// threshold) listed in `undetermined`.
+Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
+                      const CalibrationResult& at, double sigma,
+                      CalibrationResult* bound);
+
 }  // namespace probecal
 
 #endif  // PROBECAL_CALIBRATION_CALIBRATION_H_

@@ -1,6 +1,7 @@
 // Applying a calibration: raw readings to tip centre and surface point.
 //
-//   tip_in_machine = scale_in_machine + machine_from_probe * deflection_in_probe
+//   tip_in_machine = scale_in_machine + machine_from_probe *
+//   deflection_in_probe
 //                    + offset_in_machine[k]                (method.md M1, M4)
 //
 // Orientation 0 is the reference head angle; its offset is zero by definition
@@ -44,11 +45,11 @@ inline Vector3<typename DerivedA::Scalar> TipInMachine(
 
 // Contact point from the tip centre and the deflection in machine frame.
 template <typename T, typename DerivedD>
-inline CoreStatus SurfaceFromTip(const Vector3<T>& tip_in_machine,
-                                 const Eigen::MatrixBase<DerivedD>&
-                                     deflection_in_machine,
-                                 const T& tip_radius, const T& min_deflection,
-                                 Vector3<T>* surface_in_machine) noexcept {
+inline CoreStatus SurfaceFromTip(
+    const Vector3<T>& tip_in_machine,
+    const Eigen::MatrixBase<DerivedD>& deflection_in_machine,
+    const T& tip_radius, const T& min_deflection,
+    Vector3<T>* surface_in_machine) noexcept {
   using std::sqrt;
   const T length = sqrt(deflection_in_machine.squaredNorm());
   if (!IsFiniteValue(length)) return CoreStatus::kNonFinite;

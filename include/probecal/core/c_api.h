@@ -57,9 +57,8 @@ int probecal_tip_centre_f(const probecal_calibration_f* calibration,
  * tip centre is still written then. */
 int probecal_surface_point(const probecal_calibration* calibration,
                            const double scale_in_machine[3],
-                           const double deflection_in_probe[3],
-                           int orientation, double min_deflection,
-                           double surface_in_machine[3],
+                           const double deflection_in_probe[3], int orientation,
+                           double min_deflection, double surface_in_machine[3],
                            double tip_in_machine[3]);
 int probecal_surface_point_f(const probecal_calibration_f* calibration,
                              const float scale_in_machine[3],

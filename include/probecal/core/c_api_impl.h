@@ -21,7 +21,8 @@ static_assert(PROBECAL_C_MAX_ORIENTATIONS == kDefaultMaxOrientations,
 template <typename T, typename Calibration>
 inline int TipAndDeflection(const Calibration* calibration, const T* scale,
                             const T* deflection, int orientation,
-                            Vector3<T>* tip, Vector3<T>* deflection_in_machine) {
+                            Vector3<T>* tip,
+                            Vector3<T>* deflection_in_machine) {
   if (calibration == nullptr || scale == nullptr || deflection == nullptr) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
@@ -37,7 +38,8 @@ inline int TipAndDeflection(const Calibration* calibration, const T* scale,
   const Eigen::Map<const Vector3<T>> scale_in_machine(scale);
   const Eigen::Map<const Vector3<T>> deflection_in_probe(deflection);
   *deflection_in_machine = machine_from_probe * deflection_in_probe;
-  *tip = TipInMachine(machine_from_probe, scale_in_machine, deflection_in_probe);
+  *tip =
+      TipInMachine(machine_from_probe, scale_in_machine, deflection_in_probe);
   if (orientation > 0) {
     *tip += Eigen::Map<const Vector3<T>>(
         calibration->offset_in_machine[orientation]);
@@ -51,8 +53,9 @@ inline int TipCentre(const Calibration* calibration, const T* scale,
                      const T* deflection, int orientation, T* tip_out) {
   if (tip_out == nullptr) return static_cast<int>(CoreStatus::kInvalidArgument);
   Vector3<T> tip, deflection_in_machine;
-  const int status = TipAndDeflection(calibration, scale, deflection,
-                                      orientation, &tip, &deflection_in_machine);
+  const int status =
+      TipAndDeflection(calibration, scale, deflection, orientation, &tip,
+                       &deflection_in_machine);
   if (status != 0) return status;
   Eigen::Map<Vector3<T>> out(tip_out);
   out = tip;
@@ -67,8 +70,9 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
   Vector3<T> tip, deflection_in_machine;
-  const int status = TipAndDeflection(calibration, scale, deflection,
-                                      orientation, &tip, &deflection_in_machine);
+  const int status =
+      TipAndDeflection(calibration, scale, deflection, orientation, &tip,
+                       &deflection_in_machine);
   if (status != 0) return status;
   if (tip_out != nullptr) {
     Eigen::Map<Vector3<T>> out(tip_out);
@@ -111,9 +115,8 @@ int probecal_tip_centre_f(const probecal_calibration_f* calibration,
 
 int probecal_surface_point(const probecal_calibration* calibration,
                            const double scale_in_machine[3],
-                           const double deflection_in_probe[3],
-                           int orientation, double min_deflection,
-                           double surface_in_machine[3],
+                           const double deflection_in_probe[3], int orientation,
+                           double min_deflection, double surface_in_machine[3],
                            double tip_in_machine[3]) {
   return probecal::core::c_api_internal::SurfacePoint(
       calibration, scale_in_machine, deflection_in_probe, orientation,
@@ -132,8 +135,8 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
 }
 
 const char* probecal_status_string(int status) {
-  if (status < 0 || status > static_cast<int>(
-                                 probecal::core::CoreStatus::kInvalidArgument)) {
+  if (status < 0 ||
+      status > static_cast<int>(probecal::core::CoreStatus::kInvalidArgument)) {
     return "unknown status";
   }
   return probecal::core::CoreStatusName(

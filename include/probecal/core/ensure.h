@@ -16,8 +16,8 @@
 #ifdef PROBECAL_ENABLE_ENSURE
 extern "C" void probecal_ensure_failed(const char* file, int line,
                                        const char* expression);
-#define PROBECAL_ENSURE(expr)                                \
-  do {                                                       \
+#define PROBECAL_ENSURE(expr)                                       \
+  do {                                                              \
     if (!(expr)) probecal_ensure_failed(__FILE__, __LINE__, #expr); \
   } while (false)
 #else

@@ -81,8 +81,8 @@ struct Paper5Model {
 
   // params = (Xi, Xj, Xk, Yj, Yk).
   template <typename T>
-  static CoreStatus MatrixFromParameters(const T* params,
-                                         Matrix3<T>* machine_from_probe) noexcept {
+  static CoreStatus MatrixFromParameters(
+      const T* params, Matrix3<T>* machine_from_probe) noexcept {
     const T& xi = params[0];
     const T& xj = params[1];
     const T& xk = params[2];
@@ -142,8 +142,8 @@ struct RigidModel {
 
   // params = quaternion (w, x, y, z), any non-zero length.
   template <typename T>
-  static CoreStatus MatrixFromParameters(const T* q,
-                                         Matrix3<T>* machine_from_probe) noexcept {
+  static CoreStatus MatrixFromParameters(
+      const T* q, Matrix3<T>* machine_from_probe) noexcept {
     const T& w = q[0];
     const T& x = q[1];
     const T& y = q[2];
@@ -179,7 +179,8 @@ struct RigidModel {
         }
       }
     }
-    if (!(internal::Determinant(r) > T(0))) return CoreStatus::kNotRepresentable;
+    if (!(internal::Determinant(r) > T(0)))
+      return CoreStatus::kNotRepresentable;
     const T trace = r(0, 0) + r(1, 1) + r(2, 2);
     T w, x, y, z;
     if (trace >= r(0, 0) && trace >= r(1, 1) && trace >= r(2, 2)) {
@@ -225,8 +226,8 @@ struct LinearModel {
 
   // params = A row-major (a11, a12, a13, a21, ..., a33).
   template <typename T>
-  static CoreStatus MatrixFromParameters(const T* params,
-                                         Matrix3<T>* machine_from_probe) noexcept {
+  static CoreStatus MatrixFromParameters(
+      const T* params, Matrix3<T>* machine_from_probe) noexcept {
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) {
         (*machine_from_probe)(i, j) = params[3 * i + j];
@@ -289,8 +290,8 @@ inline constexpr const char* ModelName(ModelType type) noexcept {
 }
 
 template <typename T>
-inline CoreStatus MatrixFromParameters(ModelType type, const T* params,
-                                       Matrix3<T>* machine_from_probe) noexcept {
+inline CoreStatus MatrixFromParameters(
+    ModelType type, const T* params, Matrix3<T>* machine_from_probe) noexcept {
   switch (type) {
     case ModelType::kPaper5:
       return Paper5Model::MatrixFromParameters(params, machine_from_probe);

@@ -1,7 +1,8 @@
 // Fixed-size Eigen types and the status code of the firmware-safe core.
 //
 // Frame convention (stated once, used everywhere; COLMAP style):
-//   tip_in_machine = scale_in_machine + machine_from_probe * deflection_in_probe
+//   tip_in_machine = scale_in_machine + machine_from_probe *
+//   deflection_in_probe
 //                    + offset_in_machine[orientation]
 // `machine_from_probe` is the 3x3 matrix A of method.md M1: its columns are the
 // probe's X, Y, Z axes in machine coordinates. Units are mm.

@@ -9,5 +9,8 @@ int main(void) {
   double tip[3];
   const int status = probecal_tip_centre(&cal, s, p, 0, tip);
   printf("consumer_c: %s, z = %.17g\n", probecal_status_string(status), tip[2]);
-  return status == PROBECAL_OK && tip[2] > 25.05 - 1e-12 && tip[2] < 25.05 + 1e-12 ? 0 : 1;
+  return status == PROBECAL_OK && tip[2] > 25.05 - 1e-12 &&
+                 tip[2] < 25.05 + 1e-12
+             ? 0
+             : 1;
 }
