@@ -126,15 +126,20 @@ Eigen::Matrix3d Rotation(const Eigen::Vector3d& axis, double angle) {
   return r;
 }
 
-void StartTable(int seeds) {
+void StartTable(int seeds, bool paper_plan) {
   std::printf(
-      "\n### Start far from the truth: runs reaching the global optimum "
+      "\n### Start far from the truth, %s: runs reaching the global optimum "
       "(axis error < 1e-6) out of %d seeds\n\n",
+      paper_plan ? "the paper's plan" : "a plan with depths and friction",
       seeds);
   std::printf(
-      "Truth: a random rotation (rigid model), plan with two depths, 20%% "
-      "friction and latitude circles, positioning error only; start: the "
-      "truth turned by the angle about a random axis.\n\n");
+      "Truth: a random rotation (rigid model); %s; positioning error only "
+      "(exact data); start: the truth turned by the angle about a random "
+      "axis.\n\n",
+      paper_plan ? "the paper's plan (three great circles of 128 points, "
+                   "radial 0.05 mm deflection)"
+                 : "plan with two depths (0.05, 0.3 mm), 20% friction and "
+                   "latitude circles, 32 points per circle");
   std::printf(
       "| solver / driver | 30 deg | 90 deg | 180 deg |\n|---|---|---|---|\n");
   const double angles[3] = {30, 90, 180};
@@ -149,12 +154,14 @@ void StartTable(int seeds) {
         truth.machine_from_probe =
             Rotation(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
                      std::abs(normal(rng)) * 2.0);
-        sim::ScanPlan plan;
-        plan.points_per_circle = 32;
-        plan.latitude_elevations_deg = {30.0, 60.0};
-        plan.depths_mm = {0.05, 0.3};
-        plan.friction_ratio = 0.2;
-        plan.stem_half_angle_deg = 30.0;
+        sim::ScanPlan plan = sim::PaperPlan();
+        if (!paper_plan) {
+          plan.points_per_circle = 32;
+          plan.latitude_elevations_deg = {30.0, 60.0};
+          plan.depths_mm = {0.05, 0.3};
+          plan.friction_ratio = 0.2;
+          plan.stem_half_angle_deg = 30.0;
+        }
         sim::ErrorModel errors;
         errors.seed = 7 + s;
         errors.path_sigma_mm = 0.002;
@@ -224,6 +231,7 @@ int main(int argc, char** argv) {
         "0.05/0.3 mm, 20% friction, 0.5 um scale + 0.2 um probe noise",
         data, truth, core::ModelType::kLinear, false, repeats);
   }
-  StartTable(quick ? 5 : 20);
+  StartTable(quick ? 5 : 20, false);
+  StartTable(quick ? 5 : 20, true);
   return 0;
 }
