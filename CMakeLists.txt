@@ -63,6 +63,9 @@ add_library(probecal
   src/dataset.cc
   src/sphere_fit.cc
   src/simulation/simulate.cc
+  src/simulation/design_study.cc
+  src/io/truth_json.cc
+  src/io/svg_report.cc
   src/calibration/calibrate.cc
   src/calibration/initial_guess.cc
   src/calibration/report.cc

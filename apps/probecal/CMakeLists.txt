@@ -3,6 +3,12 @@ add_executable(probecal_cli
   main.cc
   inspect.cc
   calibrate.cc
+  simulate.cc
+  design.cc
+  apply.cc
+  export.cc
+  report.cc
+  fit_sphere.cc
 )
 set_target_properties(probecal_cli PROPERTIES OUTPUT_NAME probecal)
 target_link_libraries(probecal_cli PRIVATE probecal::probecal CLI11::CLI11)

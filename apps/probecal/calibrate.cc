@@ -10,6 +10,7 @@
 #include "probecal/io/calibration_json.h"
 #include "probecal/io/csv.h"
 #include "probecal/io/matrix_text.h"
+#include "probecal/io/svg_report.h"
 
 namespace probecal::cli {
 
@@ -59,6 +60,9 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       ->default_str("0.001");
   sub->add_option("--json", o->json_path,
                   "Write the calibration as JSON to this file");
+  sub->add_option("--report", o->report_path,
+                  "Write the SVG report (residuals per group, histogram, "
+                  "the calibration with its sds) to this file");
   sub->add_flag("--strict", o->strict,
                 "Exit 4 when any quantity is undetermined");
   sub->add_flag("--full-report", o->full_report,
@@ -68,6 +72,7 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       "  probecal calibrate data/sample.csv --sphere-radius 25\n"
       "  probecal calibrate scan.csv --sphere-radius 12.7 --model rigid "
       "--json cal.json --strict\n"
+      "  probecal calibrate scan.csv --sphere-radius 25 --report report.svg\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --solver simplex-ga "
       "--progressive spread\n"
       "Exit codes: 0 calibrated (undetermined quantities are reported, not "
@@ -132,6 +137,15 @@ int RunCalibrate(const CalibrateOptions& o) {
     status = WriteCalibrationJson(o.json_path, result);
     if (!status.ok()) {
       std::fprintf(stderr, "probecal calibrate: %s\n",
+                   status.message().c_str());
+      return kExitBadInput;
+    }
+  }
+  if (!o.report_path.empty()) {
+    status =
+        WriteCalibrationReportSvg(o.report_path, dataset, result, o.data_path);
+    if (!status.ok()) {
+      std::fprintf(stderr, "probecal calibrate: --report: %s\n",
                    status.message().c_str());
       return kExitBadInput;
     }

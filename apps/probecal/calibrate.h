@@ -26,6 +26,7 @@ struct CalibrateOptions {
   double loss_scale = 1e-3;
   double undetermined_threshold = 1e-3;
   std::string json_path;
+  std::string report_path;  // SVG report
   bool strict = false;
   bool full_report = false;
 };

@@ -5,9 +5,15 @@
 #include <functional>
 #include <vector>
 
-#include "exit_codes.h"
+#include "apply.h"
 #include "calibrate.h"
+#include "design.h"
+#include "export.h"
+#include "fit_sphere.h"
+#include "exit_codes.h"
 #include "inspect.h"
+#include "report.h"
+#include "simulate.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -24,6 +30,12 @@ int main(int argc, char** argv) {
   std::vector<std::function<int()>> commands;
   commands.push_back(probecal::cli::SetupInspect(app));
   commands.push_back(probecal::cli::SetupCalibrate(app));
+  commands.push_back(probecal::cli::SetupSimulate(app));
+  commands.push_back(probecal::cli::SetupDesign(app));
+  commands.push_back(probecal::cli::SetupApply(app));
+  commands.push_back(probecal::cli::SetupReport(app));
+  commands.push_back(probecal::cli::SetupFitSphere(app));
+  commands.push_back(probecal::cli::SetupExport(app));
 
   try {
     app.parse(argc, argv);

@@ -15,6 +15,7 @@
 #include <system_error>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "probecal/io/atomic_file.h"
 
@@ -27,8 +28,21 @@ constexpr int kNumRequired = 6;
 constexpr std::array<std::string_view, kNumSlots> kSlotNames = {
     "sx", "sy", "sz", "px", "py", "pz", "group", "orientation"};
 constexpr char kAllColumns[] = "sx, sy, sz, px, py, pz, group, orientation";
+// A column kept as text (DatasetRows): not one of the slots.
+constexpr int kExtraSlot = kNumSlots;
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+// `lower` (lower case) equals `s` but for the case of ASCII letters.
+bool EqualsIgnoringCase(std::string_view lower, std::string_view s) {
+  if (lower.size() != s.size()) return false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (lower[i] != std::tolower(static_cast<unsigned char>(s[i]))) {
+      return false;
+    }
+  }
+  return true;
+}
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && IsBlank(s.front())) s.remove_prefix(1);
@@ -57,8 +71,11 @@ const char* ControlName(unsigned char c) {
 
 class Parser {
  public:
-  Parser(std::string_view text, std::string_view source_name)
-      : text_(text), source_(source_name) {}
+  // With `rows`, unknown columns are kept as text and each row's text and
+  // line number recorded there (DatasetRows); `rows` must start empty.
+  Parser(std::string_view text, std::string_view source_name,
+         DatasetRows* rows = nullptr)
+      : text_(text), source_(source_name), rows_(rows) {}
 
   Status Parse(Dataset* out);
 
@@ -85,8 +102,10 @@ class Parser {
   std::string_view line_;
   std::size_t header_line_ = 0;
   int num_columns_ = 0;
-  // slot_of_column_[i]: which quantity the i-th field holds.
-  std::array<int, kNumSlots> slot_of_column_{};
+  // slot_of_column_[i]: which quantity the i-th field holds (kExtraSlot: a
+  // column kept as text).
+  std::vector<int> slot_of_column_;
+  DatasetRows* rows_;  // Non-null: keep other columns and the rows' text.
 };
 
 bool Parser::NextLine() {
@@ -197,6 +216,28 @@ Status Parser::ParseHeader() {
                               std::string(kAllColumns));
     }
     const auto it = std::find(kSlotNames.begin(), kSlotNames.end(), name);
+    const bool known_but_for_case =
+        it == kSlotNames.end() &&
+        std::any_of(kSlotNames.begin(), kSlotNames.end(),
+                    [name](std::string_view known) {
+                      return EqualsIgnoringCase(known, name);
+                    });
+    if (it == kSlotNames.end() && rows_ != nullptr && !known_but_for_case) {
+      // Kept as text; a name given twice would be ambiguous downstream.
+      for (std::size_t c = 0; c < rows_->columns.size(); ++c) {
+        if (rows_->columns[c] == name) {
+          return Error(where, "duplicated column " + Quote(name) +
+                                  " (first at field " + std::to_string(c + 1) +
+                                  ")");
+        }
+      }
+      slot_of_column_.push_back(kExtraSlot);
+      ++num_columns_;
+      rows_->columns.emplace_back(name);
+      if (comma == nullptr) break;
+      field_begin = comma + 1;
+      continue;
+    }
     if (it == kSlotNames.end()) {
       std::string hint;
       if (std::isdigit(static_cast<unsigned char>(name.front())) ||
@@ -220,8 +261,14 @@ Status Parser::ParseHeader() {
                               std::to_string(first_column) + ")");
     }
     seen_at[slot] = where;
-    // At most kNumSlots distinct names exist, so this cannot overflow.
-    slot_of_column_[num_columns_++] = slot;
+    slot_of_column_.push_back(slot);
+    ++num_columns_;
+    if (rows_ != nullptr) {
+      if (slot == kOrientation) {
+        rows_->orientation_column = static_cast<int>(rows_->columns.size());
+      }
+      rows_->columns.emplace_back(name);
+    }
     if (comma == nullptr) break;
     field_begin = comma + 1;
   }
@@ -232,8 +279,20 @@ Status Parser::ParseHeader() {
     }
   }
   if (!missing.empty()) {
-    return Error(line_.data(), "header lacks required column(s) " + missing +
-                                   "; a dataset needs sx, sy, sz, px, py, pz");
+    const char first = rows_ != nullptr && !rows_->columns.empty() &&
+                               !rows_->columns.front().empty()
+                           ? rows_->columns.front().front()
+                           : 'a';
+    const bool numeric = std::isdigit(static_cast<unsigned char>(first)) ||
+                         first == '-' || first == '+' || first == '.';
+    return Error(line_.data(),
+                 "header lacks required column(s) " + missing +
+                     "; a dataset needs sx, sy, sz, px, py, pz" +
+                     (numeric ? " (is the header row missing?)" : ""));
+  }
+  if (rows_ != nullptr) {
+    rows_->header.assign(line_.data(), line_.size());
+    rows_->header_line = line_number_;
   }
   return Status::Ok();
 }
@@ -338,6 +397,13 @@ Status Parser::ParseRow(Dataset* dataset) {
                    ", found " + std::to_string(column));
     }
     const int slot = slot_of_column_[column];
+    if (slot == kExtraSlot) {  // Kept as text, whatever it holds.
+      const char* comma = static_cast<const char*>(
+          std::memchr(field_begin, ',', end - field_begin));
+      more_fields = comma != nullptr;
+      field_begin = more_fields ? comma + 1 : end;
+      continue;
+    }
     const char* field_end =
         slot < kNumRequired
             ? ParseFieldFast(field_begin, end, &values[slot])
@@ -385,6 +451,11 @@ Status Parser::ParseRow(Dataset* dataset) {
                                             values[kPz]);
   dataset->group.push_back(ids[0]);
   dataset->orientation.push_back(ids[1]);
+  if (rows_ != nullptr) {
+    rows_->text.append(line_.data(), line_.size());
+    rows_->row_end.push_back(rows_->text.size());
+    rows_->line.push_back(line_number_);
+  }
   return Status::Ok();
 }
 
@@ -426,7 +497,7 @@ Status Parser::Parse(Dataset* out) {
     status = ParseRow(&dataset);
     if (!status.ok()) return status;
   }
-  if (dataset.empty()) {
+  if (dataset.empty() && rows_ == nullptr) {
     return ErrorAtEnd("no data rows after the header on line " +
                       std::to_string(header_line_));
   }
@@ -452,6 +523,33 @@ char* AppendRow(const Dataset& dataset, std::size_t i, char* out) {
   out = std::to_chars(out, limit, dataset.orientation[i]).ptr;
   *out++ = '\n';
   return out;
+}
+
+// The column (in characters, 1-based) where field `field` of `line` starts,
+// past leading blanks.
+std::size_t FieldColumn(std::string_view line, int field) {
+  std::size_t i = 0;
+  for (int f = 0; f < field && i < line.size(); ++i) {
+    if (line[i] == ',') ++f;
+  }
+  while (i < line.size() && IsBlank(line[i])) ++i;
+  std::size_t column = 1;
+  for (std::size_t j = 0; j < i; ++j) {
+    column += (static_cast<unsigned char>(line[j]) & 0xC0) != 0x80;
+  }
+  return column;
+}
+
+// Appends ",v1,v2,v3" in the shortest round-trip form.
+void AppendValues(const Eigen::Vector3d& v, std::string* out) {
+  char buffer[3 * 26];
+  char* p = buffer;
+  char* const limit = buffer + sizeof(buffer);
+  for (int j = 0; j < 3; ++j) {
+    *p++ = ',';
+    p = std::to_chars(p, limit, v(j)).ptr;
+  }
+  out->append(buffer, p);
 }
 
 }  // namespace
@@ -506,13 +604,112 @@ Status WriteDatasetCsv(const std::string& path, const Dataset& dataset) {
     }
     if (dataset.group[i] < 0 || dataset.orientation[i] < 0 ||
         dataset.orientation[i] > kMaxOrientationId) {
-      return Status::InvalidArgument("cannot write '" + path + "': point " +
-                                     std::to_string(i) +
-                                     " has a negative group or an orientation outside 0.." +
-                                     std::to_string(kMaxOrientationId));
+      return Status::InvalidArgument(
+          "cannot write '" + path + "': point " + std::to_string(i) +
+          " has a negative group or an orientation outside 0.." +
+          std::to_string(kMaxOrientationId));
     }
   }
   return WriteFileAtomically(path, FormatDatasetCsv(dataset));
+}
+
+std::string_view DatasetRows::Row(std::size_t i) const {
+  const std::size_t begin = i == 0 ? 0 : row_end[i - 1];
+  return std::string_view(text).substr(begin, row_end[i] - begin);
+}
+
+std::string DatasetRows::Location(std::size_t i, int field) const {
+  std::string where = source + ":" + std::to_string(line[i]);
+  if (field >= 0) where += ":" + std::to_string(FieldColumn(Row(i), field));
+  return where;
+}
+
+Status ParseDatasetCsvRows(std::string_view text, std::string_view source_name,
+                           DatasetRows* rows) {
+  if (rows == nullptr) {
+    return Status::InvalidArgument("ParseDatasetCsvRows: rows is null");
+  }
+  DatasetRows staged;
+  staged.source = std::string(source_name);
+  Status status = Parser(text, source_name, &staged).Parse(&staged.dataset);
+  if (!status.ok()) return status;
+  std::swap(*rows, staged);
+  return Status::Ok();
+}
+
+Status ReadDatasetCsvRows(const std::string& path, DatasetRows* rows) {
+  if (rows == nullptr) {
+    return Status::InvalidArgument("ReadDatasetCsvRows: rows is null");
+  }
+  std::string text;
+  Status status = ReadFile(path, &text);
+  if (!status.ok()) return status;
+  return ParseDatasetCsvRows(text, path, rows);
+}
+
+Status FormatAppliedCsv(const DatasetRows& rows, const AppliedColumns& applied,
+                        std::string* csv) {
+  if (csv == nullptr) {
+    return Status::InvalidArgument("FormatAppliedCsv: csv is null");
+  }
+  const std::size_t n = rows.size();
+  if (rows.row_end.size() != n || rows.dataset.size() != n ||
+      applied.tip_in_machine.size() != n ||
+      (applied.with_surface && (applied.surface_in_machine.size() != n ||
+                                applied.surface_defined.size() != n))) {
+    return Status::InvalidArgument(
+        "FormatAppliedCsv: the rows and the applied columns differ in "
+        "length");
+  }
+  static constexpr std::string_view kOutput[] = {"x",  "y",  "z",
+                                                 "qx", "qy", "qz"};
+  const int num_output = applied.with_surface ? 6 : 3;
+  for (std::size_t c = 0; c < rows.columns.size(); ++c) {
+    for (int k = 0; k < num_output; ++k) {
+      if (rows.columns[c] == kOutput[k]) {
+        return Status::InvalidArgument(
+            rows.source + ":" + std::to_string(rows.header_line) + ":" +
+            std::to_string(FieldColumn(rows.header, static_cast<int>(c))) +
+            ": column '" + std::string(kOutput[k]) +
+            "' clashes with an output column of probecal apply (x,y,z" +
+            (applied.with_surface ? ",qx,qy,qz" : "") + "); rename it");
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!applied.tip_in_machine[i].allFinite() ||
+        (applied.with_surface && applied.surface_defined[i] &&
+         !applied.surface_in_machine[i].allFinite())) {
+      return Status::InvalidArgument(rows.Location(i, -1) +
+                                     ": the computed point is not finite");
+    }
+  }
+  std::string out;
+  out.reserve(rows.header.size() + rows.text.size() + n * (2 + 3 * 26 * 2));
+  out += rows.header;
+  out += applied.with_surface ? ",x,y,z,qx,qy,qz\n" : ",x,y,z\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    out += rows.Row(i);
+    AppendValues(applied.tip_in_machine[i], &out);
+    if (applied.with_surface) {
+      if (applied.surface_defined[i]) {
+        AppendValues(applied.surface_in_machine[i], &out);
+      } else {
+        out += ",,,";
+      }
+    }
+    out += '\n';
+  }
+  *csv = std::move(out);
+  return Status::Ok();
+}
+
+Status WriteAppliedCsv(const std::string& path, const DatasetRows& rows,
+                       const AppliedColumns& applied) {
+  std::string csv;
+  Status status = FormatAppliedCsv(rows, applied, &csv);
+  if (!status.ok()) return status;
+  return WriteFileAtomically(path, csv);
 }
 
 }  // namespace probecal

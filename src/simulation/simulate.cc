@@ -1,10 +1,10 @@
 #include "probecal/simulation/simulate.h"
 
 #include <Eigen/LU>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,11 +22,12 @@ bool Fail(std::string* error, const std::string& message) {
 
 bool IsNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
 
+// The shortest text that reads back to the same double ("0.05", not
+// "0.050000000000000003").
 std::string Str(double x) {
-  std::ostringstream out;
-  out.precision(17);
-  out << x;
-  return out.str();
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
+  return std::string(buffer, result.ptr);
 }
 
 // Re((x + i y)^m): the sectoral harmonic of the lobing model (simulate.h).
@@ -162,6 +163,19 @@ bool ScanPlan::IsValid(std::string* error) const {
     return Fail(error, "stem_half_angle_deg must be in [0, 90), got " +
                            Str(stem_half_angle_deg));
   }
+  const Eigen::Vector3d& c = compliance_in_probe;
+  if (!(c.allFinite() && c.minCoeff() > 0.0)) {
+    return Fail(error, "compliance_in_probe must be finite and > 0, got (" +
+                           Str(c(0)) + ", " + Str(c(1)) + ", " + Str(c(2)) +
+                           ")");
+  }
+  if (!(c.maxCoeff() <= kMaxComplianceRatio * c.minCoeff())) {
+    return Fail(error,
+                "compliance_in_probe: largest / smallest must be at "
+                "most " +
+                    Str(kMaxComplianceRatio) + ", got " +
+                    Str(c.maxCoeff() / c.minCoeff()));
+  }
   return true;
 }
 
@@ -247,6 +261,10 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
   const double cos_stem = std::cos(plan.stem_half_angle_deg * kPi / 180.0);
   const double big_r = truth.sphere_radius;
   const double f = plan.friction_ratio;
+  const bool isotropic = plan.IsotropicCompliance();
+  const Eigen::Vector3d& compliance = plan.compliance_in_probe;
+  const double max_tilt_deg =
+      std::acos(ScanPlan::kMinNormalFraction) * 180.0 / kPi;
 
   Random random(errors.seed);
   Dataset data;
@@ -292,7 +310,29 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
           // Geometry (simulate.h top): x = s + A p + offset[k] exactly.
           const Eigen::Vector3d tip =
               truth.sphere_center + (local_r + truth.tip_radius) * normal;
-          const Eigen::Vector3d deflection = d * (normal - f * tangent);
+          Eigen::Vector3d deflection;
+          if (isotropic) {
+            // The model before anisotropy, expression unchanged: same bits.
+            deflection = d * (normal - f * tangent);
+          } else {
+            // D = d M F / (n . M F), M = A C A^-1 (simulate.h top).
+            const Eigen::Vector3d force = normal - f * tangent;
+            const Eigen::Vector3d direction =
+                truth.machine_from_probe *
+                compliance.cwiseProduct(probe_from_machine * force);
+            const double along = normal.dot(direction);
+            if (!(along > ScanPlan::kMinNormalFraction * direction.norm())) {
+              return Status::InvalidArgument(
+                  "Simulate: compliance_in_probe and friction_ratio tilt the "
+                  "deflection of point " +
+                  std::to_string(j) + " of group " + std::to_string(group) +
+                  " more than " + Str(std::round(max_tilt_deg * 10) / 10) +
+                  " degrees off the surface normal (|D| > " +
+                  Str(1.0 / ScanPlan::kMinNormalFraction) +
+                  " d); reduce the anisotropy or the friction");
+            }
+            deflection = (d / along) * direction;
+          }
           const Eigen::Vector3d p = probe_from_machine * deflection +
                                     errors.probe_noise_mm * probe_draw;
           const Eigen::Vector3d s =

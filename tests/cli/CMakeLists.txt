@@ -34,7 +34,7 @@ probecal_cli_test(NAME no_subcommand CODE 2 ARGS "" STDERR "subcommand")
 probecal_cli_test(NAME unknown_option CODE 2 ARGS inspect --frobnicate x.csv
   STDERR "frobnicate")
 probecal_cli_test(NAME inspect_sample CODE 0 ARGS inspect ${data}/sample.csv
-  STDOUT "points +624.*groups +10")
+  STDOUT "points +626.*groups +10")
 probecal_cli_test(NAME inspect_missing_file CODE 2
   ARGS inspect ${bad}/does_not_exist.csv STDERR "does_not_exist.csv")
 probecal_cli_test(NAME inspect_bad_value CODE 2 ARGS inspect ${bad}/bad_value.csv
@@ -121,3 +121,12 @@ add_test(NAME cli.calibrate_json_stages
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
 set_tests_properties(cli.calibrate_json_stages PROPERTIES LABELS cli
   DEPENDS cli.calibrate_simplex_progressive)
+
+# probecal simulate.
+include(${CMAKE_CURRENT_SOURCE_DIR}/simulate_tests.cmake)
+
+# probecal apply, export, report, fit-sphere.
+include(${CMAKE_CURRENT_SOURCE_DIR}/apply_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/export_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/report_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/fit_sphere_tests.cmake)

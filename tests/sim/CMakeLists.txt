@@ -2,3 +2,7 @@
 # against the physical limit. `ctest -L sim` runs it alone.
 probecal_add_gtest(NAME paper_experiments_test SOURCES paper_experiments_test.cc
   LABELS sim LIBS probecal::probecal)
+probecal_add_gtest(NAME cramer_rao_test SOURCES cramer_rao_test.cc
+  LABELS sim LIBS probecal::probecal)
+probecal_add_gtest(NAME monte_carlo_test SOURCES monte_carlo_test.cc
+  LABELS sim LIBS probecal::probecal)

@@ -169,8 +169,25 @@ TEST_P(PaperNoise, FrameReportedUndetermined) {
   }
 }
 
+TEST_P(PaperNoise, HybridAlsoReportsTheFrameUndetermined) {
+  Status status;
+  const CalibrationResult result = RunExperiment(
+      GetParam(), true, core::ModelType::kRigid, &status,
+      SolverType::kSimplexGa);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_FALSE(result.determined);
+  EXPECT_TRUE(FrameFlagged(result));
+}
+
 INSTANTIATE_TEST_SUITE_P(Experiments2to4, PaperNoise,
                          ::testing::Values(2, 3, 4));
+
+TEST(PaperExperiment4, HybridOnFormError) {
+  const CalibrationResult result = RunExperiment(
+      4, false, core::ModelType::kRigid, nullptr, SolverType::kSimplexGa);
+  EXPECT_GT(result.residuals.rms, 1e-3);
+  EXPECT_FALSE(result.determined);
+}
 
 TEST(PaperExperiment4, FormErrorIsReported) {
   // Experiment 4's 2 um sphere error is form error: measurement noise in

@@ -45,3 +45,9 @@ probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc
 probecal_add_gtest(NAME progressive_test SOURCES progressive_test.cc
   LABELS unit LIBS probecal::probecal)
 target_include_directories(progressive_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+# Files: calibration JSON and the SVG report.
+probecal_add_gtest(NAME calibration_json_test SOURCES calibration_json_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME svg_report_test SOURCES svg_report_test.cc
+  LABELS unit LIBS probecal::probecal)

@@ -1,15 +1,21 @@
 #include "probecal/simulation/simulate.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "probecal/io/atomic_file.h"
+#include "probecal/io/csv.h"
+#include "probecal/io/truth_json.h"
 #include "test_tolerances.h"
 
 namespace probecal::sim {
@@ -377,6 +383,431 @@ TEST(SimulateTest, LobingFollowsItsFormula) {
     EXPECT_NEAR(Residual(truth, data, 256 + j), 1.5 * kUm * std::cos(3 * q),
                 RoundingTolAt(30.0));
   }
+}
+
+// --- Simulate: stiffness anisotropy (simulate.h top) ----------------------
+
+// The simulator before stiffness anisotropy existed (simulate.h top with
+// D = d (n - f t)), restated expression for expression from that version.
+// With isotropic compliance Simulate must reproduce it bit for bit.
+double ReferenceSectoral(double x, double y, int m) {
+  double re = 1.0;
+  double im = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double next_re = re * x - im * y;
+    im = re * y + im * x;
+    re = next_re;
+  }
+  return re;
+}
+
+Dataset ReferenceSimulate(const Truth& truth, const ScanPlan& plan,
+                          const ErrorModel& errors) {
+  const Eigen::Matrix3d probe_from_machine = truth.machine_from_probe.inverse();
+  const Eigen::Vector3d stem = plan.stem_direction.normalized();
+  const bool has_stem = plan.stem_half_angle_deg > 0.0;
+  const double cos_stem = std::cos(plan.stem_half_angle_deg * kPi / 180.0);
+  const double big_r = truth.sphere_radius;
+  const double f = plan.friction_ratio;
+  Random random(errors.seed);
+  Dataset data;
+  int group = 0;
+  for (int k = 0; k < truth.NumOrientations(); ++k) {
+    const Eigen::Vector3d& offset = truth.offset_in_machine[k];
+    for (int circle = 0; circle < plan.NumCircles(); ++circle) {
+      for (std::size_t di = 0; di < plan.depths_mm.size(); ++di, ++group) {
+        const double depth = plan.depths_mm[di];
+        for (int j = 0; j < plan.points_per_circle; ++j) {
+          const Eigen::Vector3d path_draw = random.Normal3();
+          const double touch_draw = random.Normal();
+          const double form_draw = random.Normal();
+          const Eigen::Vector3d scale_draw = random.Normal3();
+          const Eigen::Vector3d probe_draw = random.Normal3();
+
+          const double q = 2.0 * kPi * j / plan.points_per_circle;
+          const double cq = std::cos(q);
+          const double sq = std::sin(q);
+          Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+          Eigen::Vector3d tangent = Eigen::Vector3d::Zero();
+          if (plan.great_circles && circle < 3) {
+            normal((circle + 1) % 3) = cq;
+            normal((circle + 2) % 3) = sq;
+            tangent((circle + 1) % 3) = -sq;
+            tangent((circle + 2) % 3) = cq;
+          } else {
+            const int latitude = circle - (plan.great_circles ? 3 : 0);
+            const double e =
+                plan.latitude_elevations_deg[latitude] * kPi / 180.0;
+            const double ce = std::cos(e);
+            normal = Eigen::Vector3d(ce * cq, ce * sq, std::sin(e));
+            tangent = Eigen::Vector3d(-sq, cq, 0.0);
+          }
+          if (has_stem && normal.dot(stem) > cos_stem) continue;
+
+          const Eigen::Vector3d g = errors.path_sigma_mm * path_draw;
+          const Eigen::Vector3d shift = g - g.dot(normal) * normal;
+          normal = (normal + shift / big_r).normalized();
+          tangent = (tangent - tangent.dot(normal) * normal).normalized();
+          const double d = depth + errors.touch_sigma_mm * touch_draw;
+          const double local_r = big_r + errors.form_error_mm * form_draw +
+                                 errors.lobing_amplitude_mm *
+                                     ReferenceSectoral(normal.x(), normal.y(),
+                                                       errors.lobing_order);
+          const Eigen::Vector3d tip =
+              truth.sphere_center + (local_r + truth.tip_radius) * normal;
+          const Eigen::Vector3d deflection = d * (normal - f * tangent);
+          const Eigen::Vector3d p = probe_from_machine * deflection +
+                                    errors.probe_noise_mm * probe_draw;
+          const Eigen::Vector3d s =
+              tip - deflection - offset + errors.scale_noise_mm * scale_draw;
+          data.Add(s, p, group, k);
+        }
+      }
+    }
+  }
+  return data;
+}
+
+// Every error on, a stem, friction, latitude circles, three orientations.
+ErrorModel EveryError(std::uint64_t seed) {
+  ErrorModel errors = PaperErrors(4, true, seed);
+  errors.path_sigma_mm = 0.02;
+  errors.touch_sigma_mm = 1 * kUm;
+  errors.lobing_amplitude_mm = 0.5 * kUm;
+  errors.lobing_order = 5;
+  return errors;
+}
+
+TEST(ComplianceTest, IsotropicIsThePreviousModelBitForBit) {
+  const Truth truth = GeneralTruth();
+  ScanPlan plan = GeneralPlan();
+  plan.stem_half_angle_deg = 25.0;
+  const ErrorModel errors = EveryError(17);
+  const Dataset reference = ReferenceSimulate(truth, plan, errors);
+  ASSERT_GT(reference.size(), 0u);
+  for (const double c : {1.0, 2.5, 1e-3}) {
+    plan.compliance_in_probe = Eigen::Vector3d::Constant(c);
+    ASSERT_TRUE(plan.IsotropicCompliance());
+    Dataset data;
+    ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+    EXPECT_TRUE(SameBits(data, reference)) << "compliance " << c;
+  }
+  // The paper's data sets too.
+  for (const int experiment : {1, 2, 3, 4}) {
+    for (const bool noise : {false, true}) {
+      const ErrorModel e = PaperErrors(experiment, noise, 42);
+      Dataset data;
+      ASSERT_TRUE(Simulate(PaperTruth(), PaperPlan(), e, &data).ok());
+      EXPECT_TRUE(
+          SameBits(data, ReferenceSimulate(PaperTruth(), PaperPlan(), e)))
+          << "experiment " << experiment << " noise " << noise;
+    }
+  }
+}
+
+// Anisotropic: the data stay exactly consistent under any positioning error
+// (the tip centre is on the sphere, x = s + A p + offset), and the normal
+// part of the deflection is the touch depth.
+TEST(ComplianceTest, AnisotropicKeepsDataConsistent) {
+  const Truth truth = GeneralTruth();
+  ScanPlan plan = GeneralPlan();
+  plan.compliance_in_probe = Eigen::Vector3d(1.0, 0.6, 1.8);
+  ErrorModel errors;
+  errors.seed = 3;
+  errors.path_sigma_mm = 0.5;  // large on purpose
+  errors.touch_sigma_mm = 0.005;
+  Dataset data, nominal, isotropic;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &nominal).ok());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    EXPECT_NEAR(Residual(truth, data, i), 0.0, RoundingTolAt(500.0));
+  }
+  // Error-free: the normal part is the nominal depth.
+  const int nd = static_cast<int>(plan.depths_mm.size());
+  for (std::size_t i = 0; i < nominal.size(); ++i) {
+    const Eigen::Vector3d n =
+        (Tip(truth, nominal, i) - truth.sphere_center).normalized();
+    const Eigen::Vector3d deflection =
+        truth.machine_from_probe * nominal.deflection_in_probe[i];
+    EXPECT_NEAR(deflection.dot(n), plan.depths_mm[nominal.group[i] % nd],
+                1e-14);
+  }
+  // Same tip centres as the isotropic model: only the split of x between
+  // s and A p changes.
+  plan.compliance_in_probe.setOnes();
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &isotropic).ok());
+  ASSERT_EQ(isotropic.size(), nominal.size());
+  double max_change = 0.0;
+  for (std::size_t i = 0; i < nominal.size(); ++i) {
+    EXPECT_LT((Tip(truth, nominal, i) - Tip(truth, isotropic, i)).norm(),
+              RoundingTolAt(500.0));
+    max_change = std::max(max_change, (nominal.deflection_in_probe[i] -
+                                       isotropic.deflection_in_probe[i])
+                                          .norm());
+  }
+  EXPECT_GT(max_change, 0.01);  // mm: the anisotropy did change the readings
+}
+
+// A = identity, C = diag(1, 1, c), no friction. On the X great circle
+// n = (0, cos q, sin q): D = d (0, cos q, c sin q) / (cos^2 q + c sin^2 q),
+// off the normal by d |(c - 1) sin q cos q| / (cos^2 q + c sin^2 q) (d / 3 at
+// q = 45 degrees for c = 0.5). On the Z great circle (n in XY) D = d n.
+TEST(ComplianceTest, FollowsItsFormula) {
+  Truth truth = PaperTruth();
+  truth.machine_from_probe.setIdentity();
+  ScanPlan plan = PaperPlan();
+  plan.points_per_circle = 64;
+  const double c = 0.5;
+  const double d = 0.05;
+  plan.compliance_in_probe = Eigen::Vector3d(1.0, 1.0, c);
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &data).ok());
+  ASSERT_EQ(data.size(), 3u * 64u);
+  double off_normal_45 = 0.0;
+  for (int j = 0; j < 64; ++j) {
+    const double q = 2.0 * kPi * j / 64;
+    const double cq = std::cos(q);
+    const double sq = std::sin(q);
+    const double w = cq * cq + c * sq * sq;
+    const Eigen::Vector3d expected = d * Eigen::Vector3d(0.0, cq, c * sq) / w;
+    EXPECT_LT((data.deflection_in_probe[j] - expected).norm(),
+              kRoundingTol<double> * d);
+    const Eigen::Vector3d n(0.0, cq, sq);
+    const Eigen::Vector3d& p = data.deflection_in_probe[j];
+    const double off_normal = (p - p.dot(n) * n).norm();
+    EXPECT_NEAR(off_normal, d * std::abs((c - 1.0) * sq * cq) / w,
+                kRoundingTol<double> * d);
+    if (j == 8) off_normal_45 = off_normal;  // q = 45 degrees
+
+    const Eigen::Vector3d n_z(cq, sq, 0.0);  // Z great circle, group 2
+    EXPECT_LT((data.deflection_in_probe[128 + j] - d * n_z).norm(),
+              kRoundingTol<double> * d);
+  }
+  EXPECT_NEAR(off_normal_45, d / 3.0, kRoundingTol<double> * d);
+}
+
+// M = A C A^-1: for A = Q G (unit axes times gains) M = Q C Q^T, so the
+// machine-frame deflection does not depend on the gains, and it is the
+// documented D = d M F / (n . M F) with F = n - f t.
+TEST(ComplianceTest, MachineDeflectionIsSymmetricComplianceOfTheAxes) {
+  const Truth rotation = PaperTruth();
+  Truth gains = rotation;
+  gains.machine_from_probe = rotation.machine_from_probe *
+                             Eigen::Vector3d(1.02, 0.97, 1.1).asDiagonal();
+  ScanPlan plan = GeneralPlan();
+  plan.friction_ratio = 0.3;
+  plan.compliance_in_probe = Eigen::Vector3d(0.7, 1.0, 2.0);
+  Dataset a, b;
+  ASSERT_TRUE(Simulate(rotation, plan, ErrorModel(), &a).ok());
+  ASSERT_TRUE(Simulate(gains, plan, ErrorModel(), &b).ok());
+  ASSERT_EQ(a.size(), b.size());
+  const Eigen::Matrix3d& q = rotation.machine_from_probe;
+  const Eigen::Matrix3d m =
+      q * plan.compliance_in_probe.asDiagonal() * q.transpose();
+  const int nd = static_cast<int>(plan.depths_mm.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d da = q * a.deflection_in_probe[i];
+    const Eigen::Vector3d db =
+        gains.machine_from_probe * b.deflection_in_probe[i];
+    EXPECT_LT((da - db).norm(), kRoundingTol<double>);
+    // Rebuild n and t from the circle (simulate.h ScanPlan).
+    const Eigen::Vector3d n =
+        (Tip(rotation, a, i) - rotation.sphere_center).normalized();
+    const int circle = (a.group[i] / nd) % plan.NumCircles();
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(circle < 3 ? circle : 2);
+    const Eigen::Vector3d t = axis.cross(n).normalized();
+    const Eigen::Vector3d mf = m * (n - plan.friction_ratio * t);
+    const double depth = plan.depths_mm[a.group[i] % nd];
+    EXPECT_LT((da - depth * mf / n.dot(mf)).norm(), 1e-13) << "point " << i;
+  }
+}
+
+TEST(ComplianceTest, RejectsExtremeTilt) {
+  std::string error;
+  ScanPlan plan;
+  for (const Eigen::Vector3d& c :
+       {Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(1, -1, 1),
+        Eigen::Vector3d(1, NAN, 1), Eigen::Vector3d(1, 1, 101)}) {
+    plan.compliance_in_probe = c;
+    EXPECT_FALSE(plan.IsValid(&error)) << c.transpose();
+    EXPECT_NE(error.find("compliance_in_probe"), std::string::npos) << error;
+  }
+  plan.compliance_in_probe = Eigen::Vector3d(1, 1, 100);
+  EXPECT_TRUE(plan.IsValid(&error)) << error;
+
+  // Valid alone, but with full friction some deflection leans beyond
+  // acos(kMinNormalFraction): rejected, output untouched.
+  plan.compliance_in_probe = Eigen::Vector3d(1, 1, 0.02);
+  plan.friction_ratio = 1.0;
+  Dataset data;
+  data.Add({1, 2, 3}, {4, 5, 6});
+  const Status status = Simulate(PaperTruth(), plan, ErrorModel(), &data);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("off the surface normal"), std::string::npos)
+      << status.message();
+  EXPECT_EQ(data.size(), 1u);
+}
+
+// --- Truth JSON (io/truth_json.h) ------------------------------------------
+
+TEST(TruthJsonTest, HasEveryKeyWithTheExactValues) {
+  const Truth truth = GeneralTruth();
+  ScanPlan plan = GeneralPlan();
+  plan.compliance_in_probe = Eigen::Vector3d(1.0, 0.8, 1.25);
+  plan.stem_half_angle_deg = 30.0;
+  ErrorModel errors = EveryError((std::uint64_t{1} << 63) + 5);
+  const nlohmann::json doc =
+      nlohmann::json::parse(TruthToJson(truth, plan, errors));
+  EXPECT_EQ(doc.at("format"), "probecal-truth");
+  EXPECT_EQ(doc.at("sphere_radius").get<double>(), truth.sphere_radius);
+  EXPECT_EQ(doc.at("tip_radius").get<double>(), truth.tip_radius);
+  const Eigen::Matrix3d& a = truth.machine_from_probe;
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(doc.at("sphere_center").at(r).get<double>(),
+              truth.sphere_center(r));
+    for (int c = 0; c < 3; ++c) {  // row-major, bit for bit
+      EXPECT_EQ(doc.at("matrix").at(r).at(c).get<double>(), a(r, c));
+    }
+  }
+  const char* axis_names[3] = {"x", "y", "z"};
+  for (int c = 0; c < 3; ++c) {
+    const auto& axis = doc.at("axes").at(axis_names[c]);
+    const Eigen::Vector3d v(axis.at(0), axis.at(1), axis.at(2));
+    EXPECT_NEAR(v.norm(), 1.0, kRoundingTol<double>);
+    EXPECT_LT((v - a.col(c).normalized()).norm(), kRoundingTol<double>);
+    EXPECT_NEAR(doc.at("gains").at(c).get<double>(), a.col(c).norm(),
+                kRoundingTol<double>);
+  }
+  ASSERT_EQ(doc.at("offsets").size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(doc.at("offsets").at(k).at(i).get<double>(),
+                truth.offset_in_machine[k](i));
+    }
+  }
+  const auto& p = doc.at("plan");
+  EXPECT_EQ(p.at("points_per_circle"), plan.points_per_circle);
+  EXPECT_EQ(p.at("great_circles"), plan.great_circles);
+  EXPECT_EQ(p.at("latitude_elevations_deg").get<std::vector<double>>(),
+            plan.latitude_elevations_deg);
+  EXPECT_EQ(p.at("depths_mm").get<std::vector<double>>(), plan.depths_mm);
+  EXPECT_EQ(p.at("friction_ratio").get<double>(), plan.friction_ratio);
+  EXPECT_EQ(p.at("compliance_in_probe").at(1).get<double>(), 0.8);
+  EXPECT_EQ(p.at("stem_direction").at(2).get<double>(), -1.0);
+  EXPECT_EQ(p.at("stem_half_angle_deg").get<double>(), 30.0);
+  EXPECT_EQ(p.at("num_circles"), 5);
+  const auto& e = doc.at("errors");
+  EXPECT_EQ(e.at("seed").get<std::uint64_t>(), errors.seed);
+  EXPECT_EQ(e.at("path_sigma_mm").get<double>(), errors.path_sigma_mm);
+  EXPECT_EQ(e.at("touch_sigma_mm").get<double>(), errors.touch_sigma_mm);
+  EXPECT_EQ(e.at("scale_noise_mm").get<double>(), errors.scale_noise_mm);
+  EXPECT_EQ(e.at("probe_noise_mm").get<double>(), errors.probe_noise_mm);
+  EXPECT_EQ(e.at("form_error_mm").get<double>(), errors.form_error_mm);
+  EXPECT_EQ(e.at("lobing_amplitude_mm").get<double>(),
+            errors.lobing_amplitude_mm);
+  EXPECT_EQ(e.at("lobing_order"), errors.lobing_order);
+  EXPECT_EQ(e.at("exactly_consistent"), false);
+  EXPECT_EQ(
+      nlohmann::json::parse(TruthToJson(truth, plan, PaperErrors(3, false, 1)))
+          .at("errors")
+          .at("exactly_consistent"),
+      true);
+}
+
+// A fresh directory for the file tests, removed afterwards.
+class TruthFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("probecal_simulate_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    ASSERT_TRUE(std::filesystem::create_directory(dir_));
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return dir_ / name; }
+  // Files in the directory (staging leftovers would show here).
+  std::size_t NumFiles() const {
+    std::size_t n = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+      (void)entry;
+      ++n;
+    }
+    return n;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(TruthFilesTest, WritesThePair) {
+  const Truth truth = PaperTruth();
+  const ScanPlan plan = PaperPlan();
+  const ErrorModel errors = PaperErrors(2, false, 5);
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  const Status status = WriteSimulationFiles(
+      Path("d.csv"), data, Path("t.json"), truth, plan, errors);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(NumFiles(), 2u);
+  Dataset back;
+  ASSERT_TRUE(ReadDatasetCsv(Path("d.csv"), &back).ok());
+  EXPECT_TRUE(SameBits(back, data));
+  std::string text;
+  ASSERT_TRUE(ReadFile(Path("t.json"), &text).ok());
+  EXPECT_EQ(text, TruthToJson(truth, plan, errors));
+
+  // Without a truth path only the data set is written; WriteTruthJson alone.
+  ASSERT_TRUE(
+      WriteSimulationFiles(Path("only.csv"), data, "", truth, plan, errors)
+          .ok());
+  ASSERT_TRUE(WriteTruthJson(Path("alone.json"), truth, plan, errors).ok());
+  EXPECT_EQ(NumFiles(), 4u);
+}
+
+TEST_F(TruthFilesTest, FailureLeavesNeitherFileChanged) {
+  const Truth truth = PaperTruth();
+  const ScanPlan plan = PaperPlan();
+  const ErrorModel errors;
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  ASSERT_TRUE(WriteFileAtomically(Path("d.csv"), "old data\n").ok());
+  ASSERT_TRUE(WriteFileAtomically(Path("t.json"), "old truth\n").ok());
+  auto expect_unchanged = [&] {
+    std::string text;
+    ASSERT_TRUE(ReadFile(Path("d.csv"), &text).ok());
+    EXPECT_EQ(text, "old data\n");
+    ASSERT_TRUE(ReadFile(Path("t.json"), &text).ok());
+    EXPECT_EQ(text, "old truth\n");
+    EXPECT_EQ(NumFiles(), 2u);  // no staged or temporary file left
+  };
+  // The truth's directory does not exist: the data set is not written.
+  EXPECT_EQ(WriteSimulationFiles(Path("d.csv"), data, Path("none/t.json"),
+                                 truth, plan, errors)
+                .code(),
+            StatusCode::kIoError);
+  expect_unchanged();
+  // The data set's directory does not exist: the truth is not written.
+  EXPECT_EQ(WriteSimulationFiles(Path("none/d.csv"), data, Path("t.json"),
+                                 truth, plan, errors)
+                .code(),
+            StatusCode::kIoError);
+  expect_unchanged();
+  // The same file twice, also spelled differently.
+  EXPECT_EQ(WriteSimulationFiles(Path("d.csv"), data, Path("./d.csv"), truth,
+                                 plan, errors)
+                .code(),
+            StatusCode::kInvalidArgument);
+  expect_unchanged();
+  // Invalid settings.
+  Truth bad = truth;
+  bad.tip_radius = -1.0;
+  EXPECT_EQ(WriteSimulationFiles(Path("d.csv"), data, Path("t.json"), bad, plan,
+                                 errors)
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(WriteTruthJson(Path("t.json"), bad, plan, errors).code(),
+            StatusCode::kInvalidArgument);
+  expect_unchanged();
 }
 
 // --- Validation -----------------------------------------------------------

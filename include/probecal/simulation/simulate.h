@@ -12,11 +12,25 @@
 // Geometry of one point (the surface pushes the tip outward, core/types.h):
 // nominal outward unit normal n, scan direction t (unit tangent), depth d,
 //   tip centre       x = c + (R(n) + r) n       R(n): radius with form/lobing
-//   deflection       D = d (n - f t)            f = friction_ratio
+//   contact force    F = n - f t                f = friction_ratio (direction)
+//   deflection       D = d M F / (n . M F),     M = A C A^-1
 //   probe reading    p = A^-1 D  (+ probe noise)
 //   scale reading    s = x - D - offset[k]  (+ scale noise)
 // so that x = s + A p + offset[k] (method.md M1, M4). Positioning error
 // changes n (t is then re-orthogonalised) and d before this.
+//
+// Stiffness anisotropy: C = diag(compliance_in_probe). The probe deflects by
+// C times the force expressed in probe coordinates (A^-1 F), so M has the
+// probe's axes (the columns of A) as eigenvectors and the compliances as
+// eigenvalues; for A = rotation x diagonal gains, M = Q C Q^T with Q the unit
+// axes (symmetric, a compliance in the physical sense). The scale of C does
+// not matter: D is normalised so that its normal part n . D is the depth d
+// (the touch depth is what the machine controls). The tip centre stays on
+// the sphere whatever C; only the split of x between s and A p changes. With
+// C isotropic (all three equal, e.g. the default 1, 1, 1) D = d (n - f t) is
+// computed by exactly the expression used before anisotropy existed: the same
+// bits. An anisotropic C tilts D off the normal even without friction
+// (physics.md P1: one of the things that make the orientation observable).
 //
 // Reproducibility: every draw comes from one std::mt19937_64 (its output is
 // fixed by the C++ standard) through Random below, not std::*_distribution
@@ -110,18 +124,35 @@ struct ScanPlan {
   bool great_circles = true;                    // about X, Y, Z (method.md M5)
   std::vector<double> latitude_elevations_deg;  // each in (-90, 90)
   std::vector<double> depths_mm = {0.05};       // touch depths d, > 0
-  // Tangential deflection against the scan direction, as a fraction of the
-  // depth (physics.md P1: what makes the orientation observable). In [0, 1].
+  // Tangential force against the scan direction, as a fraction of the
+  // normal force; with isotropic compliance, the tangential deflection as a
+  // fraction of the depth (physics.md P1: what makes the orientation
+  // observable). In [0, 1].
   double friction_ratio = 0.0;
   // Points whose nominal outward normal makes an angle below the half angle
   // with the stem direction (unit length not required) are blocked and
   // skipped (method.md M5). Half angle in [0, 90); 0 = no stem.
   Eigen::Vector3d stem_direction = Eigen::Vector3d(0.0, 0.0, -1.0);
   double stem_half_angle_deg = 0.0;
+  // Compliance per probe axis (stiffness anisotropy, the model at the top of
+  // this file): finite, > 0, largest / smallest at most kMaxComplianceRatio;
+  // only the ratios matter. A property of the probe rather than of the path,
+  // kept here beside friction as it shapes the deflection and is not a
+  // calibrated quantity. Simulate rejects a combination with friction that
+  // tilts a deflection more than acos(kMinNormalFraction) (84.3 degrees)
+  // off the normal: |D| would exceed 10 d.
+  Eigen::Vector3d compliance_in_probe = Eigen::Vector3d::Ones();
+  static constexpr double kMaxComplianceRatio = 100.0;
+  static constexpr double kMinNormalFraction = 0.1;
 
   int NumCircles() const {
     return (great_circles ? 3 : 0) +
            static_cast<int>(latitude_elevations_deg.size());
+  }
+  // All three compliances equal: D = d (n - f t) (the top of this file).
+  bool IsotropicCompliance() const {
+    return compliance_in_probe(0) == compliance_in_probe(1) &&
+           compliance_in_probe(1) == compliance_in_probe(2);
   }
   // At least one circle and one depth, values finite and in range. Depth
   // below the tip radius is checked by Simulate (it needs the truth).
@@ -174,7 +205,8 @@ inline constexpr long long kMaxSimulatedPoints = 100'000'000;
 // their combination (depths below the tip radius, the guards above, at most
 // kMaxSimulatedPoints); on failure returns InvalidArgument and leaves `*out`
 // untouched. Points: NumOrientations * NumCircles * N * depths, less the
-// blocked ones.
+// blocked ones. Also rejected: an anisotropic deflection tilted beyond
+// ScanPlan::kMinNormalFraction (checked per point, it needs the geometry).
 Status Simulate(const Truth& truth, const ScanPlan& plan,
                 const ErrorModel& errors, Dataset* out);
 

@@ -1,0 +1,85 @@
+// The calibration report as a picture (`probecal report`, `calibrate
+// --report`): one self-contained SVG file, no scripts, no links, no external
+// fonts (generic families only), so it opens the same in a browser, an
+// office suite or an archive years later.
+//
+// Contents, top to bottom:
+//  - a header with the calibration (model, radii, sphere centre, matrix A,
+//    unit axes, head offsets) beside its standard deviations, the residual
+//    statistics and identifiability; every quantity the data do not determine
+//    is drawn in red and listed with its reason (physics.md P4);
+//  - the residual e_i (um) versus the angle along each group, one trace per
+//    group (circle), outliers ringed in red;
+//  - a histogram of the residuals with the normal density of the same mean
+//    and standard deviation, outliers as red ticks under the axis.
+//
+// The residual is method.md M3's:
+//
+//   e_i = | s_i + A p_i + offset[k_i] - c | - (R + r).
+//
+// The SVG marks its parts for tools and tests: each group's trace is a
+// <g class="trace" data-group="G">, each outlier an element of class
+// "outlier" with data-point="I" (its index in the dataset).
+#ifndef PROBECAL_IO_SVG_REPORT_H_
+#define PROBECAL_IO_SVG_REPORT_H_
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "probecal/calibration/calibration.h"
+#include "probecal/dataset.h"
+#include "probecal/status.h"
+
+namespace probecal {
+
+// The residual e_i of each point of `dataset` under `calibration` (its
+// machine_from_probe, offsets, sphere_center, sphere_radius and tip_radius),
+// mm, in dataset order, computed exactly as Calibrate computes
+// point_residuals. Fails with kInvalidArgument, leaving `residuals`
+// untouched, when a point's orientation has no offset in the calibration, the
+// dataset's arrays differ in length or a value is not finite.
+Status ComputePointResiduals(const Dataset& dataset,
+                             const CalibrationResult& calibration,
+                             std::vector<double>* residuals);
+
+// Evaluates `calibration` on `dataset`: replaces its point_residuals,
+// residual statistics and outliers with those of these data (outliers by
+// Calibrate's rule, with `options`' outlier_sigmas and outlier_min_residual).
+// Everything else, the standard deviations included, is left as it is. On
+// failure (see ComputePointResiduals) `calibration` is untouched.
+Status EvaluateCalibration(const Dataset& dataset,
+                           const CalibrationOptions& options,
+                           CalibrationResult* calibration);
+
+// The angle of each point along its group, degrees in [-180, 180): the
+// azimuth of its tip centre x_i = s_i + A p_i + offset[k_i], taken relative
+// to the sphere centre, about the group's circle axis n. n is the direction
+// of least variance of the group's centred tip centres (the normal of the
+// best-fit plane of a scanned circle), signed so that its largest component
+// is positive; the zero of the angle is the machine axis least aligned with
+// n, projected onto the circle's plane, and the angle grows right-handed
+// about n (for a horizontal circle: from +x towards +y). Groups of fewer than
+// three points, or whose points coincide, have no plane: their angles are 0.
+// Fails as ComputePointResiduals.
+Status ComputeGroupAngles(const Dataset& dataset,
+                          const CalibrationResult& calibration,
+                          std::vector<double>* angles_deg);
+
+// The report. `calibration.point_residuals` must hold one residual per point
+// of `dataset` (as Calibrate and EvaluateCalibration leave it); without them
+// the plots say so and only the header is drawn. `title` (e.g. the input
+// file names) is shown under the heading.
+std::string CalibrationReportSvg(const Dataset& dataset,
+                                 const CalibrationResult& calibration,
+                                 std::string_view title = {});
+
+// Writes CalibrationReportSvg(...) to `path`, whole or not at all.
+Status WriteCalibrationReportSvg(const std::string& path,
+                                 const Dataset& dataset,
+                                 const CalibrationResult& calibration,
+                                 std::string_view title = {});
+
+}  // namespace probecal
+
+#endif  // PROBECAL_IO_SVG_REPORT_H_

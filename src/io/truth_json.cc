@@ -1,0 +1,200 @@
+#include "probecal/io/truth_json.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <system_error>
+
+#include "probecal/io/atomic_file.h"
+#include "probecal/io/csv.h"
+
+namespace probecal {
+namespace {
+
+using nlohmann::json;
+
+// As calibration_json.cc: non-finite numbers have no JSON form.
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Vector(const Eigen::Vector3d& v) {
+  return json::array({Number(v(0)), Number(v(1)), Number(v(2))});
+}
+
+json Matrix(const Eigen::Matrix3d& m) {
+  json rows = json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back(Vector(m.row(r).transpose()));
+  return rows;
+}
+
+json Numbers(const std::vector<double>& values) {
+  json list = json::array();
+  for (const double v : values) list.push_back(Number(v));
+  return list;
+}
+
+Status Validate(const sim::Truth& truth, const sim::ScanPlan& plan,
+                const sim::ErrorModel& errors) {
+  std::string error;
+  if (!truth.IsValid(&error)) return Status::InvalidArgument("truth: " + error);
+  if (!plan.IsValid(&error)) {
+    return Status::InvalidArgument("scan plan: " + error);
+  }
+  if (!errors.IsValid(&error)) {
+    return Status::InvalidArgument("error model: " + error);
+  }
+  return Status::Ok();
+}
+
+// A name beside `path` for staging its content: hidden, unique per process
+// and call.
+std::string StagingPath(const std::string& path) {
+  static std::atomic<unsigned> counter{0};
+  const std::string::size_type slash = path.rfind('/');
+  const std::string dir =
+      slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+  const std::string base =
+      slash == std::string::npos ? path : path.substr(slash + 1);
+  return dir + "." + base + ".staged." + std::to_string(::getpid()) + "." +
+         std::to_string(counter++);
+}
+
+// Best effort, as in atomic_file.cc: make a rename in `path`'s directory
+// durable.
+void SyncDirectoryOf(const std::string& path) {
+  const std::string::size_type slash = path.rfind('/');
+  const std::string dir =
+      slash == std::string::npos
+          ? std::string(".")
+          : (slash == 0 ? std::string("/") : path.substr(0, slash));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+bool IsDirectory(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec);
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::error_code ec_a, ec_b;
+  const std::filesystem::path ca = std::filesystem::weakly_canonical(a, ec_a);
+  const std::filesystem::path cb = std::filesystem::weakly_canonical(b, ec_b);
+  return !ec_a && !ec_b && ca == cb;
+}
+
+}  // namespace
+
+std::string TruthToJson(const sim::Truth& truth, const sim::ScanPlan& plan,
+                        const sim::ErrorModel& errors) {
+  const Eigen::Matrix3d& a = truth.machine_from_probe;
+  json offsets = json::array();
+  for (const Eigen::Vector3d& o : truth.offset_in_machine) {
+    offsets.push_back(Vector(o));
+  }
+  const bool exactly_consistent =
+      errors.scale_noise_mm == 0.0 && errors.probe_noise_mm == 0.0 &&
+      errors.form_error_mm == 0.0 && errors.lobing_amplitude_mm == 0.0;
+  json doc = {
+      {"format", "probecal-truth"},
+      {"version", 1},
+      {"sphere_radius", Number(truth.sphere_radius)},
+      {"tip_radius", Number(truth.tip_radius)},
+      {"sphere_center", Vector(truth.sphere_center)},
+      {"matrix", Matrix(a)},
+      {"axes",
+       {{"x", Vector(a.col(0).normalized())},
+        {"y", Vector(a.col(1).normalized())},
+        {"z", Vector(a.col(2).normalized())}}},
+      {"gains", Vector(a.colwise().norm().transpose())},
+      {"offsets", offsets},
+      {"plan",
+       {{"points_per_circle", plan.points_per_circle},
+        {"great_circles", plan.great_circles},
+        {"latitude_elevations_deg", Numbers(plan.latitude_elevations_deg)},
+        {"depths_mm", Numbers(plan.depths_mm)},
+        {"friction_ratio", Number(plan.friction_ratio)},
+        {"compliance_in_probe", Vector(plan.compliance_in_probe)},
+        {"stem_direction", Vector(plan.stem_direction)},
+        {"stem_half_angle_deg", Number(plan.stem_half_angle_deg)},
+        {"num_circles", plan.NumCircles()}}},
+      {"errors",
+       {{"seed", errors.seed},
+        {"path_sigma_mm", Number(errors.path_sigma_mm)},
+        {"touch_sigma_mm", Number(errors.touch_sigma_mm)},
+        {"scale_noise_mm", Number(errors.scale_noise_mm)},
+        {"probe_noise_mm", Number(errors.probe_noise_mm)},
+        {"form_error_mm", Number(errors.form_error_mm)},
+        {"lobing_amplitude_mm", Number(errors.lobing_amplitude_mm)},
+        {"lobing_order", errors.lobing_order},
+        {"exactly_consistent", exactly_consistent}}},
+  };
+  return doc.dump(2) + "\n";
+}
+
+Status WriteTruthJson(const std::string& path, const sim::Truth& truth,
+                      const sim::ScanPlan& plan,
+                      const sim::ErrorModel& errors) {
+  const Status valid = Validate(truth, plan, errors);
+  if (!valid.ok()) {
+    return Status::InvalidArgument("WriteTruthJson: " + valid.message());
+  }
+  return WriteFileAtomically(path, TruthToJson(truth, plan, errors));
+}
+
+Status WriteSimulationFiles(const std::string& data_path, const Dataset& data,
+                            const std::string& truth_path,
+                            const sim::Truth& truth, const sim::ScanPlan& plan,
+                            const sim::ErrorModel& errors) {
+  const bool with_truth = !truth_path.empty();
+  if (with_truth) {
+    const Status valid = Validate(truth, plan, errors);
+    if (!valid.ok()) return valid;
+    if (SameFile(data_path, truth_path)) {
+      return Status::InvalidArgument(
+          "the data set and the truth name the "
+          "same file '" +
+          data_path + "'");
+    }
+  }
+  for (const std::string* path : {&data_path, &truth_path}) {
+    if (!path->empty() && IsDirectory(*path)) {
+      return Status::IoError("cannot write '" + *path + "': is a directory");
+    }
+  }
+  if (!with_truth) return WriteDatasetCsv(data_path, data);
+
+  const std::string staged = StagingPath(truth_path);
+  Status status = WriteFileAtomically(staged, TruthToJson(truth, plan, errors));
+  if (!status.ok()) {
+    return Status(status.code(),
+                  status.message() + " (staging '" + truth_path + "')");
+  }
+  status = WriteDatasetCsv(data_path, data);
+  if (!status.ok()) {
+    std::remove(staged.c_str());
+    return status;
+  }
+  if (std::rename(staged.c_str(), truth_path.c_str()) != 0) {
+    const int error = errno;
+    std::remove(staged.c_str());
+    std::remove(data_path.c_str());
+    return Status::IoError("cannot replace '" + truth_path +
+                           "': " + std::strerror(error) + " (removed '" +
+                           data_path + "' again)");
+  }
+  SyncDirectoryOf(truth_path);
+  return Status::Ok();
+}
+
+}  // namespace probecal
