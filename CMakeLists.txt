@@ -69,6 +69,7 @@ add_library(probecal
   src/calibration/calibrate.cc
   src/calibration/initial_guess.cc
   src/calibration/report.cc
+  src/calibration/evaluate.cc
   src/calibration/progressive.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc

@@ -18,6 +18,7 @@
 #include "calibration/simplex_ga_solver.h"
 #include "calibration/sphere_residual.h"
 #include "probecal/calibration/calibration.h"
+#include "probecal/calibration/evaluate.h"
 #include "probecal/core/apply.h"
 #include "probecal/core/probe_model.h"
 
@@ -681,10 +682,6 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   const std::size_t n = dataset.size();
 
   const SortedPoints sorted = SortByOrientation(dataset, num_orientations);
-  const std::vector<Eigen::Vector3d>& scale = sorted.scale;
-  const std::vector<Eigen::Vector3d>& deflection = sorted.deflection;
-  const std::vector<std::size_t>& begin_of_orientation =
-      sorted.begin_of_orientation;
 
   StartValues start;
   status =
@@ -820,50 +817,16 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
                                      params.offsets[k][2]);
   }
 
-  // Residuals in dataset order, through the core's transform.
-  out.point_residuals.resize(n);
-  const double rho = out.sphere_radius + out.tip_radius;
-  double sum2 = 0.0, lo = 0.0, hi = 0.0, max_abs = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    // Same order of operations as the cost functor (s - c first).
-    const Eigen::Vector3d x_from_center = core::TipInMachine(
-        a,
-        dataset.scale_in_machine[i] +
-            (out.offsets[dataset.orientation[i]] - out.sphere_center),
-        dataset.deflection_in_probe[i]);
-    const double e = x_from_center.norm() - rho;
-    out.point_residuals[i] = e;
-    sum2 += e * e;
-    lo = i == 0 ? e : std::min(lo, e);
-    hi = i == 0 ? e : std::max(hi, e);
-    max_abs = std::max(max_abs, std::abs(e));
-    out.max_deflection =
-        std::max(out.max_deflection, dataset.deflection_in_probe[i].norm());
+  // Residuals, statistics and outliers in dataset order (evaluate.h: the
+  // same code a saved calibration is re-evaluated with).
+  status = EvaluateCalibration(dataset, options, &out);
+  if (!status.ok()) return status;
+  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
+    out.max_deflection = std::max(out.max_deflection, p.norm());
   }
-  out.residuals.count = n;
-  out.residuals.rms = std::sqrt(sum2 / static_cast<double>(n));
-  out.residuals.max_abs = max_abs;
-  out.residuals.form = hi - lo;
 
   FillUncertainty(options, num_orientations, n, &params, &problem, std::nullopt,
                   &out);
-
-  // Outliers: far outside the robust spread of the residuals.
-  {
-    std::vector<double> sorted = out.point_residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-    const double median = sorted[n / 2];
-    for (double& v : sorted) v = std::abs(v - median);
-    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-    const double robust_sigma = 1.4826 * sorted[n / 2];
-    const double limit = std::max(options.outlier_sigmas * robust_sigma,
-                                  options.outlier_min_residual);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (std::abs(out.point_residuals[i] - median) > limit) {
-        out.outliers.push_back(i);
-      }
-    }
-  }
 
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)

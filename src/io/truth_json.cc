@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <system_error>
 
+#include "io/json_values.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/csv.h"
 
@@ -19,25 +20,6 @@ namespace probecal {
 namespace {
 
 using nlohmann::json;
-
-// As calibration_json.cc: non-finite numbers have no JSON form.
-json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json Vector(const Eigen::Vector3d& v) {
-  return json::array({Number(v(0)), Number(v(1)), Number(v(2))});
-}
-
-json Matrix(const Eigen::Matrix3d& m) {
-  json rows = json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back(Vector(m.row(r).transpose()));
-  return rows;
-}
-
-json Numbers(const std::vector<double>& values) {
-  json list = json::array();
-  for (const double v : values) list.push_back(Number(v));
-  return list;
-}
 
 Status Validate(const sim::Truth& truth, const sim::ScanPlan& plan,
                 const sim::ErrorModel& errors) {
@@ -100,7 +82,7 @@ std::string TruthToJson(const sim::Truth& truth, const sim::ScanPlan& plan,
   const Eigen::Matrix3d& a = truth.machine_from_probe;
   json offsets = json::array();
   for (const Eigen::Vector3d& o : truth.offset_in_machine) {
-    offsets.push_back(Vector(o));
+    offsets.push_back(internal::JsonVector(o));
   }
   const bool exactly_consistent =
       errors.scale_noise_mm == 0.0 && errors.probe_noise_mm == 0.0 &&
@@ -108,34 +90,36 @@ std::string TruthToJson(const sim::Truth& truth, const sim::ScanPlan& plan,
   json doc = {
       {"format", "probecal-truth"},
       {"version", 1},
-      {"sphere_radius", Number(truth.sphere_radius)},
-      {"tip_radius", Number(truth.tip_radius)},
-      {"sphere_center", Vector(truth.sphere_center)},
-      {"matrix", Matrix(a)},
+      {"sphere_radius", internal::JsonNumber(truth.sphere_radius)},
+      {"tip_radius", internal::JsonNumber(truth.tip_radius)},
+      {"sphere_center", internal::JsonVector(truth.sphere_center)},
+      {"matrix", internal::JsonMatrix(a)},
       {"axes",
-       {{"x", Vector(a.col(0).normalized())},
-        {"y", Vector(a.col(1).normalized())},
-        {"z", Vector(a.col(2).normalized())}}},
-      {"gains", Vector(a.colwise().norm().transpose())},
+       {{"x", internal::JsonVector(a.col(0).normalized())},
+        {"y", internal::JsonVector(a.col(1).normalized())},
+        {"z", internal::JsonVector(a.col(2).normalized())}}},
+      {"gains", internal::JsonVector(a.colwise().norm().transpose())},
       {"offsets", offsets},
       {"plan",
        {{"points_per_circle", plan.points_per_circle},
         {"great_circles", plan.great_circles},
-        {"latitude_elevations_deg", Numbers(plan.latitude_elevations_deg)},
-        {"depths_mm", Numbers(plan.depths_mm)},
-        {"friction_ratio", Number(plan.friction_ratio)},
-        {"compliance_in_probe", Vector(plan.compliance_in_probe)},
-        {"stem_direction", Vector(plan.stem_direction)},
-        {"stem_half_angle_deg", Number(plan.stem_half_angle_deg)},
+        {"latitude_elevations_deg",
+         internal::JsonNumbers(plan.latitude_elevations_deg)},
+        {"depths_mm", internal::JsonNumbers(plan.depths_mm)},
+        {"friction_ratio", internal::JsonNumber(plan.friction_ratio)},
+        {"compliance_in_probe", internal::JsonVector(plan.compliance_in_probe)},
+        {"stem_direction", internal::JsonVector(plan.stem_direction)},
+        {"stem_half_angle_deg", internal::JsonNumber(plan.stem_half_angle_deg)},
         {"num_circles", plan.NumCircles()}}},
       {"errors",
        {{"seed", errors.seed},
-        {"path_sigma_mm", Number(errors.path_sigma_mm)},
-        {"touch_sigma_mm", Number(errors.touch_sigma_mm)},
-        {"scale_noise_mm", Number(errors.scale_noise_mm)},
-        {"probe_noise_mm", Number(errors.probe_noise_mm)},
-        {"form_error_mm", Number(errors.form_error_mm)},
-        {"lobing_amplitude_mm", Number(errors.lobing_amplitude_mm)},
+        {"path_sigma_mm", internal::JsonNumber(errors.path_sigma_mm)},
+        {"touch_sigma_mm", internal::JsonNumber(errors.touch_sigma_mm)},
+        {"scale_noise_mm", internal::JsonNumber(errors.scale_noise_mm)},
+        {"probe_noise_mm", internal::JsonNumber(errors.probe_noise_mm)},
+        {"form_error_mm", internal::JsonNumber(errors.form_error_mm)},
+        {"lobing_amplitude_mm",
+         internal::JsonNumber(errors.lobing_amplitude_mm)},
         {"lobing_order", errors.lobing_order},
         {"exactly_consistent", exactly_consistent}}},
   };

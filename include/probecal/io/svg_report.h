@@ -28,43 +28,11 @@
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/calibration/evaluate.h"
 #include "probecal/dataset.h"
 #include "probecal/status.h"
 
 namespace probecal {
-
-// The residual e_i of each point of `dataset` under `calibration` (its
-// machine_from_probe, offsets, sphere_center, sphere_radius and tip_radius),
-// mm, in dataset order, computed exactly as Calibrate computes
-// point_residuals. Fails with kInvalidArgument, leaving `residuals`
-// untouched, when a point's orientation has no offset in the calibration, the
-// dataset's arrays differ in length or a value is not finite.
-Status ComputePointResiduals(const Dataset& dataset,
-                             const CalibrationResult& calibration,
-                             std::vector<double>* residuals);
-
-// Evaluates `calibration` on `dataset`: replaces its point_residuals,
-// residual statistics and outliers with those of these data (outliers by
-// Calibrate's rule, with `options`' outlier_sigmas and outlier_min_residual).
-// Everything else, the standard deviations included, is left as it is. On
-// failure (see ComputePointResiduals) `calibration` is untouched.
-Status EvaluateCalibration(const Dataset& dataset,
-                           const CalibrationOptions& options,
-                           CalibrationResult* calibration);
-
-// The angle of each point along its group, degrees in [-180, 180): the
-// azimuth of its tip centre x_i = s_i + A p_i + offset[k_i], taken relative
-// to the sphere centre, about the group's circle axis n. n is the direction
-// of least variance of the group's centred tip centres (the normal of the
-// best-fit plane of a scanned circle), signed so that its largest component
-// is positive; the zero of the angle is the machine axis least aligned with
-// n, projected onto the circle's plane, and the angle grows right-handed
-// about n (for a horizontal circle: from +x towards +y). Groups of fewer than
-// three points, or whose points coincide, have no plane: their angles are 0.
-// Fails as ComputePointResiduals.
-Status ComputeGroupAngles(const Dataset& dataset,
-                          const CalibrationResult& calibration,
-                          std::vector<double>* angles_deg);
 
 // The report. `calibration.point_residuals` must hold one residual per point
 // of `dataset` (as Calibrate and EvaluateCalibration leave it); without them
