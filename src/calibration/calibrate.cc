@@ -129,6 +129,9 @@ void ModelGradients(core::ModelType model, const double* theta,
 // and far below any physical effect.
 constexpr double kNullDirectionTolerance = 1e-6;
 
+// From this many points on, the Ceres solve uses the normal equations.
+constexpr std::size_t kNormalEquationsMinPoints = 20000;
+
 const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
                                "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
                                "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
@@ -740,7 +743,17 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     summary.final_cost = cost;
   } else {
     ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
+    // QR keeps the full precision the badly conditioned small problems need
+    // (the paper's data: the frame enters at second order, physics.md P3);
+    // past kNormalEquationsMinPoints its O(N p^2) Householder sweep
+    // dominates the solve (0.87 of 1.25 s at 100,000 points), while the
+    // normal equations cost one O(N p^2) product and a p x p Cholesky. Data
+    // that large are noise-limited far above the squared condition number's
+    // rounding (cond 75 -> 6e3 * eps).
+    solver_options.linear_solver_type =
+        dataset.size() >= kNormalEquationsMinPoints
+            ? ceres::DENSE_NORMAL_CHOLESKY
+            : ceres::DENSE_QR;
     solver_options.max_num_iterations = options.max_iterations;
     solver_options.function_tolerance = options.function_tolerance;
     solver_options.gradient_tolerance = options.gradient_tolerance;
