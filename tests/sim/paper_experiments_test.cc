@@ -171,9 +171,9 @@ TEST_P(PaperNoise, FrameReportedUndetermined) {
 
 TEST_P(PaperNoise, HybridAlsoReportsTheFrameUndetermined) {
   Status status;
-  const CalibrationResult result = RunExperiment(
-      GetParam(), true, core::ModelType::kRigid, &status,
-      SolverType::kSimplexGa);
+  const CalibrationResult result =
+      RunExperiment(GetParam(), true, core::ModelType::kRigid, &status,
+                    SolverType::kSimplexGa);
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_FALSE(result.determined);
   EXPECT_TRUE(FrameFlagged(result));

@@ -1,0 +1,631 @@
+// The benchmark suite of issue 7: one case for every row of the issue's
+// target table, plus the progressive driver against the full solve and a
+// measured lower bound. Built by the `bench` preset, never run by ctest:
+//
+//   cmake --preset bench && cmake --build --preset bench
+//   build/bench/bench/probecal_bench            # everything
+//   bench/run_benchmarks                        # build, run, print the table
+//
+// Every case generates its data once, seeded, outside the timed loop, and
+// reports what it measured as counters: `points`, `ns_per_point` (wall time
+// of the timed call over the points), and for a calibration the solver's
+// `iterations` and `evaluations`. A calibration case times the whole
+// probecal::Calibrate call: input checks, start values, building the Ceres
+// problem, the solve, residual statistics and the covariance pass. Times are
+// wall-clock (UseRealTime); medians of the repetitions are the figures that
+// docs/performance.md quotes.
+//
+// Peak memory is measured in a fresh child process (this binary re-executed
+// with --peak-memory-child N), so that no earlier case's heap is reused.
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "probecal/calibration/calibration.h"
+#include "probecal/core/apply.h"
+#include "probecal/io/csv.h"
+#include "probecal/simulation/simulate.h"
+
+extern char** environ;
+
+namespace {
+
+using probecal::CalibrationOptions;
+using probecal::CalibrationResult;
+using probecal::Dataset;
+using probecal::ProgressiveOrder;
+using probecal::SolverType;
+namespace core = probecal::core;
+namespace sim = probecal::sim;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kSphereRadius = 25.0;
+
+// --- Data sets (generated once per size, seeded) ---------------------------
+
+// The paper's data set (method.md M8): three great circles of 128 points,
+// radial 0.05 mm deflection, positioning errors of experiment 3 (2 um path
+// and 2 um touch: the data stay exactly consistent with the model).
+const Dataset& PaperData() {
+  static const Dataset data = [] {
+    Dataset d;
+    if (!sim::Simulate(sim::PaperTruth(), sim::PaperPlan(),
+                       sim::PaperErrors(3, false, 2013), &d)
+             .ok()) {
+      std::abort();
+    }
+    return d;
+  }();
+  return data;
+}
+
+// 384 points the linear model can solve: the paper's truth and errors, three
+// great circles of 64 points at two depths (0.05, 0.3 mm) with 20% friction.
+// Radial single-depth data leave linear's gain along the deflection
+// undetermined (physics.md P1), so the paper's own plan is not solvable by it.
+const Dataset& PaperLinearData() {
+  static const Dataset data = [] {
+    sim::ScanPlan plan = sim::PaperPlan();
+    plan.points_per_circle = 64;
+    plan.depths_mm = {0.05, 0.3};
+    plan.friction_ratio = 0.2;
+    Dataset d;
+    if (!sim::Simulate(sim::PaperTruth(), plan,
+                       sim::PaperErrors(3, false, 2013), &d)
+             .ok()) {
+      std::abort();
+    }
+    return d;
+  }();
+  return data;
+}
+
+// The realistic plan of the issue: 3 great + 2 latitude (30, 60 deg) circles,
+// depths 0.05 and 0.3 mm, 20% friction, 0.5 um scale noise; the paper's frame
+// with 1% gain, the sphere off the origin. 10 points per points_per_circle
+// step, so `points` = 10 * round(n / 10) exactly (no stem blocking).
+sim::Truth RealisticTruth() {
+  sim::Truth truth = sim::PaperTruth();
+  truth.machine_from_probe *= 1.01;
+  truth.sphere_center = Eigen::Vector3d(250, -120, -380);
+  return truth;
+}
+
+Dataset MakeRealisticData(long long n) {
+  sim::ScanPlan plan;
+  plan.points_per_circle = static_cast<int>(std::max(1LL, n / 10));
+  plan.latitude_elevations_deg = {30.0, 60.0};
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  sim::ErrorModel errors;
+  errors.seed = 11;
+  errors.scale_noise_mm = 0.5e-3;
+  Dataset d;
+  if (!sim::Simulate(RealisticTruth(), plan, errors, &d).ok()) std::abort();
+  return d;
+}
+
+const Dataset& RealisticData(long long n) {
+  static std::map<long long, std::unique_ptr<Dataset>> cache;
+  auto& slot = cache[n];
+  if (!slot) slot = std::make_unique<Dataset>(MakeRealisticData(n));
+  return *slot;
+}
+
+double AxisDifference(const CalibrationResult& a, const CalibrationResult& b) {
+  return (a.unit_axes - b.unit_axes).cwiseAbs().maxCoeff();
+}
+
+// Times Calibrate per iteration; reports the per-call counters.
+void RunCalibration(benchmark::State& state, const Dataset& data,
+                    const CalibrationOptions& options,
+                    CalibrationResult* last = nullptr) {
+  CalibrationResult result;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    CalibrationResult r;
+    const auto t0 = Clock::now();
+    const probecal::Status status = probecal::Calibrate(data, options, &r);
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (!status.ok()) {
+      state.SkipWithError(("calibration failed: " + status.message()).c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(r.machine_from_probe.data());
+    result = std::move(r);
+  }
+  const double n = static_cast<double>(data.size());
+  state.counters["points"] = n;
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (n * static_cast<double>(state.iterations()));
+  state.counters["iterations"] = result.summary.iterations;
+  state.counters["evaluations"] = result.summary.evaluations;
+  state.counters["final_cost"] = result.summary.final_cost;
+  state.counters["start_closed_form"] =
+      result.summary.start == probecal::StartKind::kClosedForm ? 1 : 0;
+  if (last != nullptr) *last = std::move(result);
+}
+
+CalibrationOptions Options(core::ModelType model) {
+  CalibrationOptions options;
+  options.model = model;
+  options.sphere_radius = kSphereRadius;
+  return options;
+}
+
+// --- Row 1: the paper's 384 points, paper5 and linear, Ceres ---------------
+
+// paper5 on the paper's own data set, from the default start (the better of
+// the identity and the closed form), as `probecal calibrate --model paper5`.
+void BM_Paper384_Paper5(benchmark::State& state) {
+  RunCalibration(state, PaperData(), Options(core::ModelType::kPaper5));
+}
+BENCHMARK(BM_Paper384_Paper5)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(7)->DisplayAggregatesOnly();
+
+// paper5 from the paper's start (identity, r = 5 mm), as docs/solvers.md.
+void BM_Paper384_Paper5_PaperStart(benchmark::State& state) {
+  CalibrationOptions options = Options(core::ModelType::kPaper5);
+  options.tip_radius = 5.0;
+  options.initial_matrix = Eigen::Matrix3d::Identity();
+  RunCalibration(state, PaperData(), options);
+}
+BENCHMARK(BM_Paper384_Paper5_PaperStart)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->Repetitions(7)->DisplayAggregatesOnly();
+
+// linear on 384 points of the paper's truth at two depths with friction.
+void BM_Paper384_Linear(benchmark::State& state) {
+  RunCalibration(state, PaperLinearData(), Options(core::ModelType::kLinear));
+}
+BENCHMARK(BM_Paper384_Linear)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(7)->DisplayAggregatesOnly();
+
+// --- Rows 2-5: linear at 1k .. 1M points (also the flatness row) -----------
+
+void BM_Linear(benchmark::State& state) {
+  const Dataset& data = RealisticData(state.range(0));
+  CalibrationOptions options = Options(core::ModelType::kLinear);
+  options.num_threads = static_cast<int>(state.range(1));
+  RunCalibration(state, data, options);
+  state.counters["threads"] = options.num_threads;
+}
+// Small sizes: Google Benchmark picks the iteration count; large ones run
+// once per repetition so that the suite takes minutes, not hours.
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({1000, 1})
+    ->Args({10000, 1})->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(7)->DisplayAggregatesOnly();
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({100000, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+    ->Repetitions(5)->DisplayAggregatesOnly();
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({1000000, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+    ->Repetitions(3)->DisplayAggregatesOnly();
+// Ceres' residual evaluation on both cores (the issue's reference set-up).
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+    ->Repetitions(5)->DisplayAggregatesOnly();
+
+// --- Row 4, memory: peak RSS of a 1M-point calibration, in a fresh process -
+
+long ReadStatusKb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::size_t len = std::strlen(key);
+  while (std::getline(in, line)) {
+    if (line.compare(0, len, key) == 0) return std::atol(line.c_str() + len);
+  }
+  return -1;
+}
+
+// Child mode: prints "rss_start rss_data peak_during_calibrate" in bytes.
+int PeakMemoryChild(long long n) {
+  const long start_kb = ReadStatusKb("VmRSS:");
+  const Dataset data = MakeRealisticData(n);
+  const long data_kb = ReadStatusKb("VmRSS:");
+  // Reset the high-water mark to the current RSS (Linux: "5" resets VmHWM),
+  // so the peak below is the calibration's own.
+  bool reset = false;
+  {
+    std::ofstream clear("/proc/self/clear_refs");
+    clear << "5";
+    clear.flush();
+    reset = static_cast<bool>(clear);
+  }
+  CalibrationResult result;
+  const probecal::Status status = probecal::Calibrate(
+      data, Options(core::ModelType::kLinear), &result);
+  if (!status.ok()) return 3;
+  long peak_kb = ReadStatusKb("VmHWM:");
+  if (!reset) {
+    struct rusage usage;
+    getrusage(RUSAGE_SELF, &usage);
+    peak_kb = usage.ru_maxrss;
+  }
+  std::printf("%ld %ld %ld %zu\n", start_kb * 1024, data_kb * 1024,
+              peak_kb * 1024, data.size());
+  return 0;
+}
+
+std::string SelfPath() {
+  return std::filesystem::read_symlink("/proc/self/exe").string();
+}
+
+// Spawns argv with stdout to `out_fd` (or /dev/null if < 0), waits, and
+// returns the exit status; `usage` receives the child's resource usage.
+int SpawnAndWait(const std::vector<std::string>& args, int out_fd,
+                 struct rusage* usage) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (out_fd >= 0) {
+    posix_spawn_file_actions_adddup2(&actions, out_fd, STDOUT_FILENO);
+  } else {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null",
+                                     O_WRONLY, 0);
+  }
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null",
+                                   O_WRONLY, 0);
+  pid_t pid = -1;
+  const int rc =
+      posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (wait4(pid, &status, 0, usage) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void BM_PeakMemory_Linear(benchmark::State& state) {
+  const long long n = state.range(0);
+  double start = 0, data = 0, peak = 0, points = 0, whole = 0;
+  for (auto _ : state) {
+    char path[] = "/tmp/probecal_bench_memXXXXXX";
+    const int fd = mkstemp(path);
+    if (fd < 0) {
+      state.SkipWithError("mkstemp failed");
+      return;
+    }
+    struct rusage usage;
+    const int code = SpawnAndWait(
+        {SelfPath(), "--peak-memory-child", std::to_string(n)}, fd, &usage);
+    close(fd);
+    std::ifstream in(path);
+    in >> start >> data >> peak >> points;
+    std::remove(path);
+    if (code != 0 || !in) {
+      state.SkipWithError("peak-memory child failed");
+      return;
+    }
+    whole = static_cast<double>(usage.ru_maxrss) * 1024.0;
+  }
+  state.counters["points"] = points;
+  // What Calibrate adds above the process with its data set loaded.
+  state.counters["calibrate_bytes_per_point"] = (peak - data) / points;
+  // The data set itself (simulated in memory; 56 bytes a point of Dataset).
+  state.counters["dataset_bytes_per_point"] = (data - start) / points;
+  // The whole process' peak RSS (binary, libraries, data set, calibration).
+  state.counters["process_peak_bytes_per_point"] = whole / points;
+  state.counters["process_peak_MB"] = whole / 1e6;
+}
+BENCHMARK(BM_PeakMemory_Linear)->Arg(1000000)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->Iterations(1);
+
+// --- Row 5 flatness: BM_Linear at 1k, 10k, 100k, 1M (ns_per_point) ---------
+
+// --- Row 6: the hybrid simplex/GA on the paper's 384 points ----------------
+
+// Rigid model from the paper's start (identity, r = 5 mm); `axis_diff` is the
+// largest difference of the unit axes from Ceres' optimum from the same start
+// (the target is "to the Ceres optimum").
+void BM_Paper384_HybridSimplexGa(benchmark::State& state) {
+  CalibrationOptions options = Options(core::ModelType::kRigid);
+  options.tip_radius = 5.0;
+  options.initial_matrix = Eigen::Matrix3d::Identity();
+  CalibrationResult ceres_result;
+  if (!probecal::Calibrate(PaperData(), options, &ceres_result).ok()) {
+    state.SkipWithError("the Ceres reference failed");
+    return;
+  }
+  options.solver = SolverType::kSimplexGa;
+  CalibrationResult hybrid;
+  RunCalibration(state, PaperData(), options, &hybrid);
+  state.counters["axis_diff_vs_ceres"] = AxisDifference(hybrid, ceres_result);
+  state.counters["tip_radius_diff_vs_ceres_mm"] =
+      std::abs(hybrid.tip_radius - ceres_result.tip_radius);
+  state.counters["ceres_final_cost"] = ceres_result.summary.final_cost;
+}
+BENCHMARK(BM_Paper384_HybridSimplexGa)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
+
+// --- Row 7: apply, tip centre and surface point, float and double ----------
+
+template <typename T>
+struct ApplyData {
+  core::ProbeCalibration<T> calibration;
+  std::vector<core::Vector3<T>> scale, deflection, out;
+};
+
+// Readings of a realistic scan (deflections 0.05 to 0.3 mm) in orientation 1,
+// so that the offset is added too (orientation 0 skips it).
+template <typename T>
+ApplyData<T>& MakeApplyData(std::size_t n) {
+  static std::map<std::size_t, std::unique_ptr<ApplyData<T>>> cache;
+  auto& slot = cache[n];
+  if (slot) return *slot;
+  slot = std::make_unique<ApplyData<T>>();
+  ApplyData<T>& d = *slot;
+  d.calibration.SetIdentity();
+  d.calibration.machine_from_probe =
+      RealisticTruth().machine_from_probe.cast<T>();
+  d.calibration.tip_radius = T(5);
+  d.calibration.num_orientations = 2;
+  d.calibration.offset_in_machine[1] = core::Vector3<T>(T(1.5), T(-20), T(3));
+  sim::Random random(5);
+  d.scale.resize(n);
+  d.deflection.resize(n);
+  d.out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d dir = random.Normal3().normalized();
+    const double depth = 0.05 + 0.25 * random.Uniform();
+    d.scale[i] =
+        (Eigen::Vector3d(250, -120, -380) + 30.0 * dir - depth * dir).cast<T>();
+    d.deflection[i] = (depth * dir).cast<T>();
+  }
+  return d;
+}
+
+template <typename T, bool kSurface>
+void BM_Apply(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  ApplyData<T>& d = MakeApplyData<T>(n);
+  const T min_deflection = T(core::kDefaultMinDeflection);
+  long long failures = 0;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (std::size_t i = 0; i < n; ++i) {
+      core::CoreStatus status;
+      if constexpr (kSurface) {
+        status = d.calibration.SurfacePoint(d.scale[i], d.deflection[i], 1,
+                                            min_deflection, &d.out[i]);
+      } else {
+        status =
+            d.calibration.TipCentre(d.scale[i], d.deflection[i], 1, &d.out[i]);
+      }
+      failures += status != core::CoreStatus::kOk;
+    }
+    benchmark::DoNotOptimize(d.out.data());
+    benchmark::ClobberMemory();
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  benchmark::DoNotOptimize(failures);
+  if (failures != 0) state.SkipWithError("apply failed on some points");
+  state.counters["points"] = static_cast<double>(n);
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+  state.counters["bytes_per_point"] = 3.0 * sizeof(core::Vector3<T>);
+}
+// 1M points stream through memory (the figure of the target row); 4096 points
+// stay in L1/L2 (the arithmetic alone).
+#define PROBECAL_APPLY_BENCH(T, S)                                         \
+  BENCHMARK_TEMPLATE(BM_Apply, T, S)->ArgName("n")->Arg(1000000)->Arg(4096) \
+      ->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly()
+PROBECAL_APPLY_BENCH(float, false);
+PROBECAL_APPLY_BENCH(double, false);
+PROBECAL_APPLY_BENCH(float, true);
+PROBECAL_APPLY_BENCH(double, true);
+
+// --- Row 8: `probecal calibrate` on a 100k-point CSV, whole process --------
+
+#ifndef PROBECAL_CLI_PATH
+#define PROBECAL_CLI_PATH ""
+#endif
+
+// The realistic 100k data set written once as CSV (the format
+// `probecal simulate -o` writes: FormatDatasetCsv).
+const std::string& Csv100k() {
+  static const std::string path = [] {
+    const std::string p = (std::filesystem::temp_directory_path() /
+                           ("probecal_bench_100k_" +
+                            std::to_string(getpid()) + ".csv"))
+                              .string();
+    if (!probecal::WriteDatasetCsv(p, RealisticData(100000)).ok()) {
+      std::abort();
+    }
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove(Csv100k(), ec);
+    });
+    return p;
+  }();
+  return path;
+}
+
+void BM_CliCalibrate100k(benchmark::State& state) {
+  const std::string cli = PROBECAL_CLI_PATH;
+  if (cli.empty() || !std::filesystem::exists(cli)) {
+    state.SkipWithError("the probecal binary was not built");
+    return;
+  }
+  const std::string& csv = Csv100k();
+  double seconds = 0.0;
+  long max_rss_kb = 0;
+  for (auto _ : state) {
+    struct rusage usage;
+    const auto t0 = Clock::now();
+    const int code = SpawnAndWait(
+        {cli, "calibrate", csv, "--sphere-radius", "25"}, -1, &usage);
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (code != 0) {
+      state.SkipWithError("probecal calibrate failed");
+      return;
+    }
+    max_rss_kb = std::max(max_rss_kb, usage.ru_maxrss);
+  }
+  state.counters["points"] = 100000;
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (100000.0 * state.iterations());
+  state.counters["csv_MB"] =
+      static_cast<double>(std::filesystem::file_size(csv)) / 1e6;
+  state.counters["process_peak_MB"] = max_rss_kb * 1024.0 / 1e6;
+}
+BENCHMARK(BM_CliCalibrate100k)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Iterations(1)->Repetitions(5)->DisplayAggregatesOnly();
+
+// Parts of the whole-process figure: reading the CSV in-process, and the
+// process start-up alone (`probecal --version`).
+void BM_ReadDatasetCsv100k(benchmark::State& state) {
+  const std::string& csv = Csv100k();
+  double seconds = 0.0;
+  for (auto _ : state) {
+    Dataset d;
+    const auto t0 = Clock::now();
+    const probecal::Status status = probecal::ReadDatasetCsv(csv, &d);
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (!status.ok()) {
+      state.SkipWithError(status.message().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(d.scale_in_machine.data());
+  }
+  state.counters["points"] = 100000;
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (100000.0 * state.iterations());
+}
+BENCHMARK(BM_ReadDatasetCsv100k)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(5)->DisplayAggregatesOnly();
+
+void BM_CliStartup(benchmark::State& state) {
+  const std::string cli = PROBECAL_CLI_PATH;
+  if (cli.empty() || !std::filesystem::exists(cli)) {
+    state.SkipWithError("the probecal binary was not built");
+    return;
+  }
+  for (auto _ : state) {
+    struct rusage usage;
+    if (SpawnAndWait({cli, "--version"}, -1, &usage) != 0) {
+      state.SkipWithError("probecal --version failed");
+      return;
+    }
+  }
+}
+BENCHMARK(BM_CliStartup)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(5)->DisplayAggregatesOnly();
+
+// --- The progressive driver against the full solve, 10k points -------------
+
+// Arg: 0 full solve, 1 progressive "paper" order, 2 "spread" order.
+// `axis_diff_vs_full`: the largest unit-axis difference from the full solve.
+void BM_Progressive10k(benchmark::State& state) {
+  const Dataset& data = RealisticData(10000);
+  CalibrationOptions options = Options(core::ModelType::kLinear);
+  CalibrationResult full;
+  if (!probecal::Calibrate(data, options, &full).ok()) {
+    state.SkipWithError("the full solve failed");
+    return;
+  }
+  const ProgressiveOrder orders[3] = {ProgressiveOrder::kNone,
+                                      ProgressiveOrder::kPaper,
+                                      ProgressiveOrder::kSpread};
+  options.progressive = orders[state.range(0)];
+  state.SetLabel(probecal::ProgressiveOrderName(options.progressive));
+  CalibrationResult result;
+  RunCalibration(state, data, options, &result);
+  state.counters["stages"] =
+      std::max<double>(1.0, static_cast<double>(result.summary.stages.size()));
+  state.counters["axis_diff_vs_full"] = AxisDifference(result, full);
+  state.counters["cost_rel_diff_vs_full"] =
+      (result.summary.final_cost - full.summary.final_cost) /
+      full.summary.final_cost;
+}
+BENCHMARK(BM_Progressive10k)->ArgName("order")->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5)
+    ->DisplayAggregatesOnly();
+
+// --- The lower bound of the issue, measured here ---------------------------
+
+// One Gauss-Newton iteration of the 13-parameter linear problem (residual,
+// Jacobian, normal equations J^T J and J^T e, then the 13x13 solve) written
+// as a blocked Eigen loop, single-threaded: the issue's "about 50 ns a
+// point". A calibration needs about 10 such iterations.
+void BM_BoundGaussNewtonIteration(benchmark::State& state) {
+  const Dataset& data = RealisticData(state.range(0));
+  const std::size_t n = data.size();
+  const Eigen::Matrix3d a = RealisticTruth().machine_from_probe;
+  const Eigen::Vector3d c(250, -120, -380);
+  const double rho = kSphereRadius + 5.0;
+  constexpr int kBlock = 64;
+  using Matrix13 = Eigen::Matrix<double, 13, 13>;
+  using Vector13 = Eigen::Matrix<double, 13, 1>;
+  Eigen::Matrix<double, 13, kBlock> jb;
+  Eigen::Matrix<double, kBlock, 1> eb;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    Matrix13 jtj = Matrix13::Zero();
+    Vector13 jte = Vector13::Zero();
+    for (std::size_t begin = 0; begin < n; begin += kBlock) {
+      const int count = static_cast<int>(std::min<std::size_t>(kBlock, n - begin));
+      for (int j = 0; j < count; ++j) {
+        const Eigen::Vector3d& s = data.scale_in_machine[begin + j];
+        const Eigen::Vector3d& p = data.deflection_in_probe[begin + j];
+        const Eigen::Vector3d v = (s - c) + a * p;
+        const double d = v.norm();
+        const Eigen::Vector3d u = v / d;
+        eb(j) = d - rho;
+        // d e / d A (row-major), d e / d c, d e / d r.
+        for (int r = 0; r < 3; ++r) jb.col(j).segment<3>(3 * r) = u(r) * p;
+        jb.col(j).segment<3>(9) = -u;
+        jb(12, j) = -1.0;
+      }
+      if (count < kBlock) {
+        jb.rightCols(kBlock - count).setZero();
+        eb.tail(kBlock - count).setZero();
+      }
+      jtj.noalias() += jb * jb.transpose();
+      jte.noalias() += jb * eb;
+    }
+    const Vector13 step = jtj.ldlt().solve(-jte);
+    benchmark::DoNotOptimize(step.data());
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  state.counters["points"] = static_cast<double>(n);
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+}
+BENCHMARK(BM_BoundGaussNewtonIteration)->ArgName("n")->Arg(100000)
+    ->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->Repetitions(5)->DisplayAggregatesOnly();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--peak-memory-child") == 0) {
+    return PeakMemoryChild(std::atoll(argv[2]));
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
