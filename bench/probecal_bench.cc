@@ -235,11 +235,15 @@ long ReadStatusKb(const char* key) {
   return -1;
 }
 
-// Child mode: prints "rss_start rss_data peak_during_calibrate" in bytes.
+// Child mode: prints, in bytes, the RSS at start, the RSS with the data set
+// made, the peak RSS while making it, the peak RSS during Calibrate, and the
+// number of points. Peaks are the process' VmHWM, its own: ru_maxrss of a
+// posix_spawn child also counts the parent's memory it shared before exec.
 int PeakMemoryChild(long long n) {
   const long start_kb = ReadStatusKb("VmRSS:");
   const Dataset data = MakeRealisticData(n);
   const long data_kb = ReadStatusKb("VmRSS:");
+  const long data_peak_kb = ReadStatusKb("VmHWM:");
   // Reset the high-water mark to the current RSS (Linux: "5" resets VmHWM),
   // so the peak below is the calibration's own.
   bool reset = false;
@@ -249,18 +253,14 @@ int PeakMemoryChild(long long n) {
     clear.flush();
     reset = static_cast<bool>(clear);
   }
+  if (!reset) return 4;
   CalibrationResult result;
   const probecal::Status status = probecal::Calibrate(
       data, Options(core::ModelType::kLinear), &result);
   if (!status.ok()) return 3;
-  long peak_kb = ReadStatusKb("VmHWM:");
-  if (!reset) {
-    struct rusage usage;
-    getrusage(RUSAGE_SELF, &usage);
-    peak_kb = usage.ru_maxrss;
-  }
-  std::printf("%ld %ld %ld %zu\n", start_kb * 1024, data_kb * 1024,
-              peak_kb * 1024, data.size());
+  const long peak_kb = ReadStatusKb("VmHWM:");
+  std::printf("%ld %ld %ld %ld %zu\n", start_kb * 1024, data_kb * 1024,
+              data_peak_kb * 1024, peak_kb * 1024, data.size());
   return 0;
 }
 
@@ -273,7 +273,9 @@ std::string SelfPath() {
 int SpawnAndWait(const std::vector<std::string>& args, int out_fd,
                  struct rusage* usage) {
   std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  for (const std::string& a : args) {
+    argv.push_back(const_cast<char*>(a.c_str()));
+  }
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -297,7 +299,7 @@ int SpawnAndWait(const std::vector<std::string>& args, int out_fd,
 
 void BM_PeakMemory_Linear(benchmark::State& state) {
   const long long n = state.range(0);
-  double start = 0, data = 0, peak = 0, points = 0, whole = 0;
+  double start = 0, data = 0, data_peak = 0, peak = 0, points = 0;
   for (auto _ : state) {
     char path[] = "/tmp/probecal_bench_memXXXXXX";
     const int fd = mkstemp(path);
@@ -310,13 +312,12 @@ void BM_PeakMemory_Linear(benchmark::State& state) {
         {SelfPath(), "--peak-memory-child", std::to_string(n)}, fd, &usage);
     close(fd);
     std::ifstream in(path);
-    in >> start >> data >> peak >> points;
+    in >> start >> data >> data_peak >> peak >> points;
     std::remove(path);
     if (code != 0 || !in) {
       state.SkipWithError("peak-memory child failed");
       return;
     }
-    whole = static_cast<double>(usage.ru_maxrss) * 1024.0;
   }
   state.counters["points"] = points;
   // What Calibrate adds above the process with its data set loaded.
@@ -324,6 +325,7 @@ void BM_PeakMemory_Linear(benchmark::State& state) {
   // The data set itself (simulated in memory; 56 bytes a point of Dataset).
   state.counters["dataset_bytes_per_point"] = (data - start) / points;
   // The whole process' peak RSS (binary, libraries, data set, calibration).
+  const double whole = std::max(peak, data_peak);
   state.counters["process_peak_bytes_per_point"] = whole / points;
   state.counters["process_peak_MB"] = whole / 1e6;
 }
@@ -398,6 +400,9 @@ template <typename T, bool kSurface>
 void BM_Apply(benchmark::State& state) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
   ApplyData<T>& d = MakeApplyData<T>(n);
+  // A local copy, as a caller keeps it: the compiler then knows that the
+  // output stores cannot change the matrix and keeps it in registers.
+  const core::ProbeCalibration<T> calibration = d.calibration;
   const T min_deflection = T(core::kDefaultMinDeflection);
   long long failures = 0;
   double seconds = 0.0;
@@ -406,11 +411,11 @@ void BM_Apply(benchmark::State& state) {
     for (std::size_t i = 0; i < n; ++i) {
       core::CoreStatus status;
       if constexpr (kSurface) {
-        status = d.calibration.SurfacePoint(d.scale[i], d.deflection[i], 1,
-                                            min_deflection, &d.out[i]);
+        status = calibration.SurfacePoint(d.scale[i], d.deflection[i], 1,
+                                          min_deflection, &d.out[i]);
       } else {
         status =
-            d.calibration.TipCentre(d.scale[i], d.deflection[i], 1, &d.out[i]);
+            calibration.TipCentre(d.scale[i], d.deflection[i], 1, &d.out[i]);
       }
       failures += status != core::CoreStatus::kOk;
     }
@@ -434,6 +439,34 @@ PROBECAL_APPLY_BENCH(float, false);
 PROBECAL_APPLY_BENCH(double, false);
 PROBECAL_APPLY_BENCH(float, true);
 PROBECAL_APPLY_BENCH(double, true);
+
+// Analysis, not a target row: the same tip-centre arithmetic (x = s + A p +
+// offset) as a bare loop over the arrays, without the core's per-point
+// orientation check, finiteness check and status: what the checks cost.
+template <typename T>
+void BM_ApplyBareLoop(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  ApplyData<T>& d = MakeApplyData<T>(n);
+  const core::Matrix3<T> a = d.calibration.machine_from_probe;
+  const core::Vector3<T> offset = d.calibration.offset_in_machine[1];
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (std::size_t i = 0; i < n; ++i) {
+      d.out[i] = d.scale[i] + a * d.deflection[i] + offset;
+    }
+    benchmark::DoNotOptimize(d.out.data());
+    benchmark::ClobberMemory();
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  state.counters["points"] = static_cast<double>(n);
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+}
+BENCHMARK_TEMPLATE(BM_ApplyBareLoop, float)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
+BENCHMARK_TEMPLATE(BM_ApplyBareLoop, double)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 
 // --- Row 8: `probecal calibrate` on a 100k-point CSV, whole process --------
 
@@ -480,14 +513,33 @@ void BM_CliCalibrate100k(benchmark::State& state) {
       state.SkipWithError("probecal calibrate failed");
       return;
     }
-    max_rss_kb = std::max(max_rss_kb, usage.ru_maxrss);
+  }
+  // Peak RSS, untimed: through GNU time, whose fork()ed child shares no
+  // memory with this process (a posix_spawn child's ru_maxrss would count
+  // this process' pages too).
+  if (std::filesystem::exists("/usr/bin/time")) {
+    char path[] = "/tmp/probecal_bench_timeXXXXXX";
+    const int fd = mkstemp(path);
+    if (fd >= 0) {
+      close(fd);
+      struct rusage usage;
+      if (SpawnAndWait({"/usr/bin/time", "-f", "%M", "-o", path, cli,
+                        "calibrate", csv, "--sphere-radius", "25"},
+                       -1, &usage) == 0) {
+        std::ifstream in(path);
+        in >> max_rss_kb;
+      }
+      std::remove(path);
+    }
   }
   state.counters["points"] = 100000;
   state.counters["ns_per_point"] =
       seconds * 1e9 / (100000.0 * state.iterations());
   state.counters["csv_MB"] =
       static_cast<double>(std::filesystem::file_size(csv)) / 1e6;
-  state.counters["process_peak_MB"] = max_rss_kb * 1024.0 / 1e6;
+  if (max_rss_kb > 0) {
+    state.counters["process_peak_MB"] = max_rss_kb * 1024.0 / 1e6;
+  }
 }
 BENCHMARK(BM_CliCalibrate100k)->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(1)->Repetitions(5)->DisplayAggregatesOnly();
@@ -585,7 +637,8 @@ void BM_BoundGaussNewtonIteration(benchmark::State& state) {
     Matrix13 jtj = Matrix13::Zero();
     Vector13 jte = Vector13::Zero();
     for (std::size_t begin = 0; begin < n; begin += kBlock) {
-      const int count = static_cast<int>(std::min<std::size_t>(kBlock, n - begin));
+      const int count =
+          static_cast<int>(std::min<std::size_t>(kBlock, n - begin));
       for (int j = 0; j < count; ++j) {
         const Eigen::Vector3d& s = data.scale_in_machine[begin + j];
         const Eigen::Vector3d& p = data.deflection_in_probe[begin + j];
