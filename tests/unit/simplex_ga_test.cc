@@ -17,25 +17,10 @@
 
 // Counts operator new while enabled, to show that the Nelder-Mead iterations
 // allocate nothing: a call's allocations do not grow with its evaluations.
-namespace {
-bool g_count_allocations = false;
-std::size_t g_allocations = 0;
-}  // namespace
+#include "allocation_counter.h"
 
-void* operator new(std::size_t size) {
-  if (g_count_allocations) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+using probecal::testing::g_allocations;
+using probecal::testing::g_count_allocations;
 
 namespace probecal {
 namespace {
