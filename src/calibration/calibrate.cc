@@ -12,6 +12,8 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <thread>
+#include <unordered_map>
 
 #include "calibration/initial_guess.h"
 #include "calibration/progressive.h"
@@ -54,8 +56,8 @@ struct Parameters {
 
 // Adds the residual blocks of every point, batched per orientation.
 template <typename Model>
-void AddResidualBlocks(const std::vector<Eigen::Vector3d>& scale,
-                       const std::vector<Eigen::Vector3d>& deflection,
+void AddResidualBlocks(const Eigen::Vector3d* scale,
+                       const Eigen::Vector3d* deflection,
                        const std::vector<std::size_t>& begin_of_orientation,
                        double sphere_radius, ceres::LossFunction* loss,
                        Parameters* params, ceres::Problem* problem) {
@@ -129,39 +131,48 @@ void ModelGradients(core::ModelType model, const double* theta,
 // and far below any physical effect.
 constexpr double kNullDirectionTolerance = 1e-6;
 
-// From this many points on, the Ceres solve uses the normal equations.
-constexpr std::size_t kNormalEquationsMinPoints = 20000;
-
 const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
                                "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
                                "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
 
-// Points sorted by orientation (stable), so each batch has one offset.
+// Points sorted by orientation (stable), so each batch has one offset. Data
+// already in that order (one orientation, or scanned orientation by
+// orientation) are used in place: at 10^6 points the copy is 48 MB.
 struct SortedPoints {
-  std::vector<Eigen::Vector3d> scale, deflection;
+  SortedPoints() = default;
+  SortedPoints(const SortedPoints&) = delete;  // `scale` may point into it
+  SortedPoints& operator=(const SortedPoints&) = delete;
+  SortedPoints(SortedPoints&&) = default;
+  const Eigen::Vector3d* scale = nullptr;
+  const Eigen::Vector3d* deflection = nullptr;
   std::vector<std::size_t> begin_of_orientation;  // size K + 1
+  std::vector<Eigen::Vector3d> scale_copy, deflection_copy;
 };
 
 SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations) {
   const std::size_t n = dataset.size();
   SortedPoints sorted;
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) {
-                     return dataset.orientation[a] < dataset.orientation[b];
-                   });
-  sorted.scale.resize(n);
-  sorted.deflection.resize(n);
   sorted.begin_of_orientation.assign(num_orientations + 1, 0);
-  for (std::size_t j = 0; j < n; ++j) {
-    sorted.scale[j] = dataset.scale_in_machine[order[j]];
-    sorted.deflection[j] = dataset.deflection_in_probe[order[j]];
-    ++sorted.begin_of_orientation[dataset.orientation[order[j]] + 1];
-  }
+  for (int k : dataset.orientation) ++sorted.begin_of_orientation[k + 1];
   std::partial_sum(sorted.begin_of_orientation.begin(),
                    sorted.begin_of_orientation.end(),
                    sorted.begin_of_orientation.begin());
+  if (std::is_sorted(dataset.orientation.begin(), dataset.orientation.end())) {
+    sorted.scale = dataset.scale_in_machine.data();
+    sorted.deflection = dataset.deflection_in_probe.data();
+    return sorted;
+  }
+  std::vector<std::size_t> next(sorted.begin_of_orientation.begin(),
+                                sorted.begin_of_orientation.end() - 1);
+  sorted.scale_copy.resize(n);
+  sorted.deflection_copy.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = next[dataset.orientation[i]]++;
+    sorted.scale_copy[j] = dataset.scale_in_machine[i];
+    sorted.deflection_copy[j] = dataset.deflection_in_probe[i];
+  }
+  sorted.scale = sorted.scale_copy.data();
+  sorted.deflection = sorted.deflection_copy.data();
   return sorted;
 }
 
@@ -194,6 +205,156 @@ void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
   }
 }
 
+// Where a parameter block's columns sit in the tangent-space Jacobian.
+struct BlockColumns {
+  const double* block;
+  int first_column;
+  int ambient_size;  // as Ceres stores it (the quaternion: 4)
+  int tangent_size;  // as the covariance counts it (the quaternion: 3)
+};
+
+// The covariance pass evaluates the residual blocks itself: no Jacobian of
+// the whole problem is ever stored (at 10^6 points that copy was 312 B a
+// point, docs/performance.md). A robust loss enters as Ceres' solver sees
+// it: with rho'' <= 0 (Huber, Cauchy) the corrected Jacobian is
+// sqrt(rho') J (Triggs et al., "Bundle adjustment - a modern synthesis",
+// section 4.3; the loss blocks hold one residual, sphere_residual.h).
+using ColumnMap = std::unordered_map<const double*, const BlockColumns*>;
+
+// The residual blocks [begin, end) of `residual_blocks` into `jtj` (its lower
+// and upper triangles partly filled: the caller folds them) and `cost`.
+void AccumulateResidualBlocks(
+    const ceres::Problem& problem,
+    const std::vector<ceres::ResidualBlockId>& residual_blocks,
+    std::size_t begin, std::size_t end, const ColumnMap& column_of,
+    const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>& plus_jacobian, int p,
+    Eigen::MatrixXd* jtj, double* cost) {
+  using RowMajorMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  jtj->setZero(p, p);
+  *cost = 0.0;
+  std::vector<double*> parameter_blocks;
+  std::vector<const BlockColumns*> where;
+  std::vector<int> local_column;
+  std::vector<RowMajorMatrix> block_jacobians;
+  std::vector<double*> jacobian_pointers;
+  Eigen::VectorXd residuals;
+  Eigen::MatrixXd local;  // the block's tangent Jacobian, blocks side by side
+  Eigen::MatrixXd local_jtj;
+  for (std::size_t r = begin; r < end; ++r) {
+    const ceres::ResidualBlockId id = residual_blocks[r];
+    const ceres::CostFunction* cost_function =
+        problem.GetCostFunctionForResidualBlock(id);
+    problem.GetParameterBlocksForResidualBlock(id, &parameter_blocks);
+    const int m = cost_function->num_residuals();
+    const int num_blocks = static_cast<int>(parameter_blocks.size());
+    where.resize(num_blocks);
+    local_column.resize(num_blocks);
+    block_jacobians.resize(num_blocks);
+    jacobian_pointers.resize(num_blocks);
+    int local_columns = 0;
+    for (int b = 0; b < num_blocks; ++b) {
+      where[b] = column_of.at(parameter_blocks[b]);  // every block is listed
+      block_jacobians[b].resize(m, where[b]->ambient_size);
+      jacobian_pointers[b] = block_jacobians[b].data();
+      local_column[b] = local_columns;
+      local_columns += where[b]->tangent_size;
+    }
+    residuals.resize(m);
+    cost_function->Evaluate(parameter_blocks.data(), residuals.data(),
+                            jacobian_pointers.data());
+    local.resize(m, local_columns);
+    for (int b = 0; b < num_blocks; ++b) {
+      if (where[b]->ambient_size != where[b]->tangent_size) {
+        local.middleCols(local_column[b], 3) =
+            block_jacobians[b] * plus_jacobian;  // the quaternion
+      } else {
+        local.middleCols(local_column[b], where[b]->tangent_size) =
+            block_jacobians[b];
+      }
+    }
+    const double squared_norm = residuals.squaredNorm();
+    const ceres::LossFunction* loss =
+        problem.GetLossFunctionForResidualBlock(id);
+    if (loss == nullptr) {
+      *cost += 0.5 * squared_norm;
+    } else {
+      double rho[3];
+      loss->Evaluate(squared_norm, rho);
+      *cost += 0.5 * rho[0];
+      const double sqrt_rho1 = std::sqrt(rho[1]);
+      if (squared_norm == 0.0 || rho[2] <= 0.0) {
+        local *= sqrt_rho1;
+      } else {
+        const double alpha =
+            1.0 - std::sqrt(1.0 + 2.0 * squared_norm * rho[2] / rho[1]);
+        local = sqrt_rho1 * (local - (alpha / squared_norm) * residuals *
+                                         (residuals.transpose() * local));
+      }
+    }
+    local_jtj.setZero(local_columns, local_columns);
+    local_jtj.selfadjointView<Eigen::Lower>().rankUpdate(local.transpose());
+    // Each entry of the local lower triangle lands at one global position,
+    // above or below the diagonal; AccumulateNormalMatrix folds them.
+    for (int b = 0; b < num_blocks; ++b) {
+      for (int d = 0; d <= b; ++d) {
+        for (int i = 0; i < where[b]->tangent_size; ++i) {
+          for (int j = 0; j < where[d]->tangent_size; ++j) {
+            const int li = local_column[b] + i;
+            const int lj = local_column[d] + j;
+            if (lj > li) continue;
+            (*jtj)(where[b]->first_column + i, where[d]->first_column + j) +=
+                local_jtj(li, lj);
+          }
+        }
+      }
+    }
+  }
+}
+
+// J^T J (tangent space, `p` columns) and the cost 1/2 sum rho(e^2) at the
+// problem's current parameters, one residual block at a time, on
+// `num_threads` threads whose sums are added in a fixed order (the result
+// does not depend on the scheduling).
+void AccumulateNormalMatrix(
+    const ceres::Problem& problem, const std::vector<BlockColumns>& columns,
+    const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>& plus_jacobian, int p,
+    int num_threads, Eigen::MatrixXd* jtj, double* cost) {
+  ColumnMap column_of;
+  for (const BlockColumns& c : columns) column_of[c.block] = &c;
+  std::vector<ceres::ResidualBlockId> residual_blocks;
+  problem.GetResidualBlocks(&residual_blocks);
+  const std::size_t num_blocks = residual_blocks.size();
+  const int parts = static_cast<int>(std::max<std::size_t>(
+      1, std::min<std::size_t>(num_threads, num_blocks / 64)));
+  std::vector<Eigen::MatrixXd> part_jtj(parts);
+  std::vector<double> part_cost(parts, 0.0);
+  auto run = [&](int t) {
+    AccumulateResidualBlocks(problem, residual_blocks, num_blocks * t / parts,
+                             num_blocks * (t + 1) / parts, column_of,
+                             plus_jacobian, p, &part_jtj[t], &part_cost[t]);
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < parts; ++t) threads.emplace_back(run, t);
+  run(0);
+  for (std::thread& thread : threads) thread.join();
+  *jtj = part_jtj[0];
+  *cost = part_cost[0];
+  for (int t = 1; t < parts; ++t) {
+    *jtj += part_jtj[t];
+    *cost += part_cost[t];
+  }
+  // Fold: each local lower-triangle entry landed above or below the
+  // diagonal.
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < i; ++j) {
+      const double sum = (*jtj)(i, j) + (*jtj)(j, i);
+      (*jtj)(i, j) = sum;
+      (*jtj)(j, i) = sum;
+    }
+  }
+}
+
 // Covariance at `params` (physics.md P2), standard deviations of every
 // reported quantity, rank, conditioning and the undetermined list (P4).
 // Needs out->max_deflection. `known_sigma` unset: scale by the residual
@@ -205,37 +366,32 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   // --- Covariance at the solution (physics.md P2) -------------------------
   // Jacobian in the tangent space of each block (the quaternion's is 3-D),
   // columns in the order: frame, centre, tip radius, offsets 1..K-1.
-  std::vector<double*> blocks = {params->model, params->center,
-                                 &params->tip_radius};
-  for (int k = 1; k < num_orientations; ++k) {
-    blocks.push_back(params->offsets[k].data());
-  }
-  ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.parameter_blocks = blocks;
-  evaluate_options.apply_loss_function = true;
-  double cost = 0.0;
-  ceres::CRSMatrix jacobian;
-  problem->Evaluate(evaluate_options, &cost, nullptr, nullptr, &jacobian);
   const int num_frame = core::DegreesOfFreedom(options.model);
-  const int p = jacobian.num_cols;
   out->num_unknowns = NumUnknowns(options.model, num_orientations);
+  const int p = out->num_unknowns;
+  std::vector<BlockColumns> columns = {
+      {params->model, 0, core::NumParameters(options.model), num_frame},
+      {params->center, num_frame, 3, 3},
+      {&params->tip_radius, num_frame + 3, 1, 1}};
+  for (int k = 1; k < num_orientations; ++k) {
+    columns.push_back(
+        {params->offsets[k].data(), num_frame + 4 + 3 * (k - 1), 3, 3});
+  }
+  Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian =
+      Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero();
+  if (options.model == core::ModelType::kRigid) {
+    ceres::QuaternionManifold().PlusJacobian(params->model,
+                                             plus_jacobian.data());
+  }
+  double cost = 0.0;
+  Eigen::MatrixXd jtj;
+  AccumulateNormalMatrix(*problem, columns, plus_jacobian, p,
+                         options.num_threads, &jtj, &cost);
   // Column scale: a frame parameter's unit moves a point by up to max |p|;
   // centre, radius and offsets are in mm already (physics.md P4 "effect on a
   // measured point").
   Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
   column_scale.head(num_frame).setConstant(out->max_deflection);
-  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
-  {
-    Eigen::VectorXd row(p);
-    for (int r = 0; r < jacobian.num_rows; ++r) {
-      row.setZero();
-      for (int idx = jacobian.rows[r]; idx < jacobian.rows[r + 1]; ++idx) {
-        row(jacobian.cols[idx]) = jacobian.values[idx];
-      }
-      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    }
-    jtj = jtj.selfadjointView<Eigen::Lower>();
-  }
   // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
   // eigenvalues are the squared singular values of the scaled Jacobian.
   const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
@@ -275,9 +431,6 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   ModelGradients(options.model, params->model, &d_matrix, &d_axes);
   if (options.model == core::ModelType::kRigid) {
     // Tangent basis of the quaternion at the solution (Ceres' manifold).
-    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
-    ceres::QuaternionManifold().PlusJacobian(params->model,
-                                             plus_jacobian.data());
     d_matrix = (d_matrix * plus_jacobian).eval();
     d_axes = (d_axes * plus_jacobian).eval();
   }
@@ -743,17 +896,16 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     summary.final_cost = cost;
   } else {
     ceres::Solver::Options solver_options;
-    // QR keeps the full precision the badly conditioned small problems need
-    // (the paper's data: the frame enters at second order, physics.md P3);
-    // past kNormalEquationsMinPoints its O(N p^2) Householder sweep
-    // dominates the solve (0.87 of 1.25 s at 100,000 points), while the
-    // normal equations cost one O(N p^2) product and a p x p Cholesky. Data
-    // that large are noise-limited far above the squared condition number's
-    // rounding (cond 75 -> 6e3 * eps).
-    solver_options.linear_solver_type =
-        dataset.size() >= kNormalEquationsMinPoints
-            ? ceres::DENSE_NORMAL_CHOLESKY
-            : ceres::DENSE_QR;
+    // The normal equations: one O(N p^2) product and a p x p Cholesky per
+    // step, where QR's Householder sweep costs twice that (0.87 of 1.25 s at
+    // 100,000 points). Squaring the condition number costs no accuracy here:
+    // the step only has to be accurate enough for the iteration to contract,
+    // while the optimum is where the gradient J^T e, evaluated in double,
+    // vanishes. Measured on the paper's exact data (cond up to 2e7, where the
+    // frame enters at second order, physics.md P3): the same axis errors as
+    // with DENSE_QR (rigid 1.2e-7 to 2.0e-7, paper5 1.9e-3 to 5e-5, the
+    // fourth-order valley of docs/results.md) and the same iteration counts.
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     solver_options.max_num_iterations = options.max_iterations;
     solver_options.function_tolerance = options.function_tolerance;
     solver_options.gradient_tolerance = options.gradient_tolerance;

@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "probecal/sphere_fit.h"
@@ -17,6 +19,73 @@ constexpr int kClosedFormRounds = 8;
 // Eigen-directions of the 9x9 normal matrix weaker than this, relative to the
 // strongest, are left at the previous estimate (the data do not fix them).
 constexpr double kClosedFormRelativeEigenvalue = 1e-10;
+
+// Start values only seed the solve, which refines them to the optimum: past
+// kStartValueMaxPoints they come from a subsample, so that their nine sphere
+// fits and eight closed-form passes cost the same at 10^6 points as at 10^4
+// (docs/performance.md). Each orientation keeps at least
+// kStartValueMinPerOrientation points (all of them if it has fewer).
+constexpr std::size_t kStartValueMaxPoints = 2048;
+constexpr std::size_t kStartValueMinPerOrientation = 64;
+// A closed-form round that changes no matrix entry by more than this (a
+// 0.1 um effect of a 1 mm deflection) ends the rounds: the start is then far
+// inside the solve's basin, which converges the rest in the same iterations.
+constexpr double kClosedFormConverged = 1e-7;
+
+// splitmix64: a fixed, portable hash, so the subsample is reproducible and
+// does not alias with any periodic order of the points (interleaved depths).
+std::uint64_t Mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// A reproducible pseudo-random subsample with about kStartValueMaxPoints
+// points, proportionally from every orientation.
+Dataset StartSubsample(const Dataset& dataset, int num_orientations) {
+  const std::size_t n = dataset.size();
+  std::vector<std::size_t> count(num_orientations, 0);
+  for (int k : dataset.orientation) ++count[k];
+  // Keep point i of orientation k when its hash falls below the fraction.
+  std::vector<std::uint64_t> threshold(num_orientations);
+  for (int k = 0; k < num_orientations; ++k) {
+    const double want = std::max<double>(
+        static_cast<double>(kStartValueMinPerOrientation),
+        static_cast<double>(kStartValueMaxPoints) *
+            static_cast<double>(count[k]) / static_cast<double>(n));
+    const double fraction = std::min(1.0, want / static_cast<double>(count[k]));
+    threshold[k] = fraction >= 0.999
+                       ? UINT64_MAX
+                       : static_cast<std::uint64_t>(fraction * 0x1p64);
+  }
+  Dataset sub;
+  sub.Reserve(2 * kStartValueMaxPoints);
+  std::vector<std::size_t> kept(num_orientations, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int k = dataset.orientation[i];
+    if (threshold[k] == UINT64_MAX || Mix(i) < threshold[k]) {
+      sub.Add(dataset.scale_in_machine[i], dataset.deflection_in_probe[i],
+              dataset.group[i], k);
+      ++kept[k];
+    }
+  }
+  // The hash may keep a few points too few of a small orientation; a sphere
+  // fit needs 4 (ValidateCalibrationInput guarantees the full set has them).
+  for (int k = 0; k < num_orientations; ++k) {
+    if (kept[k] >= kStartValueMinPerOrientation || kept[k] == count[k]) {
+      continue;
+    }
+    for (std::size_t i = 0; i < n && kept[k] < count[k]; ++i) {
+      if (dataset.orientation[i] == k && !(Mix(i) < threshold[k])) {
+        sub.Add(dataset.scale_in_machine[i], dataset.deflection_in_probe[i],
+                dataset.group[i], k);
+        if (++kept[k] >= kStartValueMinPerOrientation) break;
+      }
+    }
+  }
+  return sub;
+}
 
 std::vector<Eigen::Vector3d> TipCentres(
     const Dataset& dataset, const Eigen::Matrix3d& a,
@@ -121,9 +190,14 @@ Eigen::Matrix3d ProjectToModel(core::ModelType model,
   return matrix;
 }
 
-Status ComputeStartValues(const Dataset& dataset, int num_orientations,
+Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
                           const CalibrationOptions& options,
                           StartValues* start) {
+  Dataset subsample;
+  if (full_dataset.size() > kStartValueMaxPoints) {
+    subsample = StartSubsample(full_dataset, num_orientations);
+  }
+  const Dataset& dataset = subsample.empty() ? full_dataset : subsample;
   const double big_r = options.sphere_radius;
   if (options.initial_matrix) {
     Status status = FitCentreRadiusOffsets(
@@ -191,6 +265,8 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
     for (int j = 0; j < 3; ++j) {
       for (int k = 0; k < 3; ++k) a(j, k) += delta(3 * j + k);
     }
+    const bool converged =
+        delta.head<9>().cwiseAbs().maxCoeff() <= kClosedFormConverged;
     if (!a.allFinite() || !IsPlausibleProbeMatrix(a)) break;
     StartValues next;
     status = FitCentreRadiusOffsets(dataset, num_orientations,
@@ -202,6 +278,7 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
     if (!status.ok() || !(next.tip_radius > 0.0)) break;
     next.kind = StartKind::kClosedForm;
     closed = next;
+    if (converged) break;
   }
   const bool closed_better =
       closed.sum_squared_residuals < identity.sum_squared_residuals;

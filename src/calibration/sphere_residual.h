@@ -20,6 +20,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <type_traits>
 
 #include "probecal/core/apply.h"
 #include "probecal/core/probe_model.h"
@@ -60,18 +61,28 @@ class SphereRadiusResidual {
                                      int count, double sphere_radius) {
     auto* functor = new SphereRadiusResidual(
         scale_in_machine, deflection_in_probe, count, sphere_radius);
-    if constexpr (kHasOffset) {
-      return new ceres::AutoDiffCostFunction<
-          SphereRadiusResidual, ceres::DYNAMIC, Model::kNumParameters, 3, 1, 3>(
-          functor, count);
-    } else {
-      return new ceres::AutoDiffCostFunction<
-          SphereRadiusResidual, ceres::DYNAMIC, Model::kNumParameters, 3, 1>(
-          functor, count);
-    }
+    // Full batches have a compile-time residual count: Ceres then keeps the
+    // batch's Jets on the stack instead of allocating them per evaluation.
+    if (count == kMaxBatch) return Make<kMaxBatch>(functor, count);
+    return Make<ceres::DYNAMIC>(functor, count);
   }
 
  private:
+  template <int kNumResiduals>
+  static ceres::CostFunction* Make(SphereRadiusResidual* functor, int count) {
+    using Cost = std::conditional_t<
+        kHasOffset,
+        ceres::AutoDiffCostFunction<SphereRadiusResidual, kNumResiduals,
+                                    Model::kNumParameters, 3, 1, 3>,
+        ceres::AutoDiffCostFunction<SphereRadiusResidual, kNumResiduals,
+                                    Model::kNumParameters, 3, 1>>;
+    if constexpr (kNumResiduals == ceres::DYNAMIC) {
+      return new Cost(functor, count);
+    } else {
+      return new Cost(functor);
+    }
+  }
+
   template <typename T>
   bool Evaluate(const T* model_parameters, const T* center_ptr,
                 const T* tip_radius, const T* offset_ptr, T* residuals) const {
@@ -90,9 +101,10 @@ class SphereRadiusResidual {
       // Tip centre relative to the sphere centre. s - c is formed first: s
       // and c are both far from the origin (metres, on a large machine) and
       // nearly cancel exactly, so only the small remainder carries rounding.
+      // The readings stay double: Jet x double products carry one
+      // derivative multiply per term where Jet x Jet would carry two.
       const core::Vector3<T> v = core::TipInMachine(
-          machine_from_probe, scale_[i].template cast<T>() + shift,
-          deflection_[i].template cast<T>());
+          machine_from_probe, shift + scale_[i], deflection_[i]);
       residuals[i] = sqrt(v.squaredNorm()) - radius;
     }
     return true;
