@@ -15,6 +15,8 @@ option(PROBECAL_BUILD_APPS "Build the probecal command-line tool" ON)
 option(PROBECAL_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 option(PROBECAL_BUILD_BENCHMARKS "Build the benchmark suite (bench/)" OFF)
 option(PROBECAL_USE_CCACHE "Use ccache when it is installed" ON)
+option(PROBECAL_BUILD_FUZZERS
+  "Build the libFuzzer targets of the file readers (fuzz/; clang only)" OFF)
 
 if(PROBECAL_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(PROBECAL_CCACHE ccache)
@@ -67,6 +69,7 @@ add_library(probecal
   src/io/truth_json.cc
   src/io/svg_report.cc
   src/calibration/calibrate.cc
+  src/calibration/names.cc
   src/calibration/initial_guess.cc
   src/calibration/report.cc
   src/calibration/evaluate.cc
@@ -94,6 +97,15 @@ endif()
 
 if(PROBECAL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(PROBECAL_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PROBECAL_BUILD_FUZZERS needs clang (libFuzzer), not "
+      "${CMAKE_CXX_COMPILER_ID}: configure with CC=clang-14 CXX=clang++-14, "
+      "as scripts/fuzz does")
+  endif()
+  add_subdirectory(fuzz)
 endif()
 
 if(PROBECAL_INSTALL)

@@ -19,7 +19,13 @@ function(probecal_add_gtest)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The sanitizer preset runs `unit` and `cli` only (scripts/sanitize): it
+# need not build the simulation suite or the package consumers.
+option(PROBECAL_BUILD_SIM_TESTS "Build the sim and package test labels" ON)
+
 add_subdirectory(unit)
-add_subdirectory(sim)
-add_subdirectory(package)
+if(PROBECAL_BUILD_SIM_TESTS)
+  add_subdirectory(sim)
+  add_subdirectory(package)
+endif()
 add_subdirectory(cli)
