@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "exit_codes.h"
+#include "max_points_option.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/calibration_json.h"
@@ -68,6 +69,7 @@ std::function<int()> SetupApply(CLI::App& app) {
           "MM"))
       ->needs(surface)
       ->default_str("0.001");
+  AddMaxPointsOption(sub, &o->max_points);
   sub->footer(
       "Examples:\n"
       "  probecal apply cal.json scan.csv -o tips.csv\n"
@@ -98,7 +100,8 @@ int RunApply(const ApplyOptions& o) {
   if (!status.ok()) return Fail(o.calibration_path + ": " + status.message());
 
   DatasetRows rows;
-  status = ReadDatasetCsvRows(o.data_path, &rows);
+  status =
+      ReadDatasetCsvRows(o.data_path, &rows, MaxPointsLimits(o.max_points));
   if (!status.ok()) return Fail(status.message());
 
   const std::size_t n = rows.size();
@@ -111,36 +114,53 @@ int RunApply(const ApplyOptions& o) {
     applied.surface_defined.assign(n, 0);
   }
   std::size_t undefined = 0, first_undefined = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d s = data.scale_in_machine[i];
-    const Eigen::Vector3d p = data.deflection_in_probe[i];
-    const int k = data.orientation[i];
-    Eigen::Vector3d tip;
+  // Runs of rows with one orientation go through the core's batched calls
+  // (bit for bit the per-row results), in chunks whose count fits an int;
+  // the first failing row is reported as a row-by-row loop would.
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double),
+                "a std::vector<Eigen::Vector3d> is an x,y,z array");
+  constexpr std::size_t kMaxChunk = std::size_t{1} << 16;
+  for (std::size_t begin = 0; begin < n;) {
+    const int k = data.orientation[begin];
+    std::size_t end = begin + 1;
+    while (end < n && end - begin < kMaxChunk && data.orientation[end] == k) {
+      ++end;
+    }
+    const int count = static_cast<int>(end - begin);
+    const double* s = data.scale_in_machine[begin].data();
+    const double* p = data.deflection_in_probe[begin].data();
+    double* tip = applied.tip_in_machine[begin].data();
+    core::BatchReport report;
     core::CoreStatus result;
     if (o.surface) {
-      Eigen::Vector3d q;
-      result =
-          core_calibration->SurfacePoint(s, p, k, o.min_deflection, &q, &tip);
-      if (result == core::CoreStatus::kOk) {
-        applied.surface_in_machine[i] = q;
-        applied.surface_defined[i] = 1;
-      } else if (result == core::CoreStatus::kUndefinedDirection) {
-        if (undefined++ == 0) first_undefined = i;
-        result = core::CoreStatus::kOk;  // The tip centre was written.
+      result = core_calibration->SurfacePoints(
+          s, p, count, k, o.min_deflection,
+          applied.surface_in_machine[begin].data(), tip,
+          reinterpret_cast<unsigned char*>(&applied.surface_defined[begin]),
+          &report);
+      if (result == core::CoreStatus::kUndefinedDirection) {
+        if (undefined == 0) first_undefined = begin + report.first_undefined;
+        undefined += static_cast<std::size_t>(report.num_undefined);
+        result = core::CoreStatus::kOk;  // The tip centres were written.
       }
     } else {
-      result = core_calibration->TipCentre(s, p, k, &tip);
+      result = core_calibration->TipCentres(s, p, count, k, tip, &report);
     }
     if (result == core::CoreStatus::kBadOrientation) {
-      return Fail(rows.Location(i, rows.orientation_column) + ": orientation " +
-                  std::to_string(k) + " is not in the calibration " +
-                  o.calibration_path + " (it holds orientations 0 to " +
+      return Fail(rows.Location(begin, rows.orientation_column) +
+                  ": orientation " + std::to_string(k) +
+                  " is not in the calibration " + o.calibration_path +
+                  " (it holds orientations 0 to " +
                   std::to_string(core_calibration->num_orientations - 1) + ")");
     }
     if (result != core::CoreStatus::kOk) {
-      return Fail(rows.Location(i, -1) + ": " + core::CoreStatusName(result));
+      const std::size_t at =
+          result == core::CoreStatus::kNonFinite && report.first_non_finite >= 0
+              ? begin + static_cast<std::size_t>(report.first_non_finite)
+              : begin;
+      return Fail(rows.Location(at, -1) + ": " + core::CoreStatusName(result));
     }
-    applied.tip_in_machine[i] = tip;
+    begin = end;
   }
 
   std::string csv;

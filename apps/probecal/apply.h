@@ -3,10 +3,12 @@
 #ifndef PROBECAL_APPS_PROBECAL_APPLY_H_
 #define PROBECAL_APPS_PROBECAL_APPLY_H_
 
+#include <cstddef>
 #include <functional>
 #include <string>
 
 #include "probecal/core/apply.h"
+#include "probecal/io/csv.h"
 
 namespace CLI {
 class App;
@@ -20,6 +22,7 @@ struct ApplyOptions {
   std::string output_path;  // "-": standard output
   bool surface = false;
   double min_deflection = core::kDefaultMinDeflection;  // mm
+  std::size_t max_points = kDefaultMaxPoints;           // --max-points
 };
 
 std::function<int()> SetupApply(CLI::App& app);

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "exit_codes.h"
+#include "max_points_option.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/calibration/report.h"
 #include "probecal/io/calibration_json.h"
@@ -67,6 +68,7 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
                 "Exit 4 when any quantity is undetermined");
   sub->add_flag("--full-report", o->full_report,
                 "Also print the solver's full report");
+  AddMaxPointsOption(sub, &o->max_points);
   sub->footer(
       "Examples:\n"
       "  probecal calibrate data/sample.csv --sphere-radius 25\n"
@@ -114,7 +116,8 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
 
   Dataset dataset;
-  Status status = ReadDatasetCsv(o.data_path, &dataset);
+  Status status =
+      ReadDatasetCsv(o.data_path, &dataset, MaxPointsLimits(o.max_points));
   if (!status.ok()) {
     std::fprintf(stderr, "probecal calibrate: %s\n", status.message().c_str());
     return kExitBadInput;

@@ -2,10 +2,13 @@
 #ifndef PROBECAL_APPS_PROBECAL_CALIBRATE_H_
 #define PROBECAL_APPS_PROBECAL_CALIBRATE_H_
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
+
+#include "probecal/io/csv.h"
 
 namespace CLI {
 class App;
@@ -29,6 +32,7 @@ struct CalibrateOptions {
   std::string report_path;  // SVG report
   bool strict = false;
   bool full_report = false;
+  std::size_t max_points = kDefaultMaxPoints;  // --max-points
 };
 
 std::function<int()> SetupCalibrate(CLI::App& app);

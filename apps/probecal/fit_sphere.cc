@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "exit_codes.h"
+#include "max_points_option.h"
 #include "probecal/io/atomic_file.h"
+#include "probecal/io/csv.h"
 #include "probecal/io/points_csv.h"
 #include "probecal/sphere_fit.h"
 
@@ -25,6 +27,7 @@ struct FitSphereOptions {
   std::string points_path;
   std::optional<double> radius;  // fixed radius, mm
   std::string json_path;
+  std::size_t max_points = kDefaultMaxPoints;  // --max-points
 };
 
 // The shortest decimal that reads back to the same double: the output loses
@@ -55,7 +58,10 @@ int RunFitSphere(const FitSphereOptions& o) {
     return kExitBadInput;
   }
   std::vector<Eigen::Vector3d> points;
-  Status status = ReadPointsCsv(o.points_path, &points);
+  // ReadPointsCsv reads the file whole: the limits are checked first.
+  Status status =
+      CheckCsvFileLimits(o.points_path, MaxPointsLimits(o.max_points));
+  if (status.ok()) status = ReadPointsCsv(o.points_path, &points);
   if (!status.ok()) {
     std::fprintf(stderr, "probecal fit-sphere: %s\n", status.message().c_str());
     return kExitBadInput;
@@ -109,6 +115,7 @@ std::function<int()> SetupFitSphere(CLI::App& app) {
   sub->add_option("--json", o->json_path,
                   "Write the fit as JSON (center [3], radius, rms, count, ...) "
                   "to this file");
+  AddMaxPointsOption(sub, &o->max_points);
   sub->footer(
       "Minimises sum (|x_i - c| - r)^2, the ISO 10360-6 / NIST reference fit, "
       "started from the algebraic fit. Numbers are printed in the shortest "

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "exit_codes.h"
+#include "max_points_option.h"
 #include "probecal/dataset.h"
 #include "probecal/io/csv.h"
 
@@ -16,6 +17,7 @@ std::function<int()> SetupInspect(CLI::App& app) {
       "inspect", "Validate a dataset CSV and print a summary of it");
   sub->add_option("DATA.csv", options->data_path, "Dataset CSV file")
       ->required();
+  AddMaxPointsOption(sub, &options->max_points);
   sub->footer(
       "Example:\n  probecal inspect data/sample.csv\n"
       "Exit 0 when the file is a valid dataset, 2 with the error on stderr "
@@ -27,7 +29,8 @@ std::function<int()> SetupInspect(CLI::App& app) {
 
 int RunInspect(const InspectOptions& options) {
   Dataset dataset;
-  const Status status = ReadDatasetCsv(options.data_path, &dataset);
+  const Status status = ReadDatasetCsv(options.data_path, &dataset,
+                                       MaxPointsLimits(options.max_points));
   if (!status.ok()) {
     std::fprintf(stderr, "probecal inspect: %s\n", status.message().c_str());
     return kExitBadInput;

@@ -2,8 +2,11 @@
 #ifndef PROBECAL_APPS_PROBECAL_INSPECT_H_
 #define PROBECAL_APPS_PROBECAL_INSPECT_H_
 
+#include <cstddef>
 #include <functional>
 #include <string>
+
+#include "probecal/io/csv.h"
 
 namespace CLI {
 class App;
@@ -13,6 +16,7 @@ namespace probecal::cli {
 
 struct InspectOptions {
   std::string data_path;
+  std::size_t max_points = kDefaultMaxPoints;  // --max-points
 };
 
 // Adds the subcommand to `app`; the returned callable runs it once parsed.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "exit_codes.h"
+#include "max_points_option.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/io/calibration_json.h"
 #include "probecal/io/csv.h"
@@ -21,6 +22,7 @@ struct ReportOptions {
   std::string calibration_path;
   std::string data_path;
   std::string output_path;
+  std::size_t max_points = kDefaultMaxPoints;  // --max-points
 };
 
 int RunReport(const ReportOptions& o) {
@@ -31,7 +33,7 @@ int RunReport(const ReportOptions& o) {
     return kExitBadInput;
   }
   Dataset dataset;
-  status = ReadDatasetCsv(o.data_path, &dataset);
+  status = ReadDatasetCsv(o.data_path, &dataset, MaxPointsLimits(o.max_points));
   if (!status.ok()) {
     std::fprintf(stderr, "probecal report: %s\n", status.message().c_str());
     return kExitBadInput;
@@ -76,6 +78,7 @@ std::function<int()> SetupReport(CLI::App& app) {
       ->required();
   sub->add_option("-o,--output", o->output_path, "SVG file to write")
       ->required();
+  AddMaxPointsOption(sub, &o->max_points);
   sub->footer(
       "The report: residual (um) against the angle along each group, one "
       "trace per group, a histogram of the residuals, outliers in red, and "

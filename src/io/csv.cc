@@ -1,8 +1,13 @@
 #include "probecal/io/csv.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -10,6 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -69,20 +75,50 @@ const char* ControlName(unsigned char c) {
   return c < 32 ? kNames[c] : "DEL";
 }
 
+// What a Parser does with the lines.
+enum class Mode {
+  kDataset,  // Parse a Dataset.
+  kRows,     // Parse a DatasetRows: keep other columns and the rows' text.
+  kCount,    // Only count the rows against the limits (CheckCsvFileLimits).
+};
+
+// Parses text fed to it in pieces (windows) of whole lines: Feed() takes the
+// lines a window holds and leaves a last line without its LF for the next
+// window, which repeats it; Finish() after the last window.
 class Parser {
  public:
-  // With `rows`, unknown columns are kept as text and each row's text and
-  // line number recorded there (DatasetRows); `rows` must start empty.
-  Parser(std::string_view text, std::string_view source_name,
-         DatasetRows* rows = nullptr)
-      : text_(text), source_(source_name), rows_(rows) {}
+  // With `rows` (Mode::kRows), unknown columns are kept as text and each
+  // row's text and line number recorded there; `rows` must start empty.
+  Parser(std::string_view source_name, const CsvReadLimits& limits,
+         Mode mode = Mode::kDataset, DatasetRows* rows = nullptr)
+      : source_(source_name), limits_(limits), mode_(mode), rows_(rows) {}
 
-  Status Parse(Dataset* out);
+  // Parses the lines of `window`: those ending in LF, and with `at_end` the
+  // rest. Sets *consumed to the bytes parsed (the rest is a line yet to
+  // end). `remaining` is the bytes the input is expected to hold from the
+  // window's start on (a hint for reserving memory; 0 if unknown).
+  Status Feed(std::string_view window, bool at_end, std::size_t remaining,
+              std::size_t* consumed);
+  // After the last window (while it is still in memory).
+  Status Finish(Dataset* out);
+
+  // Parses `text` whole.
+  Status Parse(std::string_view text, Dataset* out) {
+    std::size_t consumed = 0;
+    Status status = Feed(text, /*at_end=*/true, text.size(), &consumed);
+    return status.ok() ? Finish(out) : status;
+  }
 
  private:
-  // Splits off the next line into `line_`; false at the end of the text.
+  // Splits off the next line into `line_`; false at the end of the window
+  // (or before a line whose LF is not in it yet).
   bool NextLine();
-  // Rejects bytes that have no place in a text file; strips a CR before LF.
+  // The next line that is neither blank nor a comment; false at the end of
+  // the window. Sets *status if the line is too long or holds bad bytes.
+  bool NextContentLine(Status* status);
+  // Reserves the dataset's arrays from the density of lines at line_.
+  void Reserve(std::size_t remaining);
+  // Rejects bytes that have no place in a text file (line_ less its CR).
   Status CheckLine();
   Status CheckBytes(const char* begin, const char* end) const;
   Status ParseHeader();
@@ -95,17 +131,26 @@ class Parser {
   Status Error(const char* where, const std::string& message) const;
   Status ErrorAtEnd(const std::string& message) const;
 
-  std::string_view text_;
+  std::string_view text_;  // The current window.
   std::string_view source_;
+  CsvReadLimits limits_;
+  Mode mode_;
+  bool at_end_ = false;          // text_ is the last window.
   std::size_t pos_ = 0;          // Start of the next line in text_.
   std::size_t line_number_ = 0;  // Of line_, 1-based.
   std::string_view line_;
+  std::size_t line_bytes_ = 0;  // Of line_ as in the input (BOM, CR).
   std::size_t header_line_ = 0;
   int num_columns_ = 0;
   // slot_of_column_[i]: which quantity the i-th field holds (kExtraSlot: a
   // column kept as text).
   std::vector<int> slot_of_column_;
   DatasetRows* rows_;  // Non-null: keep other columns and the rows' text.
+  Dataset dataset_;
+  std::size_t num_rows_ = 0;
+  bool reserved_ = false;
+  std::size_t input_bytes_ = 0;  // Consumed so far, all windows.
+  char last_byte_ = '\0';        // Of the input consumed so far.
 };
 
 bool Parser::NextLine() {
@@ -113,17 +158,43 @@ bool Parser::NextLine() {
   const char* begin = text_.data() + pos_;
   const std::size_t rest = text_.size() - pos_;
   const void* newline = std::memchr(begin, '\n', rest);
+  // A line without its LF yet waits for the next window, unless it is
+  // already too long (NextContentLine says so).
+  if (newline == nullptr && !at_end_ && rest <= kMaxCsvLineBytes) return false;
   const std::size_t length =
       newline
           ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin)
           : rest;
   line_ = std::string_view(begin, length);
+  line_bytes_ = length;
   pos_ += length + 1;
   ++line_number_;
   if (line_number_ == 1 && line_.substr(0, 3) == "\xEF\xBB\xBF") {
     line_.remove_prefix(3);  // UTF-8 byte order mark, as spreadsheets write.
   }
   return true;
+}
+
+bool Parser::NextContentLine(Status* status) {
+  while (NextLine()) {
+    if (line_bytes_ > kMaxCsvLineBytes) {
+      *status = Error(line_.data(),
+                      "line longer than " + std::to_string(kMaxCsvLineBytes) +
+                          " bytes; a CSV row is far shorter (is this a text "
+                          "file with line breaks?)");
+      return true;
+    }
+    if (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
+    if (mode_ != Mode::kCount) {
+      *status = CheckLine();
+      if (!status->ok()) return true;
+    }
+    const char* c = line_.data();
+    const char* const end = c + line_.size();
+    while (c < end && IsBlank(*c)) ++c;
+    if (c < end && *c != '#') return true;
+  }
+  return false;
 }
 
 // True if one of the 8 bytes of `word` is below 0x20 (tab included) or is
@@ -155,7 +226,6 @@ Status Parser::CheckBytes(const char* begin, const char* end) const {
 }
 
 Status Parser::CheckLine() {
-  if (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
   // Eight bytes at a time: a byte-by-byte loop was a sizeable share of the
   // parse time.
   const char* p = line_.data();
@@ -186,7 +256,7 @@ Status Parser::Error(const char* where, const std::string& message) const {
 
 // The position just past the last line: where something was still expected.
 Status Parser::ErrorAtEnd(const std::string& message) const {
-  const bool ends_with_newline = !text_.empty() && text_.back() == '\n';
+  const bool ends_with_newline = input_bytes_ > 0 && last_byte_ == '\n';
   const std::size_t line =
       line_number_ == 0 ? 1 : line_number_ + (ends_with_newline ? 1 : 0);
   std::size_t column = 1;
@@ -459,49 +529,80 @@ Status Parser::ParseRow(Dataset* dataset) {
   return Status::Ok();
 }
 
-Status Parser::Parse(Dataset* out) {
-  // Skips blank and comment lines; false at the end of the text.
-  auto next_content_line = [this](Status* status) {
-    while (NextLine()) {
-      *status = CheckLine();
-      if (!status->ok()) return true;
-      const char* c = line_.data();
-      const char* const end = c + line_.size();
-      while (c < end && IsBlank(*c)) ++c;
-      if (c < end && *c != '#') return true;
-    }
-    return false;
-  };
+void Parser::Reserve(std::size_t remaining) {
+  // At most one row a line, and a row takes at least two bytes a column: the
+  // window's count of lines, scaled to the input, saves the vectors
+  // regrowing, and the caps keep a file of blank lines from reserving 56
+  // bytes for each of them, and a huge file from reserving past the limit.
+  const std::size_t offset = line_.data() - text_.data();
+  const std::size_t rest = text_.size() - offset;
+  remaining = std::max(remaining > offset ? remaining - offset : 0, rest);
+  const double lines =
+      static_cast<double>(std::count(text_.end() - rest, text_.end(), '\n'));
+  const double scaled =
+      rest == 0 ? 0.0 : lines * static_cast<double>(remaining) / rest;
+  const std::size_t estimate =
+      std::min(static_cast<std::size_t>(scaled),
+               remaining / (2 * static_cast<std::size_t>(num_columns_))) +
+      1;
+  dataset_.Reserve(std::min(estimate, limits_.max_points));
+}
 
+Status Parser::Feed(std::string_view window, bool at_end, std::size_t remaining,
+                    std::size_t* consumed) {
+  text_ = window;
+  at_end_ = at_end;
+  pos_ = 0;
   Status status;
-  if (!next_content_line(&status)) {
+  while (NextContentLine(&status)) {
+    if (!status.ok()) return status;
+    if (header_line_ == 0) {
+      if (mode_ == Mode::kCount) {
+        header_line_ = line_number_;
+      } else {
+        status = ParseHeader();
+        if (!status.ok()) return status;
+      }
+      continue;
+    }
+    if (num_rows_ == limits_.max_points) {
+      return Error(line_.data(),
+                   "more than " + std::to_string(limits_.max_points) +
+                       " points (data rows): the limit that keeps a file "
+                       "from exhausting memory (calibrating takes about 450 "
+                       "bytes a point); raise it with " +
+                       std::string(limits_.max_points_option) +
+                       " N if this machine has the memory");
+    }
+    if (mode_ != Mode::kCount) {
+      if (!reserved_) {
+        reserved_ = true;
+        Reserve(remaining);
+      }
+      status = ParseRow(&dataset_);
+      if (!status.ok()) return status;
+    }
+    ++num_rows_;
+  }
+  *consumed = std::min(pos_, window.size());
+  input_bytes_ += *consumed;
+  if (*consumed > 0) last_byte_ = window[*consumed - 1];
+  return Status::Ok();
+}
+
+Status Parser::Finish(Dataset* out) {
+  if (mode_ == Mode::kCount) return Status::Ok();  // The real reader says.
+  if (header_line_ == 0) {
     return ErrorAtEnd(
-        std::string(text_.empty() ? "empty file"
-                                  : "only comments and blank lines") +
+        std::string(input_bytes_ == 0 ? "empty file"
+                                      : "only comments and blank lines") +
         "; expected a header row naming the columns (" + kAllColumns + ")");
   }
-  if (!status.ok()) return status;
-  status = ParseHeader();
-  if (!status.ok()) return status;
-
-  Dataset dataset;
-  // At most one row a line, and a row takes at least two bytes a column: a
-  // cheap count saves the vectors regrowing, and the cap keeps a file of
-  // blank lines from reserving 56 bytes for each of them.
-  const std::size_t rest = text_.size() - std::min(pos_, text_.size());
-  const std::size_t lines = static_cast<std::size_t>(
-      std::count(text_.end() - rest, text_.end(), '\n'));
-  dataset.Reserve(std::min(lines, rest / (2 * num_columns_)) + 1);
-  while (next_content_line(&status)) {
-    if (!status.ok()) return status;
-    status = ParseRow(&dataset);
-    if (!status.ok()) return status;
-  }
-  if (dataset.empty() && rows_ == nullptr) {
+  if (num_rows_ == 0 && mode_ == Mode::kDataset) {
     return ErrorAtEnd("no data rows after the header on line " +
                       std::to_string(header_line_));
   }
-  std::swap(*out, dataset);
+  if (out != nullptr) std::swap(*out, dataset_);
   return Status::Ok();
 }
 
@@ -552,24 +653,126 @@ void AppendValues(const Eigen::Vector3d& v, std::string* out) {
   out->append(buffer, p);
 }
 
+// The read buffer: at first the input's size if known (to see its end at
+// once) or kFirstBufferBytes, doubled while a line does not fit, up to a
+// read and the longest line.
+constexpr std::size_t kFirstBufferBytes = std::size_t{64} << 10;
+constexpr std::size_t kMaxBufferBytes =
+    (std::size_t{1} << 20) + kMaxCsvLineBytes;
+
+// Feeds `parser` what `read` delivers, a window at a time; `size_hint` is
+// the input's size if known (0 if not).
+Status Stream(const CsvChunkReader& read, std::size_t size_hint, Parser* parser,
+              Dataset* out) {
+  std::size_t capacity = std::min(
+      kMaxBufferBytes, size_hint > 0 ? size_hint + 1 : kFirstBufferBytes);
+  std::unique_ptr<char[]> buffer(new char[capacity]);
+  std::size_t begin = 0;   // Of the bytes not parsed yet.
+  std::size_t end = 0;     // Of the bytes read.
+  std::size_t offset = 0;  // Of buffer[0] in the input.
+  bool at_end = false;
+  while (!at_end) {
+    if (end == capacity) {
+      if (begin > 0) {  // The line left over moves to the front.
+        std::memmove(buffer.get(), buffer.get() + begin, end - begin);
+        offset += begin;
+        end -= begin;
+        begin = 0;
+      } else {
+        // Never past kMaxBufferBytes: Feed refuses a line longer than
+        // kMaxCsvLineBytes before.
+        const std::size_t grown = std::min(kMaxBufferBytes, 2 * capacity);
+        std::unique_ptr<char[]> bigger(new char[grown]);
+        std::memcpy(bigger.get(), buffer.get(), end);
+        buffer = std::move(bigger);
+        capacity = grown;
+      }
+    }
+    std::size_t size = 0;
+    Status status = read(buffer.get() + end, capacity - end, &size);
+    if (!status.ok()) return status;
+    if (size > capacity - end) {
+      return Status::InvalidArgument(
+          "CSV reader: a read returned more bytes than asked for");
+    }
+    at_end = size == 0;
+    end += size;
+    std::size_t consumed = 0;
+    const std::size_t position = offset + begin;
+    status = parser->Feed(
+        std::string_view(buffer.get() + begin, end - begin), at_end,
+        size_hint > position ? size_hint - position : 0, &consumed);
+    if (!status.ok()) return status;
+    begin += consumed;
+  }
+  return parser->Finish(out);
+}
+
+std::string ErrnoMessage(const char* what, const std::string& path, int error) {
+  return std::string(what) + " '" + path + "': " + std::strerror(error);
+}
+
+// Stream() from the file at `path`.
+Status StreamFile(const std::string& path, Parser* parser, Dataset* out) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status::IoError(ErrnoMessage("cannot open", path, errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    return Status::IoError(ErrnoMessage("cannot stat", path, errno));
+  }
+  if (S_ISDIR(st.st_mode)) {
+    return Status::IoError("cannot read '" + path + "': is a directory");
+  }
+  const std::size_t size_hint = S_ISREG(st.st_mode) && st.st_size > 0
+                                    ? static_cast<std::size_t>(st.st_size)
+                                    : 0;  // Pipes and /proc files report 0.
+  auto read = [fd, &path](char* buffer, std::size_t capacity,
+                          std::size_t* size) {
+    while (true) {
+      const ssize_t n = ::read(fd, buffer, capacity);
+      if (n >= 0) {
+        *size = static_cast<std::size_t>(n);
+        return Status::Ok();
+      }
+      if (errno != EINTR) {
+        return Status::IoError(ErrnoMessage("cannot read", path, errno));
+      }
+    }
+  };
+  return Stream(read, size_hint, parser, out);
+}
+
 }  // namespace
 
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
-                       Dataset* dataset) {
+                       Dataset* dataset, const CsvReadLimits& limits) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ParseDatasetCsv: dataset is null");
   }
-  return Parser(text, source_name).Parse(dataset);
+  return Parser(source_name, limits).Parse(text, dataset);
 }
 
-Status ReadDatasetCsv(const std::string& path, Dataset* dataset) {
+Status ReadDatasetCsvStream(const CsvChunkReader& read,
+                            std::string_view source_name, Dataset* dataset,
+                            const CsvReadLimits& limits) {
+  if (dataset == nullptr) {
+    return Status::InvalidArgument("ReadDatasetCsvStream: dataset is null");
+  }
+  Parser parser(source_name, limits);
+  return Stream(read, /*size_hint=*/0, &parser, dataset);
+}
+
+Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
+                      const CsvReadLimits& limits) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ReadDatasetCsv: dataset is null");
   }
-  std::string text;
-  Status status = ReadFile(path, &text);
-  if (!status.ok()) return status;
-  return ParseDatasetCsv(text, path, dataset);
+  Parser parser(path, limits);
+  return StreamFile(path, &parser, dataset);
 }
 
 std::string FormatDatasetCsv(const Dataset& dataset) {
@@ -624,27 +827,61 @@ std::string DatasetRows::Location(std::size_t i, int field) const {
   return where;
 }
 
-Status ParseDatasetCsvRows(std::string_view text, std::string_view source_name,
-                           DatasetRows* rows) {
-  if (rows == nullptr) {
-    return Status::InvalidArgument("ParseDatasetCsvRows: rows is null");
-  }
+namespace {
+
+// Parses into a DatasetRows with `parse(parser, dataset)`.
+template <typename ParseFn>
+Status ParseRows(std::string_view source_name, const CsvReadLimits& limits,
+                 DatasetRows* rows, ParseFn parse) {
   DatasetRows staged;
   staged.source = std::string(source_name);
-  Status status = Parser(text, source_name, &staged).Parse(&staged.dataset);
+  Parser parser(source_name, limits, Mode::kRows, &staged);
+  Status status = parse(&parser, &staged.dataset);
   if (!status.ok()) return status;
   std::swap(*rows, staged);
   return Status::Ok();
 }
 
-Status ReadDatasetCsvRows(const std::string& path, DatasetRows* rows) {
+}  // namespace
+
+Status ParseDatasetCsvRows(std::string_view text, std::string_view source_name,
+                           DatasetRows* rows, const CsvReadLimits& limits) {
+  if (rows == nullptr) {
+    return Status::InvalidArgument("ParseDatasetCsvRows: rows is null");
+  }
+  return ParseRows(source_name, limits, rows,
+                   [text](Parser* parser, Dataset* dataset) {
+                     return parser->Parse(text, dataset);
+                   });
+}
+
+Status ReadDatasetCsvRowsStream(const CsvChunkReader& read,
+                                std::string_view source_name, DatasetRows* rows,
+                                const CsvReadLimits& limits) {
+  if (rows == nullptr) {
+    return Status::InvalidArgument("ReadDatasetCsvRowsStream: rows is null");
+  }
+  return ParseRows(source_name, limits, rows,
+                   [&read](Parser* parser, Dataset* dataset) {
+                     return Stream(read, /*size_hint=*/0, parser, dataset);
+                   });
+}
+
+Status ReadDatasetCsvRows(const std::string& path, DatasetRows* rows,
+                          const CsvReadLimits& limits) {
   if (rows == nullptr) {
     return Status::InvalidArgument("ReadDatasetCsvRows: rows is null");
   }
-  std::string text;
-  Status status = ReadFile(path, &text);
-  if (!status.ok()) return status;
-  return ParseDatasetCsvRows(text, path, rows);
+  return ParseRows(path, limits, rows,
+                   [&path](Parser* parser, Dataset* dataset) {
+                     return StreamFile(path, parser, dataset);
+                   });
+}
+
+Status CheckCsvFileLimits(const std::string& path,
+                          const CsvReadLimits& limits) {
+  Parser parser(path, limits, Mode::kCount);
+  return StreamFile(path, &parser, nullptr);
 }
 
 Status FormatAppliedCsv(const DatasetRows& rows, const AppliedColumns& applied,

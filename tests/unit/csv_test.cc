@@ -68,6 +68,17 @@ class TempDir {
   std::string path_;
 };
 
+// Delivers `text` in pieces of at most `piece` bytes.
+CsvChunkReader Pieces(std::string text, std::size_t piece) {
+  return [text = std::move(text), piece, pos = std::size_t{0}](
+             char* buffer, std::size_t capacity, std::size_t* size) mutable {
+    *size = std::min({piece, capacity, text.size() - pos});
+    std::memcpy(buffer, text.data() + pos, *size);
+    pos += *size;
+    return Status::Ok();
+  };
+}
+
 // --- Bad input: each case names where the error is and what it says. ------
 
 struct BadCase {
@@ -227,6 +238,21 @@ TEST_P(BadInputTest, ReportsFileLineColumnAndLeavesOutputAlone) {
   EXPECT_NE(status.message().find(c.message), std::string::npos)
       << status.message();
   EXPECT_TRUE(SameContent(dataset, Sentinel()));
+}
+
+// Read in pieces (as ReadDatasetCsv reads a file), every case gives the same
+// message: lines split across reads are put together again.
+TEST_P(BadInputTest, StreamedInPiecesGivesTheSameMessage) {
+  const BadCase& c = GetParam();
+  Dataset whole;
+  const Status expected = ParseDatasetCsv(c.text, "in.csv", &whole);
+  for (const std::size_t piece : {std::size_t{1}, std::size_t{7}}) {
+    Dataset dataset = Sentinel();
+    const Status status =
+        ReadDatasetCsvStream(Pieces(c.text, piece), "in.csv", &dataset);
+    EXPECT_EQ(status.message(), expected.message()) << "pieces of " << piece;
+    EXPECT_TRUE(SameContent(dataset, Sentinel()));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Csv, BadInputTest, ::testing::ValuesIn(BadCases()),
@@ -581,6 +607,169 @@ TEST(ParseDatasetCsvTest, HundredThousandPointsRoundTrip) {
     ASSERT_EQ(read.group[i], dataset.group[i]);
     ASSERT_EQ(read.orientation[i], dataset.orientation[i]);
   }
+}
+
+// --- Limits (bounded memory). ------------------------------------------------
+
+// `rows` data rows "1,2,3,4,5,6" after a comment and the header: row i
+// (0-based) is on line i + 3.
+std::string Rows(int rows) {
+  std::string text = std::string("# limits\n") + kHeader;
+  for (int i = 0; i < rows; ++i) text += "1,2,3,4,5,6\n";
+  return text;
+}
+
+TEST(CsvLimitsTest, RowPastMaxPointsIsRefusedNamingLineLimitAndOption) {
+  CsvReadLimits limits;
+  limits.max_points = 4;
+  Dataset dataset = Sentinel();
+  Status status = ParseDatasetCsv(Rows(5), "big.csv", &dataset, limits);
+  EXPECT_EQ(status.code(), StatusCode::kParseError);
+  EXPECT_EQ(status.message().rfind("big.csv:7:1: more than 4 points", 0), 0u)
+      << status.message();
+  EXPECT_NE(status.message().find("raise it with --max-points N"),
+            std::string::npos)
+      << status.message();
+  EXPECT_TRUE(SameContent(dataset, Sentinel()));
+  // Exactly the limit is accepted; comments and blank lines do not count.
+  status =
+      ParseDatasetCsv(Rows(4) + "\n# end\n\n", "big.csv", &dataset, limits);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(dataset.size(), 4u);
+}
+
+TEST(CsvLimitsTest, MessageNamesTheCallersOption) {
+  CsvReadLimits limits;
+  limits.max_points = 1;
+  limits.max_points_option = "CsvReadLimits::max_points";
+  Dataset dataset;
+  const Status status = ParseDatasetCsv(Rows(2), "x.csv", &dataset, limits);
+  EXPECT_NE(status.message().find("raise it with CsvReadLimits::max_points"),
+            std::string::npos)
+      << status.message();
+}
+
+TEST(CsvLimitsTest, DefaultIsFiveMillionPoints) {
+  EXPECT_EQ(CsvReadLimits().max_points, kDefaultMaxPoints);
+  EXPECT_EQ(kDefaultMaxPoints, 5'000'000u);
+}
+
+TEST(CsvLimitsTest, RowsModeHasTheSameLimit) {
+  CsvReadLimits limits;
+  limits.max_points = 2;
+  DatasetRows rows;
+  Status status = ParseDatasetCsvRows(Rows(3), "rows.csv", &rows, limits);
+  EXPECT_EQ(status.message().rfind("rows.csv:5:1: more than 2 points", 0), 0u)
+      << status.message();
+  EXPECT_EQ(rows.size(), 0u);
+  status =
+      ReadDatasetCsvRowsStream(Pieces(Rows(3), 5), "rows.csv", &rows, limits);
+  EXPECT_EQ(status.message().rfind("rows.csv:5:1: more than 2 points", 0), 0u)
+      << status.message();
+  status = ParseDatasetCsvRows(Rows(2), "rows.csv", &rows, limits);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows.line, (std::vector<std::size_t>{3, 4}));
+}
+
+// A line longer than kMaxCsvLineBytes is refused where it starts, streamed
+// or not, comment or row: a file without line breaks is not buffered whole.
+TEST(CsvLimitsTest, OverlongLineIsRefused) {
+  const std::string comment = "#" + std::string(kMaxCsvLineBytes - 1, 'x');
+  // At the limit: accepted.
+  Dataset dataset;
+  Status status =
+      ParseDatasetCsv(H("1,2,3,4,5,6\n" + comment + "\n"), "ok.csv", &dataset);
+  ASSERT_TRUE(status.ok()) << status.message();
+  const std::string text = H("1,2,3,4,5,6\n" + comment + "x\n1,2,3,4,5,6\n");
+  status = ParseDatasetCsv(text, "long.csv", &dataset);
+  EXPECT_EQ(status.message().rfind("long.csv:3:1: line longer than 1048576 "
+                                   "bytes",
+                                   0),
+            0u)
+      << status.message().substr(0, 200);
+  const Status streamed =
+      ReadDatasetCsvStream(Pieces(text, 4096), "long.csv", &dataset);
+  EXPECT_EQ(streamed.message(), status.message());
+  // No line break at all, streamed: refused after kMaxCsvLineBytes + 1.
+  std::size_t delivered = 0;
+  const std::size_t endless = 64 * kMaxCsvLineBytes;
+  auto no_newline = [&delivered, endless](char* buffer, std::size_t capacity,
+                                          std::size_t* size) {
+    *size = std::min(capacity, endless - delivered);
+    std::memset(buffer, 'y', *size);
+    delivered += *size;
+    return Status::Ok();
+  };
+  status = ReadDatasetCsvStream(no_newline, "endless.csv", &dataset);
+  EXPECT_EQ(status.message().rfind("endless.csv:1:1: line longer than", 0), 0u)
+      << status.message().substr(0, 200);
+  EXPECT_LT(delivered, 4 * kMaxCsvLineBytes);
+}
+
+TEST(CsvLimitsTest, ReaderErrorStopsTheRead) {
+  auto failing = [](char*, std::size_t, std::size_t*) {
+    return Status::IoError("cannot read 'dev': Input/output error");
+  };
+  Dataset dataset = Sentinel();
+  const Status status = ReadDatasetCsvStream(failing, "dev", &dataset);
+  EXPECT_EQ(status.code(), StatusCode::kIoError);
+  EXPECT_TRUE(SameContent(dataset, Sentinel()));
+}
+
+// A file bigger than the read buffer (1 MiB) reads as the same text parsed
+// whole: rows split across reads are put together again.
+TEST(ReadDatasetCsvTest, FileOfManyBuffersReadsAsParsedWhole) {
+  std::mt19937_64 rng(7);  // Seeded: the same file every run.
+  std::uniform_real_distribution<double> value(-500.0, 500.0);
+  Dataset dataset;
+  for (int i = 0; i < 40000; ++i) {  // ~3.5 MB of text: several buffers.
+    dataset.Add({value(rng), value(rng), value(rng)},
+                {value(rng), value(rng), value(rng)}, i % 17, i % 3);
+  }
+  const std::string text = "# many buffers\r\n" + FormatDatasetCsv(dataset);
+  ASSERT_GT(text.size(), 3u << 20);
+  TempDir dir;
+  const std::string path = dir.path() + "/many.csv";
+  ASSERT_TRUE(WriteFileAtomically(path, text).ok());
+  Dataset read;
+  Status status = ReadDatasetCsv(path, &read);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(SameContent(read, dataset));
+  DatasetRows rows;
+  status = ReadDatasetCsvRows(path, &rows);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(SameContent(rows.dataset, dataset));
+  EXPECT_EQ(rows.line.back(), 40002u);
+  // The limit, passed in the middle of the file.
+  CsvReadLimits limits;
+  limits.max_points = 30000;
+  status = ReadDatasetCsv(path, &read, limits);
+  EXPECT_EQ(
+      status.message().rfind(path + ":30003:1: more than 30000 points", 0), 0u)
+      << status.message();
+}
+
+TEST(CheckCsvFileLimitsTest, CountsRowsOfAnyCsv) {
+  TempDir dir;
+  const std::string path = dir.path() + "/points.csv";
+  ASSERT_TRUE(WriteFileAtomically(path,
+                                  "# points\r\nx,y,z\r\n1,2,3\r\n\r\n4,5,6\r\n"
+                                  "  # comment\r\n7,8,9\r\n")
+                  .ok());
+  CsvReadLimits limits;
+  limits.max_points = 3;
+  EXPECT_TRUE(CheckCsvFileLimits(path, limits).ok());
+  limits.max_points = 2;
+  const Status status = CheckCsvFileLimits(path, limits);
+  EXPECT_EQ(status.code(), StatusCode::kParseError);
+  EXPECT_EQ(status.message().rfind(path + ":7:1: more than 2 points", 0), 0u)
+      << status.message();
+  // What it does not check is the real reader's to report.
+  ASSERT_TRUE(WriteFileAtomically(path, "").ok());
+  EXPECT_TRUE(CheckCsvFileLimits(path, limits).ok());
+  EXPECT_EQ(CheckCsvFileLimits(dir.path() + "/none.csv", limits).code(),
+            StatusCode::kIoError);
 }
 
 }  // namespace

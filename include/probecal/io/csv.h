@@ -11,11 +11,17 @@
 //
 // Reading is all or nothing: on error the output dataset is left untouched
 // and the message names `file:line:column` and what was expected there.
+//
+// Reading is bounded: a file is read in pieces, not whole, a line may be at
+// most kMaxCsvLineBytes long and a file may hold at most
+// CsvReadLimits::max_points data rows; past either the reader stops there
+// with an error naming the line, so that no file exhausts the machine.
 #ifndef PROBECAL_IO_CSV_H_
 #define PROBECAL_IO_CSV_H_
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,12 +31,52 @@
 
 namespace probecal {
 
-// Reads a dataset from `path`.
-Status ReadDatasetCsv(const std::string& path, Dataset* dataset);
+// --- Limits ------------------------------------------------------------------
+
+// The default cap on the points (data rows) a file may hold. Reading takes 56
+// bytes a point (Dataset) and `probecal calibrate` about 450 (Jacobian,
+// residuals, per-point statistics): 5,000,000 points is about 2.3 GB, within
+// a CMM workstation's memory, and 5 times the largest scan the performance
+// targets name (10^6 points; a sphere calibration scan is 10^3 to 10^5). A
+// bigger file is far more likely a mistake (a whole part program's log) than
+// a calibration; whoever means it raises the limit.
+inline constexpr std::size_t kDefaultMaxPoints = 5'000'000;
+
+// The longest line a reader accepts, bytes (a CR before the LF counted, the
+// LF not). A dataset row is under 200 bytes; 1 MiB leaves
+// room for any columns apply passes through, and keeps a file without line
+// breaks (a binary, a mangled export) from being buffered whole.
+inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
+
+struct CsvReadLimits {
+  // Data rows accepted; the row after the last one allowed is an error.
+  std::size_t max_points = kDefaultMaxPoints;
+  // How to raise the limit, named in the message (the tool's option).
+  std::string_view max_points_option = "--max-points";
+};
+
+// Fills buffer[0, *size) with the next bytes of an input, at most
+// `capacity`; *size = 0 at its end. An error stops the reading.
+using CsvChunkReader = std::function<Status(char* buffer, std::size_t capacity,
+                                            std::size_t* size)>;
+
+// --- Datasets ----------------------------------------------------------------
+
+// Reads a dataset from `path`, in pieces.
+Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
+                      const CsvReadLimits& limits = CsvReadLimits());
 
 // Parses dataset CSV held in memory; `source_name` is used in messages.
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
-                       Dataset* dataset);
+                       Dataset* dataset,
+                       const CsvReadLimits& limits = CsvReadLimits());
+
+// Parses dataset CSV as `read` delivers it, in pieces of any size (what
+// ReadDatasetCsv does with a file); the same result and messages as
+// ParseDatasetCsv on the whole text.
+Status ReadDatasetCsvStream(const CsvChunkReader& read,
+                            std::string_view source_name, Dataset* dataset,
+                            const CsvReadLimits& limits = CsvReadLimits());
 
 // Formats a dataset as CSV: columns sx,sy,sz,px,py,pz,group,orientation,
 // doubles in the shortest form that reads back to the same bits.
@@ -67,9 +113,24 @@ struct DatasetRows {
   std::string Location(std::size_t i, int field) const;
 };
 
-Status ReadDatasetCsvRows(const std::string& path, DatasetRows* rows);
+Status ReadDatasetCsvRows(const std::string& path, DatasetRows* rows,
+                          const CsvReadLimits& limits = CsvReadLimits());
 Status ParseDatasetCsvRows(std::string_view text, std::string_view source_name,
-                           DatasetRows* rows);
+                           DatasetRows* rows,
+                           const CsvReadLimits& limits = CsvReadLimits());
+Status ReadDatasetCsvRowsStream(const CsvChunkReader& read,
+                                std::string_view source_name, DatasetRows* rows,
+                                const CsvReadLimits& limits = CsvReadLimits());
+
+// --- Other CSV files
+// -----------------------------------------------------------
+
+// Checks the limits on a CSV file of this kind (a header line, then a row a
+// line; blank lines and `#` lines ignored) without holding it in memory: for
+// readers that read a file whole (ReadPointsCsv), called first. Neither the
+// header nor the rows are parsed.
+Status CheckCsvFileLimits(const std::string& path,
+                          const CsvReadLimits& limits = CsvReadLimits());
 
 // What probecal apply computed for each row of a DatasetRows.
 struct AppliedColumns {
