@@ -51,3 +51,7 @@ probecal_add_gtest(NAME calibration_json_test SOURCES calibration_json_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME svg_report_test SOURCES svg_report_test.cc
   LABELS unit LIBS probecal::probecal)
+
+# Interrupted atomic writes (issue 8).
+probecal_add_gtest(NAME atomic_file_test SOURCES atomic_file_test.cc
+  LABELS unit LIBS probecal::probecal)
