@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -26,8 +27,6 @@
 
 namespace probecal {
 namespace {
-
-using internal::StartValues;
 
 int NumOrientations(const Dataset& dataset) {
   int max_k = -1;
@@ -143,6 +142,8 @@ struct SortedPoints {
   SortedPoints(const SortedPoints&) = delete;  // `scale` may point into it
   SortedPoints& operator=(const SortedPoints&) = delete;
   SortedPoints(SortedPoints&&) = default;
+  SortedPoints& operator=(SortedPoints&&) = default;
+  ~SortedPoints() = default;
   const Eigen::Vector3d* scale = nullptr;
   const Eigen::Vector3d* deflection = nullptr;
   std::vector<std::size_t> begin_of_orientation;  // size K + 1
@@ -480,8 +481,9 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
 
   // Null directions in the original (unscaled) tangent coordinates.
   std::vector<Eigen::VectorXd> nulls;
+  nulls.reserve(null_directions.size());
   for (int j : null_directions) {
-    nulls.push_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
+    nulls.emplace_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
   }
   for (Quantity& q : quantities) {
     const double variance = q.gradient.dot(cov * q.gradient);
@@ -510,106 +512,6 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
 }
 
 }  // namespace
-
-bool ParseLossType(const std::string& name, LossType* loss) {
-  if (name == "none") {
-    *loss = LossType::kNone;
-  } else if (name == "huber") {
-    *loss = LossType::kHuber;
-  } else if (name == "cauchy") {
-    *loss = LossType::kCauchy;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-const char* LossTypeName(LossType loss) {
-  switch (loss) {
-    case LossType::kNone:
-      return "none";
-    case LossType::kHuber:
-      return "huber";
-    case LossType::kCauchy:
-      return "cauchy";
-  }
-  return "unknown";
-}
-
-bool ParseModelType(const std::string& name, core::ModelType* model) {
-  for (core::ModelType m : {core::ModelType::kPaper5, core::ModelType::kRigid,
-                            core::ModelType::kLinear}) {
-    if (name == core::ModelName(m)) {
-      *model = m;
-      return true;
-    }
-  }
-  return false;
-}
-
-bool ParseSolverType(const std::string& name, SolverType* solver) {
-  if (name == "ceres") {
-    *solver = SolverType::kCeres;
-  } else if (name == "simplex-ga") {
-    *solver = SolverType::kSimplexGa;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-const char* SolverTypeName(SolverType solver) {
-  return solver == SolverType::kCeres ? "ceres" : "simplex-ga";
-}
-
-bool ParseProgressiveOrder(const std::string& name, ProgressiveOrder* order) {
-  if (name == "none") {
-    *order = ProgressiveOrder::kNone;
-  } else if (name == "paper") {
-    *order = ProgressiveOrder::kPaper;
-  } else if (name == "spread") {
-    *order = ProgressiveOrder::kSpread;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-const char* ProgressiveOrderName(ProgressiveOrder order) {
-  switch (order) {
-    case ProgressiveOrder::kNone:
-      return "none";
-    case ProgressiveOrder::kPaper:
-      return "paper";
-    case ProgressiveOrder::kSpread:
-      return "spread";
-  }
-  return "unknown";
-}
-
-const char* StartKindName(StartKind start) {
-  switch (start) {
-    case StartKind::kIdentity:
-      return "identity";
-    case StartKind::kUser:
-      return "user";
-    case StartKind::kClosedForm:
-      return "closed-form";
-  }
-  return "unknown";
-}
-
-const char* TerminationTypeName(TerminationType type) {
-  switch (type) {
-    case TerminationType::kConvergence:
-      return "CONVERGENCE";
-    case TerminationType::kNoConvergence:
-      return "NO_CONVERGENCE";
-    case TerminationType::kFailure:
-      return "FAILURE";
-  }
-  return "UNKNOWN";
-}
 
 bool CalibrationOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& message) {

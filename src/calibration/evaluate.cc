@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -71,17 +72,19 @@ Eigen::Vector3d TipFromCenter(const Dataset& dataset,
 
 }  // namespace
 
-std::vector<std::size_t> FindOutliers(const std::vector<double>& e,
+std::vector<std::size_t> FindOutliers(const std::vector<double>& residuals,
                                       double sigmas, double min_residual) {
+  const std::vector<double>& e = residuals;
   std::vector<std::size_t> outliers;
   const std::size_t n = e.size();
   if (n == 0) return outliers;
   std::vector<double> sorted = e;
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double median = sorted[n / 2];
+  const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  const double median = *middle;
   for (double& v : sorted) v = std::abs(v - median);
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double robust_sigma = 1.4826 * sorted[n / 2];
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  const double robust_sigma = 1.4826 * *middle;
   const double limit = std::max(sigmas * robust_sigma, min_residual);
   for (std::size_t i = 0; i < n; ++i) {
     if (std::abs(e[i] - median) > limit) outliers.push_back(i);

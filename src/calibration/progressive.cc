@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <map>
 #include <optional>
 
@@ -58,7 +59,8 @@ std::vector<std::vector<std::size_t>> ProgressiveStages(
     std::vector<std::size_t> stage;
     for (const auto& [id, members] : groups) {
       const std::size_t take = std::min(per_group, members.size());
-      stage.insert(stage.end(), members.begin(), members.begin() + take);
+      stage.insert(stage.end(), members.begin(),
+                   members.begin() + static_cast<std::ptrdiff_t>(take));
     }
     std::sort(stage.begin(), stage.end());
     stages.push_back(std::move(stage));
