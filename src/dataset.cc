@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace probecal {
@@ -12,13 +13,13 @@ namespace {
 // copy, so that a stray huge id costs time rather than gigabytes.
 int CountDistinct(const std::vector<int>& ids, int min_id, int max_id) {
   if (ids.empty()) return 0;
-  const long long span = static_cast<long long>(max_id) - min_id + 1;
-  if (span <= static_cast<long long>(ids.size()) + 1024) {
+  const std::int64_t span = static_cast<std::int64_t>(max_id) - min_id + 1;
+  if (span <= static_cast<std::int64_t>(ids.size()) + 1024) {
     std::vector<char> seen(static_cast<std::size_t>(span), 0);
     int count = 0;
     for (const int id : ids) {
-      char& s =
-          seen[static_cast<std::size_t>(static_cast<long long>(id) - min_id)];
+      char& s = seen[static_cast<std::size_t>(static_cast<std::int64_t>(id) -
+                                              min_id)];
       count += s == 0;
       s = 1;
     }

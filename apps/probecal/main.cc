@@ -2,6 +2,7 @@
 // The command table: each subcommand lives in its own file.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <vector>
 
@@ -15,7 +16,11 @@
 #include "report.h"
 #include "simulate.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+// The command line run; an exception it lets out is an internal error, which
+// main reports.
+int Run(int argc, char** argv) {
   CLI::App app{
       "probecal: calibrate 3D analog scanning probes on coordinate measuring "
       "machines from scans of a reference sphere.",
@@ -49,14 +54,22 @@ int main(int argc, char** argv) {
     app.exit(e);  // Prints the message and usage hint on stderr.
     return probecal::cli::kExitBadInput;
   }
-  try {
-    for (const auto& run : commands) {
-      const int code = run();
-      if (code >= 0) return code;
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "probecal: internal error: %s\n", e.what());
-    return probecal::cli::kExitInternal;
+  for (const auto& run : commands) {
+    const int code = run();
+    if (code >= 0) return code;
   }
   return probecal::cli::kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "probecal: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "probecal: internal error: unknown exception\n");
+  }
+  return probecal::cli::kExitInternal;
 }

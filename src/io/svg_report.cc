@@ -105,7 +105,7 @@ class Svg {
   void Raw(std::string_view s) { out_ += s; }
   void Text(double x, double y, std::string_view text,
             std::string_view attrs = {}) {
-    out_ += Format("<text x=\"%.1f\" y=\"%.1f\"", x, y);
+    out_ += Format(R"(<text x="%.1f" y="%.1f")", x, y);
     if (!attrs.empty()) {
       out_ += ' ';
       out_ += attrs;
@@ -116,15 +116,14 @@ class Svg {
   }
   void Line(double x1, double y1, double x2, double y2,
             std::string_view attrs) {
-    out_ += Format("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" ", x1,
-                   y1, x2, y2);
+    out_ += Format(R"(<line x1="%.1f" y1="%.1f" x2="%.1f" y2="%.1f" )", x1, y1,
+                   x2, y2);
     out_ += attrs;
     out_ += "/>\n";
   }
   void Rect(double x, double y, double w, double h, std::string_view attrs) {
-    out_ +=
-        Format("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" ", x,
-               y, w, h);
+    out_ += Format(R"(<rect x="%.1f" y="%.1f" width="%.1f" height="%.1f" )", x,
+                   y, w, h);
     out_ += attrs;
     out_ += "/>\n";
   }
@@ -177,11 +176,11 @@ struct Row {
 void DrawRow(Svg* svg, const HeaderLayout& l, double y, const Row& row) {
   const bool any_red = row.red[0] || row.red[1] || row.red[2];
   svg->Text(l.label, y, row.label,
-            any_red ? Format("fill=\"%s\" font-weight=\"bold\"", kRed)
+            any_red ? Format(R"(fill="%s" font-weight="bold")", kRed)
                     : Format("fill=\"%s\"", kGrey));
   for (int j = 0; j < row.count; ++j) {
     const std::string colour =
-        row.red[j] ? Format(" fill=\"%s\" font-weight=\"bold\"", kRed) : "";
+        row.red[j] ? Format(R"( fill="%s" font-weight="bold")", kRed) : "";
     svg->Text(l.value[j], y, row.value[j],
               std::string(kMono) + " text-anchor=\"end\"" + colour);
     if (!row.sd[j].empty()) {
@@ -213,7 +212,7 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
 
   // Heading and the verdict.
   svg->Text(kMargin, y + 22, "Probe calibration report",
-            "font-size=\"22\" font-weight=\"bold\"");
+            R"(font-size="22" font-weight="bold")");
   {
     const bool ok = r.determined && r.undetermined.empty();
     const std::string verdict =
@@ -222,14 +221,14 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
                     r.undetermined.size() == 1 ? "y" : "ies");
     const double w = 20.0 + 9.6 * static_cast<double>(verdict.size());
     svg->Rect(kWidth - kMargin - w, y + 4, w, 26,
-              Format("rx=\"4\" fill=\"%s\"", ok ? kGreen : kRed));
+              Format(R"(rx="4" fill="%s")", ok ? kGreen : kRed));
     svg->Text(kWidth - kMargin - w / 2, y + 22, verdict,
               "fill=\"#ffffff\" font-size=\"14\" font-weight=\"bold\" "
               "text-anchor=\"middle\"");
   }
   y += 44;
   if (!title.empty()) {
-    svg->Text(kMargin, y, title, Format("fill=\"%s\" font-size=\"13\"", kGrey));
+    svg->Text(kMargin, y, title, Format(R"(fill="%s" font-size="13")", kGrey));
     y += 20;
   }
   y += 8;
@@ -241,10 +240,10 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
   for (int j = 0; j < 3; ++j) {
     svg->Text(
         l.value[j], y, axis_names[j],
-        Format("fill=\"%s\" text-anchor=\"end\" font-style=\"italic\"", kGrey));
+        Format(R"(fill="%s" text-anchor="end" font-style="italic")", kGrey));
     svg->Text(
         l.sd[j], y, std::string("sd ") + axis_names[j],
-        Format("fill=\"%s\" text-anchor=\"end\" font-style=\"italic\"", kGrey));
+        Format(R"(fill="%s" text-anchor="end" font-style="italic")", kGrey));
   }
   y += kLine;
 
@@ -345,7 +344,7 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
   // Statistics on the right.
   y = top;
   svg->Text(l.stat_label, y, "residuals and identifiability",
-            Format("fill=\"%s\" font-style=\"italic\"", kGrey));
+            Format(R"(fill="%s" font-style="italic")", kGrey));
   y += kLine;
   const bool have_residuals = !r.point_residuals.empty();
   auto stat = [&](const std::string& label, const std::string& value,
@@ -353,7 +352,7 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
     svg->Text(l.stat_label, y, label, Format("fill=\"%s\"", kGrey));
     svg->Text(l.stat_value, y, value,
               std::string(kMono) +
-                  (colour ? Format(" fill=\"%s\" font-weight=\"bold\"", colour)
+                  (colour ? Format(R"( fill="%s" font-weight="bold")", colour)
                           : std::string()));
     y += kLine;
   };
@@ -375,7 +374,7 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
   stat("determined", r.determined ? "yes" : "NO", r.determined ? kGreen : kRed);
   y = std::max(y, left_bottom);
   svg->Text(l.label, y, "solver  " + r.summary.BriefReport(),
-            Format("fill=\"%s\" font-size=\"11\"", kGrey));
+            Format(R"(fill="%s" font-size="11")", kGrey));
   y += kLine;
   svg->Raw("</g>\n");
 
@@ -390,36 +389,36 @@ double DrawHeader(Svg* svg, const Dataset& dataset, const CalibrationResult& r,
                           (r.undetermined.size() > listed ? line : 0.0);
     y += 6;
     svg->Rect(kMargin, y, kWidth - 2 * kMargin, height,
-              Format("rx=\"4\" fill=\"#fdecea\" stroke=\"%s\"", kRed));
-    svg->Text(
-        kMargin + 10, y + 20,
-        Format("%zu quantit%s NOT DETERMINED by these data: do not use "
-               "%s (physics.md P4)",
-               r.undetermined.size(),
-               r.undetermined.size() == 1 ? "y is" : "ies are",
-               r.undetermined.size() == 1 ? "it" : "them"),
-        Format("fill=\"%s\" font-size=\"13\" font-weight=\"bold\"", kRed));
+              Format(R"(rx="4" fill="#fdecea" stroke="%s")", kRed));
+    svg->Text(kMargin + 10, y + 20,
+              Format("%zu quantit%s NOT DETERMINED by these data: do not use "
+                     "%s (physics.md P4)",
+                     r.undetermined.size(),
+                     r.undetermined.size() == 1 ? "y is" : "ies are",
+                     r.undetermined.size() == 1 ? "it" : "them"),
+              Format(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
     const double column_width = (kWidth - 2 * kMargin - 20) / columns;
     for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t column = i / per_column;
       const double x =
-          kMargin + 10 + column_width * static_cast<double>(i / per_column);
+          kMargin + 10 + column_width * static_cast<double>(column);
       const double yy = y + 20 + line * static_cast<double>(i % per_column + 1);
       const Undetermined& u = r.undetermined[i];
       svg->Text(x, yy, u.quantity,
-                Format("%s fill=\"%s\" font-size=\"11\" font-weight=\"bold\"",
+                Format(R"(%s fill="%s" font-size="11" font-weight="bold")",
                        kMono, kRed));
       std::string reason = u.reason;
       const std::size_t max_chars = columns == 2 ? 62 : 130;
       if (reason.size() > max_chars)
         reason = reason.substr(0, max_chars - 3) + "...";
       svg->Text(x + 100, yy, reason,
-                Format("fill=\"%s\" font-size=\"11\"", kRed));
+                Format(R"(fill="%s" font-size="11")", kRed));
     }
     if (r.undetermined.size() > listed) {
       svg->Text(kMargin + 10,
                 y + 20 + line * static_cast<double>(per_column + 1),
                 Format("... and %zu more", r.undetermined.size() - listed),
-                Format("fill=\"%s\" font-size=\"11\"", kRed));
+                Format(R"(fill="%s" font-size="11")", kRed));
     }
     y += height;
   }
@@ -446,7 +445,7 @@ struct Plot {
 
 void DrawFrame(Svg* svg, const Plot& p) {
   svg->Rect(p.left, p.top, p.width, p.height,
-            "fill=\"#fafafa\" stroke=\"#999999\"");
+            R"(fill="#fafafa" stroke="#999999")");
 }
 
 // Horizontal grid lines and labels for a symmetric or positive y range.
@@ -457,10 +456,10 @@ void DrawYTicks(Svg* svg, const Plot& p, double step) {
     const double v = k * step;
     const double y = p.Y(v);
     svg->Line(p.left, y, p.left + p.width, y,
-              k == 0 ? "stroke=\"#888888\" stroke-width=\"1\""
-                     : "stroke=\"#e3e3e3\" stroke-width=\"1\"");
+              k == 0 ? R"(stroke="#888888" stroke-width="1")"
+                     : R"(stroke="#e3e3e3" stroke-width="1")");
     svg->Text(p.left - 6, y + 4, TickLabel(v, step),
-              "font-size=\"11\" text-anchor=\"end\"");
+              R"(font-size="11" text-anchor="end")");
   }
 }
 
@@ -471,11 +470,11 @@ void DrawXTicks(Svg* svg, const Plot& p, double step, double label_step) {
     const double v = k * step;
     const double x = p.X(v);
     svg->Line(x, p.top, x, p.top + p.height,
-              "stroke=\"#e3e3e3\" stroke-width=\"1\"");
+              R"(stroke="#e3e3e3" stroke-width="1")");
     const double ratio = v / label_step;
     if (std::abs(ratio - std::round(ratio)) < 1e-6) {
       svg->Text(x, p.top + p.height + 16, TickLabel(v, label_step),
-                "font-size=\"11\" text-anchor=\"middle\"");
+                R"(font-size="11" text-anchor="middle")");
     }
   }
 }
@@ -494,10 +493,10 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
                      const std::vector<bool>& is_outlier, double range_um,
                      double step_um, double y) {
   svg->Text(kMargin, y + 16, "Residual along each group",
-            "font-size=\"15\" font-weight=\"bold\"");
+            R"(font-size="15" font-weight="bold")");
   svg->Text(kPlotLeft + kPlotWidth, y + 16,
             "e = |s + A p + offset - c| - (R + r), one trace per group",
-            Format("fill=\"%s\" font-size=\"11\" text-anchor=\"end\"", kGrey));
+            Format(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
   y += 30;
   const Plot p{kPlotLeft, y,     kPlotWidth, 320.0,
                -180.0,    180.0, -range_um,  range_um};
@@ -506,7 +505,7 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
   DrawYTicks(svg, p, step_um);
   svg->Text(p.left + p.width / 2, p.top + p.height + 34,
             "angle along the group (degrees)",
-            "font-size=\"12\" text-anchor=\"middle\"");
+            R"(font-size="12" text-anchor="middle")");
   svg->Text(26, p.top + p.height / 2, "residual e (\xC2\xB5m)",
             Format("font-size=\"12\" text-anchor=\"middle\" "
                    "transform=\"rotate(-90 26 %.1f)\"",
@@ -535,8 +534,10 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
     double median_gap = 0.0;
     if (!gaps.empty()) {
       std::vector<double> sorted = gaps;
-      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2,
-                       sorted.end());
+      std::nth_element(
+          sorted.begin(),
+          sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+          sorted.end());
       median_gap = sorted[sorted.size() / 2];
     }
     const double break_gap = std::max(30.0, 5.0 * median_gap);
@@ -592,8 +593,8 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
       for (const std::size_t i : group.points) {
         if (is_outlier[i]) continue;
         dots +=
-            Format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.8\"/>",
-                   p.X(angles[i]), p.Y(p.ClampY(r.point_residuals[i] * 1e3)));
+            Format(R"(<circle cx="%.1f" cy="%.1f" r="1.8"/>)", p.X(angles[i]),
+                   p.Y(p.ClampY(r.point_residuals[i] * 1e3)));
       }
       svg->Raw("<g stroke=\"none\">" + dots + "</g>\n");
     }
@@ -628,7 +629,7 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
                  i, x, edge, 9.0 * dir, kRed, tip.c_str()));
       if (label_outliers) {
         svg->Text(x + 7, edge + (e > 0 ? 10.0 : -3.0), Format("%.3g", e),
-                  Format("fill=\"%s\" stroke=\"none\" font-size=\"10\"", kRed));
+                  Format(R"(fill="%s" stroke="none" font-size="10")", kRed));
       }
     }
   }
@@ -638,24 +639,24 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
   const double lx = p.left + p.width + 16;
   double ly = p.top + 10;
   svg->Text(lx + 22, ly, "group points  rms/\xC2\xB5m",
-            Format("%s fill=\"%s\" font-size=\"11\" xml:space=\"preserve\"",
-                   kMono, kGrey));
+            Format(R"(%s fill="%s" font-size="11" xml:space="preserve")", kMono,
+                   kGrey));
   ly += 16;
   const std::size_t capacity = static_cast<std::size_t>((p.height - 40) / 15.0);
   const std::size_t shown =
       groups.size() <= capacity ? groups.size() : capacity - 1;
   for (std::size_t g = 0; g < shown; ++g) {
     svg->Line(lx, ly - 4, lx + 16, ly - 4,
-              Format("stroke=\"%s\" stroke-width=\"2.5\"", TraceColour(g)));
+              Format(R"(stroke="%s" stroke-width="2.5")", TraceColour(g)));
     svg->Text(lx + 22, ly,
               Format("%-5d%7zu%9.3f", groups[g].id, groups[g].points.size(),
                      groups[g].rms * 1e3),
-              std::string(kMono) + " font-size=\"11\" xml:space=\"preserve\"");
+              std::string(kMono) + R"( font-size="11" xml:space="preserve")");
     ly += 15;
   }
   if (shown < groups.size()) {
     svg->Text(lx, ly, Format("... %zu more groups", groups.size() - shown),
-              Format("fill=\"%s\" font-size=\"11\"", kGrey));
+              Format(R"(fill="%s" font-size="11")", kGrey));
     ly += 15;
   }
   if (!r.outliers.empty()) {
@@ -665,7 +666,7 @@ double DrawAnglePlot(Svg* svg, const Dataset& dataset,
                "stroke=\"%s\" stroke-width=\"1.8\"/>\n",
                lx + 8, ly - 4, kRed));
     svg->Text(lx + 22, ly, Format("outlier (%zu)", r.outliers.size()),
-              Format("fill=\"%s\" font-size=\"11\"", kRed));
+              Format(R"(fill="%s" font-size="11")", kRed));
   }
   return p.top + p.height + 50;
 }
@@ -676,7 +677,7 @@ double DrawHistogram(Svg* svg, const CalibrationResult& r,
                      double step_um, double y) {
   const std::vector<double>& e = r.point_residuals;
   svg->Text(kMargin, y + 16, "Distribution of the residuals",
-            "font-size=\"15\" font-weight=\"bold\"");
+            R"(font-size="15" font-weight="bold")");
   y += 30;
 
   // Bins over the plotted range; values beyond it are outliers, drawn as
@@ -729,12 +730,11 @@ double DrawHistogram(Svg* svg, const CalibrationResult& r,
       svg->Line(x, p.top + p.height, x, p.top + p.height + 4,
                 "stroke=\"#888888\"");
       svg->Text(x, p.top + p.height + 16, TickLabel(k * step_um, step_um),
-                "font-size=\"11\" text-anchor=\"middle\"");
+                R"(font-size="11" text-anchor="middle")");
     }
   }
   svg->Text(p.left + p.width / 2, p.top + p.height + 34,
-            "residual e (\xC2\xB5m)",
-            "font-size=\"12\" text-anchor=\"middle\"");
+            "residual e (\xC2\xB5m)", R"(font-size="12" text-anchor="middle")");
   svg->Text(26, p.top + p.height / 2, "points",
             Format("font-size=\"12\" text-anchor=\"middle\" "
                    "transform=\"rotate(-90 26 %.1f)\"",
@@ -765,9 +765,8 @@ double DrawHistogram(Svg* svg, const CalibrationResult& r,
                              (sd * std::sqrt(2.0 * kPi));
       curve.emplace_back(p.X(u), p.Y(density));
     }
-    Polyline(
-        svg, curve,
-        "stroke=\"#222222\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"");
+    Polyline(svg, curve,
+             R"(stroke="#222222" stroke-width="1.2" stroke-dasharray="5,3")");
   }
   // Outliers as red ticks under the axis.
   svg->Raw(Format("<g stroke=\"%s\" stroke-width=\"2\">\n", kRed));
@@ -784,7 +783,7 @@ double DrawHistogram(Svg* svg, const CalibrationResult& r,
   double ny = p.top + 14;
   auto note = [&](const std::string& text, const char* colour = nullptr) {
     svg->Text(nx, ny, text,
-              Format("fill=\"%s\" font-size=\"11\"", colour ? colour : kGrey));
+              Format(R"(fill="%s" font-size="11")", colour ? colour : kGrey));
     ny += 15;
   };
   note(Format("%zu points, %d bins", e.size(), bins));
@@ -848,7 +847,7 @@ std::string CalibrationReportSvg(const Dataset& dataset,
                            : Format("no plots: %zu residuals for %zu points",
                                     r.point_residuals.size(), dataset.size());
     body.Text(kMargin, y + 20, why,
-              Format("fill=\"%s\" font-size=\"14\"", kRed));
+              Format(R"(fill="%s" font-size="14")", kRed));
     y += 40;
   } else {
     std::vector<bool> is_outlier(dataset.size(), false);
@@ -875,12 +874,12 @@ std::string CalibrationReportSvg(const Dataset& dataset,
             "Angle: azimuth of each tip centre about its group's circle axis "
             "(the least-variance direction of the group's centred tip "
             "centres), zero at the machine axis least aligned with it.",
-            Format("fill=\"%s\" font-size=\"10\"", kGrey));
+            Format(R"(fill="%s" font-size="10")", kGrey));
   y += 14;
   body.Text(kMargin, y,
             "Standard deviations are 1 sigma; red: not determined by these "
             "data (physics.md P4). Written by probecal.",
-            Format("fill=\"%s\" font-size=\"10\"", kGrey));
+            Format(R"(fill="%s" font-size="10")", kGrey));
   y += 16;
 
   std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";

@@ -215,7 +215,8 @@ bool ParseNumberList(const std::string& text, std::vector<double>* values) {
     char* stop = nullptr;
     errno = 0;
     const double value = std::strtod(start, &stop);
-    while (stop != nullptr && (*stop == ' ' || *stop == '\t')) ++stop;
+    // strtod always sets `stop` (to `start` when it converts nothing).
+    while (*stop == ' ' || *stop == '\t') ++stop;
     if (stop == start || *stop != '\0' || errno != 0 || !std::isfinite(value)) {
       return false;
     }

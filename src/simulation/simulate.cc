@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -236,13 +237,15 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
         "(needs " +
         Str(guard) + " form_error_mm + |lobing_amplitude_mm| < sphere_radius)");
   }
-  const long long num_orientations = truth.NumOrientations();
-  const long long num_circles = plan.NumCircles();
-  const long long num_depths = static_cast<long long>(plan.depths_mm.size());
-  const long long n = plan.points_per_circle;
+  const std::int64_t num_orientations = truth.NumOrientations();
+  const std::int64_t num_circles = plan.NumCircles();
+  const std::int64_t num_depths =
+      static_cast<std::int64_t>(plan.depths_mm.size());
+  const std::int64_t n = plan.points_per_circle;
   // Multiply in steps, each bounded, so nothing overflows.
-  long long nominal = n;
-  for (const long long factor : {num_circles, num_depths, num_orientations}) {
+  std::int64_t nominal = n;
+  for (const std::int64_t factor :
+       {num_circles, num_depths, num_orientations}) {
     if (factor > kMaxSimulatedPoints / nominal) {
       nominal = kMaxSimulatedPoints + 1;
       break;

@@ -199,7 +199,7 @@ struct ErrorModel {
 
 // Nominal points (before blocking) a Simulate call may produce: 5.6 GB of
 // Dataset.
-inline constexpr long long kMaxSimulatedPoints = 100'000'000;
+inline constexpr std::int64_t kMaxSimulatedPoints = 100'000'000;
 
 // Simulates the scan into `*out` (replaced). Validates the three inputs and
 // their combination (depths below the tip radius, the guards above, at most
