@@ -218,10 +218,18 @@ BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({100000, 1})
 BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({1000000, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
     ->Repetitions(3)->DisplayAggregatesOnly();
-// Ceres' residual evaluation on both cores (the reference set-up).
+// Both cores (`probecal calibrate --threads 2`; the reference set-up
+// evaluates residuals on 2 threads): Ceres' residual and Jacobian evaluation
+// and the covariance pass run in parallel.
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({10000, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(7)
+    ->DisplayAggregatesOnly();
 BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
     ->Repetitions(5)->DisplayAggregatesOnly();
+BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({1000000, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+    ->Repetitions(3)->DisplayAggregatesOnly();
 
 // --- Row 4, memory: peak RSS of a 1M-point calibration, in a fresh process -
 
@@ -439,6 +447,72 @@ PROBECAL_APPLY_BENCH(float, false);
 PROBECAL_APPLY_BENCH(double, false);
 PROBECAL_APPLY_BENCH(float, true);
 PROBECAL_APPLY_BENCH(double, true);
+
+// The batched core calls (TipCentres, SurfacePoints) over the same arrays:
+// one orientation check and one status per call.
+template <typename T, bool kSurface>
+void BM_ApplyBatch(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  ApplyData<T>& d = MakeApplyData<T>(n);
+  const core::ProbeCalibration<T> calibration = d.calibration;
+  const T min_deflection = T(core::kDefaultMinDeflection);
+  const int count = static_cast<int>(n);
+  long long failures = 0;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    core::CoreStatus status;
+    if constexpr (kSurface) {
+      status = calibration.SurfacePoints(d.scale[0].data(),
+                                         d.deflection[0].data(), count, 1,
+                                         min_deflection, d.out[0].data());
+    } else {
+      status = calibration.TipCentres(d.scale[0].data(),
+                                      d.deflection[0].data(), count, 1,
+                                      d.out[0].data());
+    }
+    failures += status != core::CoreStatus::kOk;
+    benchmark::DoNotOptimize(d.out.data());
+    benchmark::ClobberMemory();
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  if (failures != 0) state.SkipWithError("apply failed on some points");
+  state.counters["points"] = static_cast<double>(n);
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+  state.counters["bytes_per_point"] = 3.0 * sizeof(core::Vector3<T>);
+}
+#define PROBECAL_APPLY_BATCH_BENCH(T, S)                                 \
+  BENCHMARK_TEMPLATE(BM_ApplyBatch, T, S)->ArgName("n")->Arg(1000000)    \
+      ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly()
+PROBECAL_APPLY_BATCH_BENCH(float, false);
+PROBECAL_APPLY_BATCH_BENCH(double, false);
+PROBECAL_APPLY_BATCH_BENCH(float, true);
+PROBECAL_APPLY_BATCH_BENCH(double, true);
+
+// Analysis: the memory floor of the apply loops, the same three streams
+// (read scale and deflection, write the result) with one addition a
+// coordinate, out = s + p.
+template <typename T>
+void BM_ApplyStreamFloor(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  ApplyData<T>& d = MakeApplyData<T>(n);
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (std::size_t i = 0; i < n; ++i) d.out[i] = d.scale[i] + d.deflection[i];
+    benchmark::DoNotOptimize(d.out.data());
+    benchmark::ClobberMemory();
+    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  state.counters["points"] = static_cast<double>(n);
+  state.counters["ns_per_point"] =
+      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+}
+BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, float)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
+BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, double)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 
 // Analysis, not a target row: the same tip-centre arithmetic (x = s + A p +
 // offset) as a bare loop over the arrays, without the core's per-point

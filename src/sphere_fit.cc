@@ -532,6 +532,116 @@ Status FitSphere(const std::vector<Eigen::Vector3d>& points,
   return FitSphere(points.data(), points.size(), options, fit);
 }
 
+Status RefineSphere(const Eigen::Vector3d* points, std::size_t count,
+                    const SphereFitOptions& options, SphereFit* fit) {
+  constexpr char kCaller[] = "RefineSphere";
+  // A warm start converges in one or two steps; a start that needs more is
+  // not warm, and the caller's cold fit (FitSphere) does better.
+  constexpr int kMaxWarmIterations = 8;
+  Status status = CheckCommon(kCaller, &options, fit);
+  if (!status.ok()) return status;
+  if (points == nullptr || count < 4) {
+    return Status::InvalidArgument(std::string(kCaller) +
+                                   ": need at least 4 points, got " +
+                                   std::to_string(points ? count : 0));
+  }
+  if (!fit->center.allFinite() || !std::isfinite(fit->radius) ||
+      !(fit->radius > 0.0)) {
+    return Status::InvalidArgument(
+        std::string(kCaller) + ": the start is not a sphere: centre " +
+        FormatPoint(fit->center) + ", radius " + FormatDouble(fit->radius));
+  }
+  // Gauss-Newton as Minimize's undamped steps, on the unknowns (c', rho)
+  // about shift = the start's centre, with the normal equations accumulated
+  // from their 14 distinct sums (J_i = [-u_i^T, -1], u_i the unit vector):
+  //   J^T J = [sum u u^T, sum u; sum u^T, n],  -J^T r = [sum r u, sum r],
+  // one division a point.
+  // The first pass also checks finiteness and takes the coordinate scale of
+  // the step tolerance (as ComputeMoments does for FitSphere).
+  const Eigen::Vector3d shift = fit->center;
+  Eigen::Vector4d p(0.0, 0.0, 0.0, fit->radius);
+  double scale = 0.0;
+  double previous_cost = std::numeric_limits<double>::infinity();
+  double previous_step = 0.0;
+  double step_tolerance = 0.0;
+  Eigen::LLT<Eigen::Matrix4d> llt;
+  const double n = static_cast<double>(count);
+  for (int iteration = 1; iteration <= kMaxWarmIterations; ++iteration) {
+    const Eigen::Vector3d c = p.head<3>();
+    const double rho = p(3);
+    double uxx = 0, uxy = 0, uxz = 0, uyy = 0, uyz = 0, uzz = 0;
+    double ux = 0, uy = 0, uz = 0, rx = 0, ry = 0, rz = 0, r1 = 0, cost = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Eigen::Vector3d d = (points[i] - shift) - c;
+      const double length = d.norm();
+      const double inverse = 1.0 / length;
+      const double x = d(0) * inverse, y = d(1) * inverse, z = d(2) * inverse;
+      const double r = length - rho;
+      uxx += x * x;
+      uxy += x * y;
+      uxz += x * z;
+      uyy += y * y;
+      uyz += y * z;
+      uzz += z * z;
+      ux += x;
+      uy += y;
+      uz += z;
+      rx += r * x;
+      ry += r * y;
+      rz += r * z;
+      r1 += r;
+      cost += r * r;
+    }
+    if (iteration == 1) {
+      for (std::size_t i = 0; i < count; ++i) {
+        scale = std::max(scale, points[i].cwiseAbs().maxCoeff());
+      }
+      step_tolerance = options.parameter_tolerance * scale;
+    }
+    // Non-finite points or a point at the centre: not a warm start's case.
+    if (!std::isfinite(cost) || !std::isfinite(uxx + uyy + uzz) ||
+        !std::isfinite(scale)) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": non-finite residuals from this start");
+    }
+    // A step that raised the cost (outside the linear regime, where the
+    // comparison is rounding noise; see Minimize): no warm start.
+    const double rho_scale = std::abs(rho) + c.cwiseAbs().maxCoeff();
+    if (cost > previous_cost && previous_step > kLinearRegimeStep * rho_scale) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": a step raised the cost");
+    }
+    Eigen::Matrix4d jtj;
+    jtj << uxx, uxy, uxz, ux, uxy, uyy, uyz, uy, uxz, uyz, uzz, uz, ux, uy, uz,
+        n;
+    llt.compute(jtj);
+    const double rcond = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+    if (!(rcond >= kMinReciprocalCondition)) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": singular normal equations");
+    }
+    const Eigen::Vector4d step = llt.solve(Eigen::Vector4d(rx, ry, rz, r1));
+    const double step_size = step.cwiseAbs().maxCoeff();
+    const double rounding_floor =
+        kRoundingFloorFactor * kEpsilon * rho_scale / std::sqrt(rcond);
+    p += step;
+    if (step_size <= std::max(step_tolerance, rounding_floor)) {
+      if (!p.allFinite() || !(p(3) > 0.0)) break;
+      fit->center = shift + p.head<3>();
+      fit->radius = p(3);
+      fit->rms = -1.0;
+      fit->max_abs_residual = -1.0;
+      fit->iterations = iteration;
+      fit->converged = true;
+      return Status::Ok();
+    }
+    previous_cost = cost;
+    previous_step = step_size;
+  }
+  return Status::NumericalError(std::string(kCaller) +
+                                ": no convergence from this start");
+}
+
 Status FitSphereFixedRadius(const Eigen::Vector3d* points, std::size_t count,
                             double radius, const SphereFitOptions& options,
                             SphereFit* fit) {

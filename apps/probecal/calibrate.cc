@@ -64,6 +64,12 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
   sub->add_option("--report", o->report_path,
                   "Write the SVG report (residuals per group, histogram, "
                   "the calibration with its sds) to this file");
+  sub->add_option("--threads", o->threads,
+                  "Threads for the residual, Jacobian and covariance "
+                  "evaluation (more than 1 is faster on large scans; the last "
+                  "digits of the result may then differ from run to run)")
+      ->check(CLI::Range(1, 256))
+      ->default_str("1");
   sub->add_flag("--strict", o->strict,
                 "Exit 4 when any quantity is undetermined");
   sub->add_flag("--full-report", o->full_report,
@@ -98,6 +104,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.simplex_ga.seed = o.seed;
   options.tip_radius = o.tip_radius;
   options.loss_scale = o.loss_scale;
+  options.num_threads = o.threads;
   options.undetermined_threshold = o.undetermined_threshold;
   if (!o.initial_matrix.empty()) {
     Eigen::Matrix3d m;

@@ -27,6 +27,7 @@ struct CalibrateOptions {
   std::string initial_matrix;  // "a11,a12,...,a33"
   std::string loss = "none";
   double loss_scale = 1e-3;
+  int threads = 1;
   double undetermined_threshold = 1e-3;
   std::string json_path;
   std::string report_path;  // SVG report

@@ -114,6 +114,20 @@ Status FitSphere(const Eigen::Vector3d* points, std::size_t count,
 Status FitSphere(const std::vector<Eigen::Vector3d>& points,
                  const SphereFitOptions& options, SphereFit* fit);
 
+// The geometric fit, centre and radius free, started from the sphere in *fit
+// (its centre and radius, e.g. the fit of nearby points) instead of the
+// algebraic fit: for fits repeated on slowly changing points (an optimizer's
+// trial frames), where a warm start saves the moments, the shape checks and
+// most iterations. The same iteration and convergence test as FitSphere
+// (the solve centred on the start's centre), so on the same points both
+// reach the same minimum, to the rounding the tolerance allows. The shape is
+// not checked: the caller vouches that the points determine a sphere (e.g.
+// FitSphere accepted them or points like them); count >= 4, finite points,
+// a finite start with radius > 0 are. rms and max_abs_residual are not
+// computed (-1): one pass fewer. Nothing is allocated on success.
+Status RefineSphere(const Eigen::Vector3d* points, std::size_t count,
+                    const SphereFitOptions& options, SphereFit* fit);
+
 // The geometric fit of the centre with the radius fixed (> 0, finite),
 // started from the algebraic fit's centre. That start needs >= 4 points, not
 // coplanar: coplanar points (one scanned circle) leave two mirror-image

@@ -50,19 +50,53 @@ void ModelFromSearch(core::ModelType model, const double* start,
 double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
                           const Eigen::Matrix3d& a, double sphere_radius,
                           FrameSolution* solution) {
+  FrameFitter fitter(dataset, num_orientations);
+  return fitter.Fit(a, sphere_radius, /*warm_start=*/false, solution);
+}
+
+FrameFitter::FrameFitter(const Dataset& dataset, int num_orientations)
+    : dataset_(dataset),
+      num_orientations_(num_orientations),
+      points_(num_orientations),
+      centers_(num_orientations),
+      last_fit_(num_orientations) {
+  std::vector<std::size_t> counts(num_orientations, 0);
+  for (std::size_t i = 0; i < dataset.size(); ++i) {
+    ++counts[dataset.orientation[i]];
+  }
+  for (int k = 0; k < num_orientations; ++k) points_[k].reserve(counts[k]);
+  const int m = 3 * num_orientations + 1;
+  normal_.resize(m, m);
+  rhs_.resize(m);
+  step_.resize(m);
+}
+
+double FrameFitter::Fit(const Eigen::Matrix3d& a, double sphere_radius,
+                        bool warm_start, FrameSolution* solution) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Dataset& dataset = dataset_;
+  const int num_orientations = num_orientations_;
   const std::size_t n = dataset.size();
-  std::vector<std::vector<Eigen::Vector3d>> points(num_orientations);
+  // clear() keeps the capacity reserved: no allocation after the first call.
+  for (std::vector<Eigen::Vector3d>& p : points_) p.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    points[dataset.orientation[i]].push_back(
+    points_[dataset.orientation[i]].push_back(
         dataset.scale_in_machine[i] + a * dataset.deflection_in_probe[i]);
   }
-  std::vector<Eigen::Vector3d> centers(num_orientations);
+  const auto& points = points_;
+  std::vector<Eigen::Vector3d>& centers = centers_;
   double rho = 0.0;
   SphereFitOptions fit_options;
   for (int k = 0; k < num_orientations; ++k) {
-    SphereFit fit;
-    if (!FitSphere(points[k], fit_options, &fit).ok()) return kInf;
+    SphereFit& fit = last_fit_[k];
+    const bool warm =
+        warm_start && fit.radius > 0.0 &&
+        RefineSphere(points[k].data(), points[k].size(), fit_options, &fit)
+            .ok();
+    if (!warm && !FitSphere(points[k], fit_options, &fit).ok()) {
+      fit = SphereFit();  // no warm start from a failed fit
+      return kInf;
+    }
     centers[k] = fit.center;
     rho += fit.radius * static_cast<double>(points[k].size());
   }
@@ -71,9 +105,11 @@ double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
     // Joint Gauss-Newton: unknowns c_0 .. c_{K-1}, rho; residual
     // |x_i - c_k| - rho, Jacobian (-u_i at block k, -1).
     const int m = 3 * num_orientations + 1;
+    Eigen::MatrixXd& normal = normal_;
+    Eigen::VectorXd& rhs = rhs_;
     for (int it = 0; it < kJointIterations; ++it) {
-      Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(m, m);
-      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
+      normal.setZero();
+      rhs.setZero();
       for (int k = 0; k < num_orientations; ++k) {
         for (const Eigen::Vector3d& x : points[k]) {
           const Eigen::Vector3d d = x - centers[k];
@@ -89,7 +125,9 @@ double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
           rhs(m - 1) += e;
         }
       }
-      const Eigen::VectorXd step = normal.ldlt().solve(rhs);
+      ldlt_.compute(normal);
+      step_ = ldlt_.solve(rhs);
+      const Eigen::VectorXd& step = step_;
       if (!step.allFinite()) return kInf;
       for (int k = 0; k < num_orientations; ++k) {
         centers[k] += step.segment<3>(3 * k);
@@ -132,6 +170,7 @@ Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
 
   double params[core::kMaxModelParameters];
   FrameSolution trial;
+  FrameFitter fitter(dataset, num_orientations);
   auto objective = [&](const double* v) -> double {
     ModelFromSearch(model, start.data(), v, params);
     Eigen::Matrix3d a;
@@ -140,8 +179,8 @@ Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
       return std::numeric_limits<double>::infinity();
     }
     // 1/2 sum e^2, the same cost Ceres reports.
-    return 0.5 * FitSpheresForFrame(dataset, num_orientations, a,
-                                    options.sphere_radius, &trial);
+    return 0.5 *
+           fitter.Fit(a, options.sphere_radius, /*warm_start=*/true, &trial);
   };
   summary->solver = "simplex-ga";
   summary->initial_cost = objective(x.data());

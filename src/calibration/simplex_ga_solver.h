@@ -16,10 +16,12 @@
 #ifndef PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
 #define PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/sphere_fit.h"
 
 namespace probecal::internal {
 
@@ -36,6 +38,36 @@ struct FrameSolution {
 double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
                           const Eigen::Matrix3d& machine_from_probe,
                           double sphere_radius, FrameSolution* solution);
+
+// FitSpheresForFrame for many trial frames of one data set: the tip centres'
+// buffers, the joint normal equations and their factorisation are allocated
+// once, and with `warm_start` each orientation's free fit starts from the
+// previous frame's (RefineSphere) rather than from the algebraic fit with
+// its moments and shape checks: two or three Gauss-Newton passes instead of
+// six or seven. Both starts converge to the same minimum to the fit's
+// tolerance (64 epsilon of the coordinates), and the cost is stationary
+// there, so the returned cost differs from the cold one by O(n tolerance^2),
+// some 1e-21 mm^2, far below its own double rounding. A warm fit that fails
+// falls back to the cold one. Without warm_start the result is bit for bit
+// FitSpheresForFrame's.
+class FrameFitter {
+ public:
+  FrameFitter(const Dataset& dataset, int num_orientations);
+
+  double Fit(const Eigen::Matrix3d& machine_from_probe, double sphere_radius,
+             bool warm_start, FrameSolution* solution);
+
+ private:
+  const Dataset& dataset_;
+  const int num_orientations_;
+  std::vector<std::vector<Eigen::Vector3d>> points_;  // per orientation
+  std::vector<Eigen::Vector3d> centers_;
+  std::vector<SphereFit> last_fit_;  // warm starts; radius < 0: none yet
+  Eigen::MatrixXd normal_;
+  Eigen::VectorXd rhs_;
+  Eigen::VectorXd step_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+};
 
 // `solution` holds the start (model parameters, and the sphere values as a
 // fallback) on input and the optimum on output.

@@ -56,6 +56,12 @@ set_tests_properties(cli.fixture_paper_data PROPERTIES
 probecal_cli_test(NAME calibrate_sample CODE 0
   ARGS calibrate ${data}/sample.csv --sphere-radius 25 --json ${out}/sample_cal.json
   STDOUT "determined +yes")
+probecal_cli_test(NAME calibrate_sample_threads CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --threads 2
+  STDOUT "tip radius")
+probecal_cli_test(NAME calibrate_bad_threads CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --threads 0
+  STDERR "--threads")
 probecal_cli_test(NAME calibrate_sample_strict CODE 0
   ARGS calibrate ${data}/sample.csv --sphere-radius 25 --strict)
 probecal_cli_test(NAME calibrate_paper_noise CODE 0

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "test_tolerances.h"
 
@@ -93,6 +96,161 @@ TYPED_TEST(ApplyTest, BadOrientationAndNonFinite) {
   Vector3<T> surface;
   EXPECT_EQ(this->cal_.SurfacePoint(s, bad, 0, T(0), &surface),
             CoreStatus::kNonFinite);
+}
+
+// --- Batched forms ---------------------------------------------------------
+
+// Bitwise equality (EXPECT_EQ on values would let -0 == +0 pass).
+template <typename T>
+bool SameBits(const Vector3<T>& a, const T* b) {
+  return std::memcmp(a.data(), b, 3 * sizeof(T)) == 0;
+}
+
+// Readings of a scan with a few deflections below the 1 um threshold; 1003
+// of them, so the tip loop's last block of 16 is partial.
+template <typename T>
+struct Readings {
+  std::vector<Vector3<T>> scale, deflection;
+  explicit Readings(int n) {
+    std::mt19937 engine(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d dir(u(engine), u(engine), u(engine));
+      dir.normalize();
+      const double depth = i % 97 == 5 ? 4e-4 : 0.05 + 0.125 * (1 + u(engine));
+      scale.push_back(
+          (Eigen::Vector3d(250, -120, -380) + 30 * dir - depth * dir)
+              .cast<T>());
+      deflection.push_back((depth * dir).cast<T>());
+    }
+  }
+  int size() const { return static_cast<int>(scale.size()); }
+};
+
+TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
+  using T = TypeParam;
+  const Readings<T> r(1003);
+  const int n = r.size();
+  const T min_deflection = T(kDefaultMinDeflection);
+  for (int k = 0; k < 2; ++k) {  // without and with the offset
+    std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
+    std::vector<unsigned char> defined(n, 7);
+    BatchReport report;
+    ASSERT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(),
+                                    n, k, tips[0].data(), &report),
+              CoreStatus::kOk);
+    EXPECT_EQ(report.first_non_finite, -1);
+    EXPECT_EQ(this->cal_.SurfacePoints(
+                  r.scale[0].data(), r.deflection[0].data(), n, k,
+                  min_deflection, surfaces[0].data(), surface_tips[0].data(),
+                  defined.data(), &report),
+              CoreStatus::kUndefinedDirection);
+    int undefined = 0, first_undefined = -1;
+    for (int i = 0; i < n; ++i) {
+      Vector3<T> tip, surface, tip2;
+      ASSERT_EQ(this->cal_.TipCentre(r.scale[i], r.deflection[i], k, &tip),
+                CoreStatus::kOk);
+      EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
+      EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
+      const CoreStatus status = this->cal_.SurfacePoint(
+          r.scale[i], r.deflection[i], k, min_deflection, &surface, &tip2);
+      if (status == CoreStatus::kOk) {
+        EXPECT_EQ(defined[i], 1) << i;
+        EXPECT_TRUE(SameBits(surface, surfaces[i].data())) << i;
+      } else {
+        ASSERT_EQ(status, CoreStatus::kUndefinedDirection) << i;
+        EXPECT_EQ(defined[i], 0) << i;
+        EXPECT_TRUE(surfaces[i].array().isNaN().all()) << i;
+        if (undefined++ == 0) first_undefined = i;
+      }
+    }
+    EXPECT_EQ(undefined, 11);  // i % 97 == 5 for i < 1003
+    EXPECT_EQ(report.num_undefined, undefined);
+    EXPECT_EQ(report.first_undefined, first_undefined);
+    EXPECT_EQ(report.first_non_finite, -1);
+  }
+}
+
+TYPED_TEST(ApplyTest, BatchInPlaceTipCentres) {
+  using T = TypeParam;
+  const Readings<T> r(40);
+  std::vector<Vector3<T>> in_place = r.scale;
+  ASSERT_EQ(this->cal_.TipCentres(in_place[0].data(), r.deflection[0].data(),
+                                  r.size(), 1, in_place[0].data()),
+            CoreStatus::kOk);
+  for (int i = 0; i < r.size(); ++i) {
+    Vector3<T> tip;
+    ASSERT_EQ(this->cal_.TipCentre(r.scale[i], r.deflection[i], 1, &tip),
+              CoreStatus::kOk);
+    EXPECT_TRUE(SameBits(tip, in_place[i].data())) << i;
+  }
+}
+
+TYPED_TEST(ApplyTest, BatchReportsTheFirstNonFiniteReading) {
+  using T = TypeParam;
+  const Readings<T> good(50);
+  Readings<T> r = good;
+  r.scale[37](1) = std::numeric_limits<T>::quiet_NaN();
+  r.deflection[41](2) = std::numeric_limits<T>::infinity();
+  const int n = r.size();
+  std::vector<Vector3<T>> tips(n), surfaces(n);
+  BatchReport report;
+  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), n,
+                                  1, tips[0].data(), &report),
+            CoreStatus::kNonFinite);
+  EXPECT_EQ(report.first_non_finite, 37);
+  EXPECT_EQ(
+      this->cal_.SurfacePoints(r.scale[0].data(), r.deflection[0].data(), n, 0,
+                               T(kDefaultMinDeflection), surfaces[0].data(),
+                               tips[0].data(), nullptr, &report),
+      CoreStatus::kNonFinite);
+  EXPECT_EQ(report.first_non_finite, 37);
+  // The other readings are still computed, and right.
+  for (int i : {0, 36, 38, 49}) {
+    Vector3<T> surface;
+    ASSERT_EQ(this->cal_.SurfacePoint(r.scale[i], r.deflection[i], 0,
+                                      T(kDefaultMinDeflection), &surface),
+              CoreStatus::kOk);
+    EXPECT_TRUE(SameBits(surface, surfaces[i].data())) << i;
+  }
+  // Without a report the status still says so.
+  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), n,
+                                  0, tips[0].data()),
+            CoreStatus::kNonFinite);
+  // One non-finite reading in a batch of one, in the tip loop's tail.
+  EXPECT_EQ(this->cal_.TipCentres(r.scale[41].data(), r.deflection[41].data(),
+                                  1, 0, tips[0].data(), &report),
+            CoreStatus::kNonFinite);
+  EXPECT_EQ(report.first_non_finite, 0);
+}
+
+TYPED_TEST(ApplyTest, BatchBadArguments) {
+  using T = TypeParam;
+  const Readings<T> r(3);
+  std::vector<Vector3<T>> out(3, Vector3<T>::Constant(T(-1)));
+  BatchReport report;
+  report.num_undefined = 9;
+  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), 3,
+                                  2, out[0].data(), &report),
+            CoreStatus::kBadOrientation);
+  EXPECT_EQ(report.num_undefined, 0) << "the report is reset";
+  EXPECT_EQ(this->cal_.SurfacePoints(r.scale[0].data(), r.deflection[0].data(),
+                                     3, -1, T(0), out[0].data()),
+            CoreStatus::kBadOrientation);
+  EXPECT_EQ(out[0], Vector3<T>::Constant(T(-1))) << "nothing written";
+  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), -1,
+                                  0, out[0].data()),
+            CoreStatus::kInvalidArgument);
+  EXPECT_EQ(this->cal_.TipCentres(nullptr, r.deflection[0].data(), 3, 0,
+                                  out[0].data()),
+            CoreStatus::kInvalidArgument);
+  EXPECT_EQ(this->cal_.SurfacePoints(r.scale[0].data(), r.deflection[0].data(),
+                                     3, 0, T(0), nullptr),
+            CoreStatus::kInvalidArgument);
+  EXPECT_EQ(this->cal_.TipCentres(nullptr, nullptr, 0, 0, nullptr),
+            CoreStatus::kOk);
+  EXPECT_EQ(this->cal_.SurfacePoints(nullptr, nullptr, 0, 0, T(0), nullptr),
+            CoreStatus::kOk);
 }
 
 }  // namespace

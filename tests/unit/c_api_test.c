@@ -62,6 +62,59 @@ int main(void) {
   const double nan_s[3] = {NAN, 0, 0};
   CHECK(probecal_tip_centre(&cal, nan_s, p, 0, tip) == PROBECAL_NON_FINITE);
 
+  /* Batched: bit for bit the per-reading results; statuses once. */
+  {
+    const double bs[4][3] = {{100, 200, 300}, {0, 0, 25}, {1, 2, 3}, {4, 5, 6}};
+    const double bp[4][3] = {
+        {0.03, 0.04, 0.05}, {0.05, 0, 0}, {1e-5, 0, 0}, {0, 0.2, 0.1}};
+    double btip[4][3], bsurf[4][3], one[3], one_tip[3];
+    unsigned char defined[4];
+    int first = 99, i;
+    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], 4, 1, btip[0], &first) ==
+          PROBECAL_OK);
+    CHECK(first == -1);
+    for (i = 0; i < 4; ++i) {
+      CHECK(probecal_tip_centre(&cal, bs[i], bp[i], 1, one) == PROBECAL_OK);
+      CHECK(memcmp(one, btip[i], sizeof one) == 0);
+    }
+    CHECK(probecal_surface_points(&cal, bs[0], bp[0], 4, 0, 1e-3, bsurf[0],
+                                  btip[0], defined,
+                                  &first) == PROBECAL_UNDEFINED_DIRECTION);
+    CHECK(first == 2);
+    for (i = 0; i < 4; ++i) {
+      const int status =
+          probecal_surface_point(&cal, bs[i], bp[i], 0, 1e-3, one, one_tip);
+      CHECK(memcmp(one_tip, btip[i], sizeof one_tip) == 0);
+      if (i == 2) {
+        CHECK(status == PROBECAL_UNDEFINED_DIRECTION && defined[i] == 0);
+        CHECK(isnan(bsurf[i][0]));
+      } else {
+        CHECK(status == PROBECAL_OK && defined[i] == 1);
+        CHECK(memcmp(one, bsurf[i], sizeof one) == 0);
+      }
+    }
+    {
+      double bad[4][3];
+      memcpy(bad, bs, sizeof bad);
+      bad[3][1] = INFINITY;
+      CHECK(probecal_surface_points(&cal, bad[0], bp[0], 4, 0, 1e-3, bsurf[0],
+                                    NULL, NULL, &first) == PROBECAL_NON_FINITE);
+      CHECK(first == 3);
+      CHECK(probecal_tip_centres(&cal, bad[0], bp[0], 4, 0, btip[0], &first) ==
+            PROBECAL_NON_FINITE);
+      CHECK(first == 3);
+    }
+    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], 4, 2, btip[0], &first) ==
+          PROBECAL_BAD_ORIENTATION);
+    CHECK(probecal_tip_centres(&cal, NULL, bp[0], 4, 0, btip[0], NULL) ==
+          PROBECAL_INVALID_ARGUMENT);
+    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], -1, 0, btip[0], NULL) ==
+          PROBECAL_INVALID_ARGUMENT);
+    CHECK(probecal_surface_points(NULL, bs[0], bp[0], 4, 0, 1e-3, bsurf[0],
+                                  NULL, NULL,
+                                  NULL) == PROBECAL_INVALID_ARGUMENT);
+  }
+
   /* float flavour. */
   probecal_calibration_f calf;
   memset(&calf, 0, sizeof calf);
@@ -75,6 +128,16 @@ int main(void) {
         PROBECAL_OK);
   CHECK(fabsf(surf_f[1] - (0.05f - 2.0f)) <= 64 * FLT_EPSILON * 25);
   CHECK(probecal_tip_centre_f(&calf, sf, pf, 0, tip_f) == PROBECAL_OK);
+  {
+    float batch_surf[3], batch_tip[3];
+    int first = 99;
+    CHECK(probecal_surface_points_f(&calf, sf, pf, 1, 0, 1e-3f, batch_surf,
+                                    batch_tip, NULL, &first) == PROBECAL_OK);
+    CHECK(first == -1 && memcmp(batch_surf, surf_f, sizeof surf_f) == 0);
+    CHECK(probecal_tip_centres_f(&calf, sf, pf, 1, 0, batch_tip, NULL) ==
+          PROBECAL_OK);
+    CHECK(memcmp(batch_tip, tip_f, sizeof tip_f) == 0);
+  }
 
   CHECK(strcmp(probecal_status_string(PROBECAL_OK), "ok") == 0);
   CHECK(strcmp(probecal_status_string(99), "unknown status") == 0);

@@ -87,6 +87,31 @@ static T ApplyAllModels() {
           pc::CoreStatus::kOk);
     sum += surface.sum() + tip.sum();
   }
+
+  // The batched forms, on fixed arrays (as firmware keeps its buffers).
+  constexpr int kCount = 37;
+  T scale[kCount][3], deflection[kCount][3], tips[kCount][3],
+      surfaces[kCount][3];
+  unsigned char defined[kCount];
+  for (int i = 0; i < kCount; ++i) {
+    scale[i][0] = T(i);
+    scale[i][1] = T(-i);
+    scale[i][2] = T(0.5) * T(i);
+    deflection[i][0] = T(0.05);
+    deflection[i][1] = T(0.01) * T(i % 7);
+    deflection[i][2] = T(-0.02);
+  }
+  pc::BatchReport report;
+  CHECK(cal.TipCentres(scale[0], deflection[0], kCount, 2, tips[0], &report) ==
+        pc::CoreStatus::kOk);
+  CHECK(cal.SurfacePoints(scale[0], deflection[0], kCount, 1, T(1e-3),
+                          surfaces[0], tips[0], defined,
+                          &report) == pc::CoreStatus::kOk);
+  CHECK(report.first_non_finite == -1 && report.num_undefined == 0);
+  for (int i = 0; i < kCount; ++i) {
+    CHECK(defined[i] == 1);
+    sum += surfaces[i][0] + tips[i][2];
+  }
   return sum;
 }
 
@@ -104,6 +129,17 @@ int main() {
   const double s[3] = {1, 2, 3}, p[3] = {0.05, 0, 0};
   double surface[3], tip[3];
   CHECK(probecal_surface_point(&cal, s, p, 0, 1e-3, surface, tip) ==
+        PROBECAL_OK);
+  const double s2[2][3] = {{1, 2, 3}, {4, 5, 6}};
+  const double p2[2][3] = {{0.05, 0, 0}, {0, 0, 1e-5}};
+  double surface2[2][3], tip2[2][3];
+  unsigned char defined2[2];
+  int first_invalid = 7;
+  CHECK(probecal_surface_points(&cal, s2[0], p2[0], 2, 0, 1e-3, surface2[0],
+                                tip2[0], defined2, &first_invalid) ==
+        PROBECAL_UNDEFINED_DIRECTION);
+  CHECK(first_invalid == 1 && defined2[0] == 1 && defined2[1] == 0);
+  CHECK(probecal_tip_centres(&cal, s2[0], p2[0], 2, 0, tip2[0], nullptr) ==
         PROBECAL_OK);
   const long new_calls = g_new_calls - new_before;
   Eigen::internal::set_is_malloc_allowed(true);

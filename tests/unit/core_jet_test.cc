@@ -6,6 +6,8 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "probecal/core/core.h"
 
 namespace probecal::core {
@@ -66,6 +68,29 @@ TEST(CoreJet, InverseAndApplyCompileForJets) {
             CoreStatus::kOk);
   EXPECT_DOUBLE_EQ(surface(2).a, 25.05 - 2.0);
   EXPECT_DOUBLE_EQ(surface(2).v[3], -1.0);  // d surface_z / d r
+
+  // The batched forms for Jets: the same values and derivatives.
+  Vector3<Jet> batch_surface, batch_tip;
+  BatchReport report;
+  ASSERT_EQ(cal.SurfacePoints(s.data(), p.data(), 1, 0, Jet(1e-3),
+                              batch_surface.data(), batch_tip.data(), nullptr,
+                              &report),
+            CoreStatus::kOk);
+  EXPECT_EQ(report.first_non_finite, -1);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(batch_surface(i).a, surface(i).a);
+    EXPECT_EQ(batch_surface(i).v, surface(i).v);
+    EXPECT_EQ(batch_tip(i).a, tip(i).a);
+  }
+  ASSERT_EQ(cal.TipCentres(s.data(), p.data(), 1, 0, batch_tip.data()),
+            CoreStatus::kOk);
+  EXPECT_EQ(batch_tip(2).a, tip(2).a);
+  const Vector3<Jet> bad(Jet(std::numeric_limits<double>::quiet_NaN()), Jet(0),
+                         Jet(0));
+  EXPECT_EQ(
+      cal.TipCentres(bad.data(), p.data(), 1, 0, batch_tip.data(), &report),
+      CoreStatus::kNonFinite);
+  EXPECT_EQ(report.first_non_finite, 0);
 }
 
 }  // namespace

@@ -636,6 +636,45 @@ TEST(SphereFitTest, NonConvergenceIsReported) {
   EXPECT_NE(fit.BriefReport().find("NOT converged"), std::string::npos);
 }
 
+// RefineSphere from a nearby sphere (a warm start, as the hybrid solver's
+// consecutive trial frames give) reaches FitSphere's minimum: the same
+// convergence test, so both are within the rounding of the step tolerance
+// (64 epsilon of the coordinates); the fit's own scatter on noisy data is
+// ~1e-13 mm here, so 1e-11 mm separates a different minimum from rounding.
+TEST(SphereFitTest, RefineFromAWarmStartReachesTheSameMinimum) {
+  constexpr double kSameMinimumTol = 1e-11;  // mm
+  auto rng = Rng(31);
+  for (const double sigma : {0.0, 0.002}) {
+    const Eigen::Vector3d center(250.0, -120.0, -380.0);
+    const auto points = CapPoints(rng, center, 30.0, Eigen::Vector3d(0, 1, 2),
+                                  kPi / 2, 384, sigma);
+    SphereFit cold;
+    ASSERT_TRUE(FitSphere(points, SphereFitOptions(), &cold).ok());
+    SphereFit warm;
+    warm.center = cold.center + Eigen::Vector3d(3e-4, -2e-4, 1e-4);
+    warm.radius = cold.radius + 2e-4;
+    const Status status =
+        RefineSphere(points.data(), points.size(), SphereFitOptions(), &warm);
+    ASSERT_TRUE(status.ok()) << status.message();
+    EXPECT_TRUE(warm.converged);
+    EXPECT_LE(warm.iterations, 3);
+    EXPECT_LT(warm.rms, 0.0) << "not computed";
+    EXPECT_LE((warm.center - cold.center).cwiseAbs().maxCoeff(),
+              kSameMinimumTol);
+    EXPECT_NEAR(warm.radius, cold.radius, kSameMinimumTol);
+  }
+  // Not a sphere to start from, too few points: refused.
+  const auto points = CapPoints(rng, Eigen::Vector3d::Zero(), 10.0,
+                                Eigen::Vector3d(1, 0, 0), kPi, 10);
+  SphereFit bad;
+  EXPECT_EQ(RefineSphere(points.data(), points.size(), SphereFitOptions(), &bad)
+                .code(),
+            StatusCode::kInvalidArgument);
+  bad.radius = 10.0;
+  EXPECT_EQ(RefineSphere(points.data(), 3, SphereFitOptions(), &bad).code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(SphereFitTest, SuccessfulFitsDoNotAllocate) {
   auto rng = Rng(9);
   const Eigen::Vector3d center(250.0, 250.0, -250.0);
@@ -652,8 +691,12 @@ TEST(SphereFitTest, SuccessfulFitsDoNotAllocate) {
       FitSphereFixedRadius(points, 8.0, options, &fixed).ok() &&
       FitSphereFixedRadius(points, 8.0, center, options, &fixed).ok() &&
       AlgebraicSphereFit(points, &algebraic).ok();
+  SphereFit warm = fit;
+  const bool warm_ok =
+      RefineSphere(points.data(), points.size(), options, &warm).ok();
   g_count_allocations = false;
   EXPECT_TRUE(ok);
+  EXPECT_TRUE(warm_ok);
   EXPECT_EQ(g_allocations, 0u);
   EXPECT_NE(fit.BriefReport().find(", converged"), std::string::npos)
       << fit.BriefReport();

@@ -14,11 +14,18 @@
 // Below a deflection threshold |A p| the direction is undefined and
 // kUndefinedDirection is returned (the tip centre is still written).
 //
+// Per reading (TipCentre, SurfacePoint) or batched over arrays of readings of
+// one orientation (TipCentres, SurfacePoints): the batched forms check the
+// orientation once, test finiteness without a branch per coordinate and take
+// the square roots and divisions of the surface points a block at a time, for
+// the same bits.
+//
 // Header-only, no heap, no exceptions, templated on the scalar.
 #ifndef PROBECAL_CORE_APPLY_H_
 #define PROBECAL_CORE_APPLY_H_
 
 #include <Eigen/Core>
+#include <limits>
 
 #include "probecal/core/ensure.h"
 #include "probecal/core/types.h"
@@ -61,6 +68,219 @@ inline CoreStatus SurfaceFromTip(
   return CoreStatus::kOk;
 }
 
+// What a batched call (TipCentres, SurfacePoints) found, beyond its status.
+struct BatchReport {
+  int first_non_finite = -1;  // lowest index whose result is not finite
+  int num_undefined = 0;      // finite readings without a contact direction
+  int first_undefined = -1;   // the lowest of those
+};
+
+namespace apply_internal {
+
+// The arithmetic of one reading in the batched forms: d = A p, tip = s + d
+// (+ offset), the per-point forms' expressions in their order, so that both
+// round identically. Returns whether the tip is finite.
+template <bool kWithOffset, typename MatrixA, typename T>
+inline bool Tip(const MatrixA& a, const Vector3<T>& offset, const T* s,
+                const T* p, Vector3<T>* d, Vector3<T>* tip) noexcept {
+  *d = a * Eigen::Map<const Vector3<T>>(p);
+  *tip = Eigen::Map<const Vector3<T>>(s) + *d;
+  if constexpr (kWithOffset) *tip += offset;
+  // & rather than &&: no branch per coordinate.
+  return IsFiniteValue((*tip)(0)) & IsFiniteValue((*tip)(1)) &
+         IsFiniteValue((*tip)(2));
+}
+
+// Readings per block of the tip loop: a block's tips are checked for
+// finiteness in one vectorised pass while they are in L1.
+inline constexpr int kBlock = 16;
+
+// Sum of x - x over values[0 .. n-1]: +0 if all are finite, NaN otherwise.
+// Vectorised by Eigen, no branch; x - x is not folded without -ffast-math.
+template <typename T>
+inline T FinitenessSum(const T* values, int n) noexcept {
+  const Eigen::Map<const Eigen::Array<T, Eigen::Dynamic, 1>> v(values, n);
+  return (v - v).sum();  // NOLINT(misc-redundant-expression): see above
+}
+
+// The lowest index i < count whose 3-vector at values[3i] is not finite, or
+// -1: the slow path, after FinitenessSum said there is one.
+template <typename T>
+inline int FirstNonFinite(const T* values, int count) noexcept {
+  for (int i = 0; i < count; ++i) {
+    if (!AllFinite(Eigen::Map<const Vector3<T>>(values + 3 * i))) return i;
+  }
+  return -1;
+}
+
+template <typename T, bool kWithOffset>
+inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
+                          const T* s, const T* p, int count, T* tip_out,
+                          BatchReport* report) noexcept {
+  // Locals: the compiler can keep them in registers (references would be
+  // reloaded after every output store, which might alias them).
+  const Matrix3<T> a = a_in;
+  const Vector3<T> offset = offset_in;
+  T finiteness = T(0);
+  for (int start = 0; start < count; start += kBlock) {
+    const int m = count - start < kBlock ? count - start : kBlock;
+    const int first = 3 * start;
+    for (int j = 0; j < m; ++j) {
+      Vector3<T> d, tip;
+      Tip<kWithOffset>(a, offset, s + first + 3 * j, p + first + 3 * j, &d,
+                       &tip);
+      Eigen::Map<Vector3<T>>(tip_out + first + 3 * j) = tip;
+    }
+    finiteness += FinitenessSum(tip_out + first, 3 * m);
+  }
+  if (IsFiniteValue(finiteness)) return CoreStatus::kOk;
+  if (report != nullptr) {
+    report->first_non_finite = FirstNonFinite(tip_out, count);
+  }
+  return CoreStatus::kNonFinite;
+}
+
+template <typename T, bool kWithOffset>
+inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
+                              const Vector3<T>& offset_in,
+                              const T& tip_radius_in,
+                              const T& min_deflection_in, const T* s,
+                              const T* p, int count, T* surface_out, T* tip_out,
+                              unsigned char* defined_out,
+                              BatchReport* report) noexcept {
+  // Locals: the compiler can keep them in registers (references would be
+  // reloaded after every output store, which might alias them).
+  const Matrix3<T> a = a_in;
+  const Vector3<T> offset = offset_in;
+  const T tip_radius = tip_radius_in;
+  const T min_deflection = min_deflection_in;
+  using std::sqrt;
+  const T nan = T(std::numeric_limits<double>::quiet_NaN());
+  Vector3<T> tip_finiteness = Vector3<T>::Zero();
+  T length_finiteness = T(0);
+  bool all_defined = true;
+  for (int i = 0; i < count; ++i) {
+    Vector3<T> d, tip;
+    Tip<kWithOffset>(a, offset, s + 3 * i, p + 3 * i, &d, &tip);
+    const T length = sqrt(d.squaredNorm());
+    const bool has_direction = (length >= min_deflection) & (length > T(0));
+    const T scale = tip_radius / length;
+    Eigen::Map<Vector3<T>>(surface_out + 3 * i) =
+        tip - (has_direction ? scale : nan) * d;
+    if (tip_out != nullptr) Eigen::Map<Vector3<T>>(tip_out + 3 * i) = tip;
+    if (defined_out != nullptr) defined_out[i] = has_direction;
+    // x - x: NaN for a non-finite x (FinitenessSum), on purpose.
+    tip_finiteness += tip - tip;           // NOLINT(misc-redundant-expression)
+    length_finiteness += length - length;  // NOLINT(misc-redundant-expression)
+    all_defined &= has_direction;
+  }
+  BatchReport found;
+  if (!(AllFinite(tip_finiteness) & IsFiniteValue(length_finiteness) &
+        all_defined)) {
+    for (int i = 0; i < count; ++i) {  // rare: find the exceptions
+      Vector3<T> d, tip;
+      const bool finite =
+          Tip<kWithOffset>(a, offset, s + 3 * i, p + 3 * i, &d, &tip);
+      const T length = sqrt(d.squaredNorm());
+      if (!(finite & IsFiniteValue(length))) {
+        if (found.first_non_finite < 0) found.first_non_finite = i;
+      } else if (!(length >= min_deflection && length > T(0)) &&
+                 found.num_undefined++ == 0) {
+        found.first_undefined = i;
+      }
+    }
+  }
+  if (report != nullptr) *report = found;
+  if (found.first_non_finite >= 0) return CoreStatus::kNonFinite;
+  return found.num_undefined > 0 ? CoreStatus::kUndefinedDirection
+                                 : CoreStatus::kOk;
+}
+
+}  // namespace apply_internal
+
+// Batched forms on plain arrays, for readings of one head orientation: the
+// i-th reading is scale_in_machine[3i .. 3i+2] and deflection_in_probe[3i ..
+// 3i+2] (x, y, z; a std::vector<Vector3<T>>'s data() or a T[count][3]), and
+// its results go to the same places of the output arrays. `offset_in_machine`
+// is the orientation's offset, or null for the reference orientation (nothing
+// is added). Each result is bit for bit what the per-point call
+// (ProbeCalibration::TipCentre, SurfacePoint) gives for that reading: the
+// same expressions in the same order (and no FMA contraction that one form
+// gets and the other does not: both inline the same Tip()).
+//
+// Aliasing: TipCentres may write in place (tip_in_machine ==
+// scale_in_machine or deflection_in_probe); the outputs of SurfacePoints must
+// not overlap its inputs (its exception pass rereads them). No other overlap.
+//
+// Contract: every reading is computed and its outputs written, whatever the
+// others are; the status is then, by precedence,
+//   kInvalidArgument     count < 0, or a null array with count > 0 (nothing
+//                        written);
+//   kNonFinite           some result (the tip, or |A p| for surface points)
+//                        is not finite; report->first_non_finite is the
+//                        lowest such index; those readings' outputs are
+//                        unspecified, the others' are valid;
+//   kUndefinedDirection  (surface points) every result is finite, but
+//                        report->num_undefined readings, the first at
+//                        report->first_undefined, have |A p| below
+//                        min_deflection: their surface outputs are NaN (the
+//                        per-point call leaves them untouched) and
+//                        defined[i] = 0; the tips are written;
+//   kOk                  every output is written and valid.
+// Finiteness costs no branch per reading (a sum of x - x, NaN if any x is
+// not finite); only when it or the directions fail does a second pass find
+// the indices. `tip_in_machine`, `defined` (1 where the reading has a contact
+// direction, else 0) and `report` may be null.
+template <typename T>
+inline CoreStatus TipCentresInMachine(const Matrix3<T>& machine_from_probe,
+                                      const Vector3<T>* offset_in_machine,
+                                      const T* scale_in_machine,
+                                      const T* deflection_in_probe, int count,
+                                      T* tip_in_machine,
+                                      BatchReport* report = nullptr) noexcept {
+  if (report != nullptr) *report = BatchReport();
+  if (count < 0) return CoreStatus::kInvalidArgument;
+  if (count == 0) return CoreStatus::kOk;
+  if (scale_in_machine == nullptr || deflection_in_probe == nullptr ||
+      tip_in_machine == nullptr) {
+    return CoreStatus::kInvalidArgument;
+  }
+  if (offset_in_machine != nullptr) {
+    return apply_internal::TipLoop<T, true>(
+        machine_from_probe, *offset_in_machine, scale_in_machine,
+        deflection_in_probe, count, tip_in_machine, report);
+  }
+  return apply_internal::TipLoop<T, false>(
+      machine_from_probe, Vector3<T>::Zero(), scale_in_machine,
+      deflection_in_probe, count, tip_in_machine, report);
+}
+
+template <typename T>
+inline CoreStatus SurfacePointsInMachine(
+    const Matrix3<T>& machine_from_probe, const Vector3<T>* offset_in_machine,
+    const T& tip_radius, const T* scale_in_machine,
+    const T* deflection_in_probe, int count, const T& min_deflection,
+    T* surface_in_machine, T* tip_in_machine = nullptr,
+    unsigned char* defined = nullptr, BatchReport* report = nullptr) noexcept {
+  if (report != nullptr) *report = BatchReport();
+  if (count < 0) return CoreStatus::kInvalidArgument;
+  if (count == 0) return CoreStatus::kOk;
+  if (scale_in_machine == nullptr || deflection_in_probe == nullptr ||
+      surface_in_machine == nullptr) {
+    return CoreStatus::kInvalidArgument;
+  }
+  if (offset_in_machine != nullptr) {
+    return apply_internal::SurfaceLoop<T, true>(
+        machine_from_probe, *offset_in_machine, tip_radius, min_deflection,
+        scale_in_machine, deflection_in_probe, count, surface_in_machine,
+        tip_in_machine, defined, report);
+  }
+  return apply_internal::SurfaceLoop<T, false>(
+      machine_from_probe, Vector3<T>::Zero(), tip_radius, min_deflection,
+      scale_in_machine, deflection_in_probe, count, surface_in_machine,
+      tip_in_machine, defined, report);
+}
+
 template <typename T, int kMaxOrientations = kDefaultMaxOrientations>
 struct ProbeCalibration {
   static_assert(kMaxOrientations >= 1, "at least the reference orientation");
@@ -100,21 +320,56 @@ struct ProbeCalibration {
   }
 
   // Surface contact point; `tip_in_machine` (optional, may be null) receives
-  // the tip centre even when the direction is undefined.
+  // the tip centre even when the direction is undefined. A p is computed
+  // once, for the tip and the direction.
   CoreStatus SurfacePoint(const Vector3<T>& scale_in_machine,
                           const Vector3<T>& deflection_in_probe,
                           int orientation, const T& min_deflection,
                           Vector3<T>* surface_in_machine,
                           Vector3<T>* tip_in_machine = nullptr) const noexcept {
-    Vector3<T> tip;
-    const CoreStatus status =
-        TipCentre(scale_in_machine, deflection_in_probe, orientation, &tip);
-    if (status != CoreStatus::kOk) return status;
-    if (tip_in_machine != nullptr) *tip_in_machine = tip;
+    if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
     const Vector3<T> deflection_in_machine =
         machine_from_probe * deflection_in_probe;
+    Vector3<T> tip = scale_in_machine + deflection_in_machine;
+    if (orientation > 0) tip += offset_in_machine[orientation];
+    if (!AllFinite(tip)) return CoreStatus::kNonFinite;
+    if (tip_in_machine != nullptr) *tip_in_machine = tip;
     return SurfaceFromTip(tip, deflection_in_machine, tip_radius,
                           min_deflection, surface_in_machine);
+  }
+
+  // Batched forms for `count` readings of one orientation (see
+  // TipCentresInMachine for the arrays and the contract): the orientation is
+  // checked once (kBadOrientation: nothing written), the matrix and offset
+  // are read once.
+  CoreStatus TipCentres(const T* scale_in_machine, const T* deflection_in_probe,
+                        int count, int orientation, T* tip_in_machine,
+                        BatchReport* report = nullptr) const noexcept {
+    if (!HasOrientation(orientation)) {
+      if (report != nullptr) *report = BatchReport();
+      return CoreStatus::kBadOrientation;
+    }
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return TipCentresInMachine<T>(
+        machine_from_probe, orientation > 0 ? &offset : nullptr,
+        scale_in_machine, deflection_in_probe, count, tip_in_machine, report);
+  }
+
+  CoreStatus SurfacePoints(const T* scale_in_machine,
+                           const T* deflection_in_probe, int count,
+                           int orientation, const T& min_deflection,
+                           T* surface_in_machine, T* tip_in_machine = nullptr,
+                           unsigned char* defined = nullptr,
+                           BatchReport* report = nullptr) const noexcept {
+    if (!HasOrientation(orientation)) {
+      if (report != nullptr) *report = BatchReport();
+      return CoreStatus::kBadOrientation;
+    }
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return SurfacePointsInMachine<T>(
+        machine_from_probe, orientation > 0 ? &offset : nullptr, tip_radius,
+        scale_in_machine, deflection_in_probe, count, min_deflection,
+        surface_in_machine, tip_in_machine, defined, report);
   }
 };
 

@@ -28,6 +28,8 @@ enum {
   PROBECAL_INVALID_ARGUMENT = 6
 };
 
+/* A C header: C has typedef, not alias declarations. */
+/* NOLINTBEGIN(modernize-use-using) */
 typedef struct probecal_calibration {
   double machine_from_probe[9]; /* row-major a11, a12, ..., a33 */
   double tip_radius;
@@ -41,6 +43,7 @@ typedef struct probecal_calibration_f {
   int num_orientations;
   float offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS][3];
 } probecal_calibration_f;
+/* NOLINTEND(modernize-use-using) */
 
 /* Tip centre in machine coordinates. */
 int probecal_tip_centre(const probecal_calibration* calibration,
@@ -66,6 +69,48 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
                              int orientation, float min_deflection,
                              float surface_in_machine[3],
                              float tip_in_machine[3]);
+
+/* Batched forms for `count` readings of one orientation: arrays of
+ * 3 * count values, x, y, z per reading (e.g. double[count][3]); reading i's
+ * results go to [3i .. 3i+2] of the outputs. The orientation is checked once
+ * and every reading is computed. The status is, by precedence:
+ *   PROBECAL_INVALID_ARGUMENT     a null array (count > 0), count < 0, a bad
+ *                                 calibration struct: nothing written;
+ *   PROBECAL_BAD_ORIENTATION      nothing written;
+ *   PROBECAL_NON_FINITE           some result is not finite; *first_invalid
+ *                                 is the lowest such index (those readings'
+ *                                 outputs are unspecified, the others' valid);
+ *   PROBECAL_UNDEFINED_DIRECTION  (surface points) all finite, but some
+ *                                 |A deflection| < min_deflection;
+ *                                 *first_invalid is the first of them; their
+ *                                 surface outputs are NaN and defined[i] = 0;
+ *   PROBECAL_OK                   *first_invalid = -1.
+ * first_invalid, defined and (surface points) tip_in_machine may be NULL.
+ * probecal_tip_centres may write in place (tip_in_machine equal to an input);
+ * the surface outputs must not overlap the inputs. Each reading's results
+ * are bit for bit those of the per-reading functions above. */
+int probecal_tip_centres(const probecal_calibration* calibration,
+                         const double* scale_in_machine,
+                         const double* deflection_in_probe, int count,
+                         int orientation, double* tip_in_machine,
+                         int* first_invalid);
+int probecal_tip_centres_f(const probecal_calibration_f* calibration,
+                           const float* scale_in_machine,
+                           const float* deflection_in_probe, int count,
+                           int orientation, float* tip_in_machine,
+                           int* first_invalid);
+int probecal_surface_points(const probecal_calibration* calibration,
+                            const double* scale_in_machine,
+                            const double* deflection_in_probe, int count,
+                            int orientation, double min_deflection,
+                            double* surface_in_machine, double* tip_in_machine,
+                            unsigned char* defined, int* first_invalid);
+int probecal_surface_points_f(const probecal_calibration_f* calibration,
+                              const float* scale_in_machine,
+                              const float* deflection_in_probe, int count,
+                              int orientation, float min_deflection,
+                              float* surface_in_machine, float* tip_in_machine,
+                              unsigned char* defined, int* first_invalid);
 
 /* A static string describing a status value. */
 const char* probecal_status_string(int status);

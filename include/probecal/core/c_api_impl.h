@@ -18,12 +18,12 @@ namespace c_api_internal {
 static_assert(PROBECAL_C_MAX_ORIENTATIONS == kDefaultMaxOrientations,
               "C and C++ orientation capacities agree");
 
+// The calibration's matrix (converted from row-major) and the orientation's
+// offset, after checking the struct and the orientation.
 template <typename T, typename Calibration>
-inline int TipAndDeflection(const Calibration* calibration, const T* scale,
-                            const T* deflection, int orientation,
-                            Vector3<T>* tip,
-                            Vector3<T>* deflection_in_machine) {
-  if (calibration == nullptr || scale == nullptr || deflection == nullptr) {
+inline int Unpack(const Calibration* calibration, int orientation,
+                  Matrix3<T>* machine_from_probe, Vector3<T>* offset) {
+  if (calibration == nullptr) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
   if (calibration->num_orientations < 1 ||
@@ -33,32 +33,64 @@ inline int TipAndDeflection(const Calibration* calibration, const T* scale,
   if (orientation < 0 || orientation >= calibration->num_orientations) {
     return static_cast<int>(CoreStatus::kBadOrientation);
   }
-  const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>
-      machine_from_probe(calibration->machine_from_probe);
-  const Eigen::Map<const Vector3<T>> scale_in_machine(scale);
-  const Eigen::Map<const Vector3<T>> deflection_in_probe(deflection);
-  *deflection_in_machine = machine_from_probe * deflection_in_probe;
-  *tip =
-      TipInMachine(machine_from_probe, scale_in_machine, deflection_in_probe);
-  if (orientation > 0) {
-    *tip += Eigen::Map<const Vector3<T>>(
-        calibration->offset_in_machine[orientation]);
-  }
-  return AllFinite(*tip) ? static_cast<int>(CoreStatus::kOk)
-                         : static_cast<int>(CoreStatus::kNonFinite);
+  *machine_from_probe =
+      Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(
+          calibration->machine_from_probe);
+  *offset =
+      Eigen::Map<const Vector3<T>>(calibration->offset_in_machine[orientation]);
+  return static_cast<int>(CoreStatus::kOk);
 }
 
+template <typename T, typename Calibration>
+inline int TipCentres(const Calibration* calibration, const T* scale,
+                      const T* deflection, int count, int orientation,
+                      T* tip_out, int* first_invalid) {
+  if (first_invalid != nullptr) *first_invalid = -1;
+  Matrix3<T> a;
+  Vector3<T> offset;
+  const int status = Unpack(calibration, orientation, &a, &offset);
+  if (status != 0) return status;
+  BatchReport report;
+  const CoreStatus result =
+      TipCentresInMachine<T>(a, orientation > 0 ? &offset : nullptr, scale,
+                             deflection, count, tip_out, &report);
+  if (first_invalid != nullptr) *first_invalid = report.first_non_finite;
+  return static_cast<int>(result);
+}
+
+template <typename T, typename Calibration>
+inline int SurfacePoints(const Calibration* calibration, const T* scale,
+                         const T* deflection, int count, int orientation,
+                         T min_deflection, T* surface_out, T* tip_out,
+                         unsigned char* defined, int* first_invalid) {
+  if (first_invalid != nullptr) *first_invalid = -1;
+  Matrix3<T> a;
+  Vector3<T> offset;
+  const int status = Unpack(calibration, orientation, &a, &offset);
+  if (status != 0) return status;
+  BatchReport report;
+  const CoreStatus result = SurfacePointsInMachine<T>(
+      a, orientation > 0 ? &offset : nullptr, T(calibration->tip_radius), scale,
+      deflection, count, min_deflection, surface_out, tip_out, defined,
+      &report);
+  if (first_invalid != nullptr) {
+    *first_invalid = result == CoreStatus::kNonFinite ? report.first_non_finite
+                                                      : report.first_undefined;
+  }
+  return static_cast<int>(result);
+}
+
+// The per-reading functions: a batch of one into locals, written out only
+// when valid (the surface point also when the direction is undefined: then
+// the tip alone).
 template <typename T, typename Calibration>
 inline int TipCentre(const Calibration* calibration, const T* scale,
                      const T* deflection, int orientation, T* tip_out) {
   if (tip_out == nullptr) return static_cast<int>(CoreStatus::kInvalidArgument);
-  Vector3<T> tip, deflection_in_machine;
-  const int status =
-      TipAndDeflection(calibration, scale, deflection, orientation, &tip,
-                       &deflection_in_machine);
-  if (status != 0) return status;
-  Eigen::Map<Vector3<T>> out(tip_out);
-  out = tip;
+  Vector3<T> tip;
+  const int status = TipCentres(calibration, scale, deflection, 1, orientation,
+                                tip.data(), nullptr);
+  if (status == 0) Eigen::Map<Vector3<T>>{tip_out} = tip;
   return status;
 }
 
@@ -69,30 +101,25 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
   if (surface_out == nullptr) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
-  Vector3<T> tip, deflection_in_machine;
-  const int status =
-      TipAndDeflection(calibration, scale, deflection, orientation, &tip,
-                       &deflection_in_machine);
-  if (status != 0) return status;
-  if (tip_out != nullptr) {
-    Eigen::Map<Vector3<T>> out(tip_out);
-    out = tip;
-  }
-  Vector3<T> surface;
-  const CoreStatus surface_status =
-      SurfaceFromTip(tip, deflection_in_machine, T(calibration->tip_radius),
-                     min_deflection, &surface);
-  if (surface_status == CoreStatus::kOk) {
-    Eigen::Map<Vector3<T>> out(surface_out);
-    out = surface;
-  }
-  return static_cast<int>(surface_status);
+  Vector3<T> surface, tip;
+  const int status = SurfacePoints(calibration, scale, deflection, 1,
+                                   orientation, min_deflection, surface.data(),
+                                   tip.data(), nullptr, nullptr);
+  const bool tip_valid =
+      status == 0 ||
+      status == static_cast<int>(CoreStatus::kUndefinedDirection);
+  if (tip_valid && tip_out != nullptr) Eigen::Map<Vector3<T>>{tip_out} = tip;
+  if (status == 0) Eigen::Map<Vector3<T>>{surface_out} = surface;
+  return status;
 }
 
 }  // namespace c_api_internal
 }  // namespace core
 }  // namespace probecal
 
+// The one definition of each C function: this header is made to be included
+// in exactly one translation unit (see the top).
+// NOLINTBEGIN(misc-definitions-in-headers)
 extern "C" {
 
 int probecal_tip_centre(const probecal_calibration* calibration,
@@ -134,6 +161,50 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
       min_deflection, surface_in_machine, tip_in_machine);
 }
 
+int probecal_tip_centres(const probecal_calibration* calibration,
+                         const double* scale_in_machine,
+                         const double* deflection_in_probe, int count,
+                         int orientation, double* tip_in_machine,
+                         int* first_invalid) {
+  return probecal::core::c_api_internal::TipCentres(
+      calibration, scale_in_machine, deflection_in_probe, count, orientation,
+      tip_in_machine, first_invalid);
+}
+
+int probecal_tip_centres_f(const probecal_calibration_f* calibration,
+                           const float* scale_in_machine,
+                           const float* deflection_in_probe, int count,
+                           int orientation, float* tip_in_machine,
+                           int* first_invalid) {
+  return probecal::core::c_api_internal::TipCentres(
+      calibration, scale_in_machine, deflection_in_probe, count, orientation,
+      tip_in_machine, first_invalid);
+}
+
+int probecal_surface_points(const probecal_calibration* calibration,
+                            const double* scale_in_machine,
+                            const double* deflection_in_probe, int count,
+                            int orientation, double min_deflection,
+                            double* surface_in_machine, double* tip_in_machine,
+                            unsigned char* defined, int* first_invalid) {
+  return probecal::core::c_api_internal::SurfacePoints(
+      calibration, scale_in_machine, deflection_in_probe, count, orientation,
+      min_deflection, surface_in_machine, tip_in_machine, defined,
+      first_invalid);
+}
+
+int probecal_surface_points_f(const probecal_calibration_f* calibration,
+                              const float* scale_in_machine,
+                              const float* deflection_in_probe, int count,
+                              int orientation, float min_deflection,
+                              float* surface_in_machine, float* tip_in_machine,
+                              unsigned char* defined, int* first_invalid) {
+  return probecal::core::c_api_internal::SurfacePoints(
+      calibration, scale_in_machine, deflection_in_probe, count, orientation,
+      min_deflection, surface_in_machine, tip_in_machine, defined,
+      first_invalid);
+}
+
 const char* probecal_status_string(int status) {
   if (status < 0 ||
       status > static_cast<int>(probecal::core::CoreStatus::kInvalidArgument)) {
@@ -144,5 +215,6 @@ const char* probecal_status_string(int status) {
 }
 
 }  // extern "C"
+// NOLINTEND(misc-definitions-in-headers)
 
 #endif  // PROBECAL_CORE_C_API_IMPL_H_

@@ -34,10 +34,11 @@ namespace probecal {
 // --- Limits ------------------------------------------------------------------
 
 // The default cap on the points (data rows) a file may hold. Reading takes 56
-// bytes a point (Dataset) and `probecal calibrate` about 450 (Jacobian,
-// residuals, per-point statistics): 5,000,000 points is about 2.3 GB, within
-// a CMM workstation's memory, and 5 times the largest scan the performance
-// targets name (10^6 points; a sphere calibration scan is 10^3 to 10^5). A
+// bytes a point (Dataset) and `probecal calibrate` about 200 in all (the
+// Jacobian, residuals, per-point statistics; docs/performance.md): 5,000,000
+// points is about 1 GB, within a CMM workstation's memory, and 5 times the
+// largest scan the performance targets name (10^6 points; a sphere
+// calibration scan is 10^3 to 10^5). A
 // bigger file is far more likely a mistake (a whole part program's log) than
 // a calibration; whoever means it raises the limit.
 inline constexpr std::size_t kDefaultMaxPoints = 5'000'000;
