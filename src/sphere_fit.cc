@@ -236,7 +236,7 @@ template <int kDim>
 struct Linearization {
   Eigen::Matrix<double, kDim, kDim> jtj;
   Eigen::Matrix<double, kDim, 1> jtr;
-  double cost;  // sum r_i^2
+  double cost = 0.0;  // sum r_i^2
 };
 
 // The parameters: (c', rho) free (kDim = 4) or c' with rho fixed (kDim = 3).

@@ -131,7 +131,7 @@ int RunApply(const ApplyOptions& o) {
     const double* p = data.deflection_in_probe[begin].data();
     double* tip = applied.tip_in_machine[begin].data();
     core::BatchReport report;
-    core::CoreStatus result;
+    core::CoreStatus result = core::CoreStatus::kOk;
     if (o.surface) {
       result = core_calibration->SurfacePoints(
           s, p, count, k, o.min_deflection,

@@ -48,8 +48,9 @@ void ModelFromSearch(core::ModelType model, const double* start,
 }  // namespace
 
 double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
-                          const Eigen::Matrix3d& a, double sphere_radius,
-                          FrameSolution* solution) {
+                          const Eigen::Matrix3d& machine_from_probe,
+                          double sphere_radius, FrameSolution* solution) {
+  const Eigen::Matrix3d& a = machine_from_probe;
   FrameFitter fitter(dataset, num_orientations);
   return fitter.Fit(a, sphere_radius, /*warm_start=*/false, solution);
 }
@@ -71,8 +72,10 @@ FrameFitter::FrameFitter(const Dataset& dataset, int num_orientations)
   step_.resize(m);
 }
 
-double FrameFitter::Fit(const Eigen::Matrix3d& a, double sphere_radius,
-                        bool warm_start, FrameSolution* solution) {
+double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
+                        double sphere_radius, bool warm_start,
+                        FrameSolution* solution) {
+  const Eigen::Matrix3d& a = machine_from_probe;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const Dataset& dataset = dataset_;
   const int num_orientations = num_orientations_;
@@ -117,11 +120,12 @@ double FrameFitter::Fit(const Eigen::Matrix3d& a, double sphere_radius,
           const Eigen::Vector3d u = d / dist;
           const double e = dist - rho;
           // J row: [-u^T at 3k, -1 at m-1]; normal += J^T J, rhs -= J^T e.
-          normal.block<3, 3>(3 * k, 3 * k) += u * u.transpose();
-          normal.block<3, 1>(3 * k, m - 1) += u;
-          normal.block<1, 3>(m - 1, 3 * k) += u.transpose();
+          normal.block<3, 3>(3 * Eigen::Index{k}, 3 * Eigen::Index{k}) +=
+              u * u.transpose();
+          normal.block<3, 1>(3 * Eigen::Index{k}, m - 1) += u;
+          normal.block<1, 3>(m - 1, 3 * Eigen::Index{k}) += u.transpose();
           normal(m - 1, m - 1) += 1.0;
-          rhs.segment<3>(3 * k) += u * e;
+          rhs.segment<3>(3 * Eigen::Index{k}) += u * e;
           rhs(m - 1) += e;
         }
       }
@@ -130,7 +134,7 @@ double FrameFitter::Fit(const Eigen::Matrix3d& a, double sphere_radius,
       const Eigen::VectorXd& step = step_;
       if (!step.allFinite()) return kInf;
       for (int k = 0; k < num_orientations; ++k) {
-        centers[k] += step.segment<3>(3 * k);
+        centers[k] += step.segment<3>(3 * Eigen::Index{k});
       }
       rho += step(m - 1);
       if (step.cwiseAbs().maxCoeff() < kJointStepTolerance) break;

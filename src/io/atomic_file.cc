@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -82,7 +82,7 @@ int FillAndSync(int fd, mode_t mode, std::string_view content, bool stop,
 // Six characters for a temporary's name, different per call and process.
 std::string RandomSuffix() {
   static std::atomic<std::uint64_t> counter{0};
-  struct timespec now;
+  struct timespec now {};
   ::clock_gettime(CLOCK_REALTIME, &now);
   std::uint64_t x = (static_cast<std::uint64_t>(now.tv_sec) << 30) ^
                     static_cast<std::uint64_t>(now.tv_nsec) ^
@@ -214,7 +214,7 @@ Status WriteFileAtomically(const std::string& path, std::string_view content) {
   // A replaced file keeps its mode, a new one gets the usual 0644 so that
   // other tools (and users) can read the data (mkstemp and the unnamed file
   // start at 0600).
-  struct stat target_stat;
+  struct stat target_stat {};
   const mode_t mode = ::stat(path.c_str(), &target_stat) == 0
                           ? (target_stat.st_mode & 07777)
                           : static_cast<mode_t>(0644);
@@ -233,7 +233,7 @@ Status ReadFile(const std::string& path, std::string* content) {
   }
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status::IoError(ErrnoMessage("cannot open", path, errno));
-  struct stat st;
+  struct stat st {};
   if (::fstat(fd, &st) != 0) {
     const int error = errno;
     ::close(fd);

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -117,6 +118,9 @@ constexpr double kConsistencyTolerance = 1e-9;
 // Builds the document through nlohmann's SAX interface: no exceptions, the
 // byte position of a syntax error, and a key given twice caught (nlohmann's
 // own DOM parser silently keeps the last one).
+// json's allocations may throw std::bad_alloc; ParseCalibrationJson's try
+// block turns it into a Status.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 class StrictDomBuilder {
  public:
   using number_integer_t = json::number_integer_t;
@@ -133,7 +137,9 @@ class StrictDomBuilder {
     return Value(json(v));
   }
   bool string(string_t& v) { return Value(json(std::move(v))); }
-  bool binary(binary_t& /*v*/) { return false; }  // Not in JSON text.
+  // Not in JSON text. A member: nlohmann's SAX interface calls it so.
+  // NOLINTNEXTLINE(readability-convert-member-functions-to-static)
+  bool binary(binary_t& /*v*/) { return false; }
   bool start_object(std::size_t /*size*/) { return Open(json::object()); }
   bool start_array(std::size_t /*size*/) { return Open(json::array()); }
   bool end_object() { return Close(); }
@@ -355,7 +361,7 @@ class Reader {
     if (!v.is_number_integer()) {
       return Fail(path, "expected an integer, got " + Describe(v));
     }
-    bool in_range;
+    bool in_range = false;
     if (v.is_number_unsigned()) {
       const std::uint64_t u = v.get<std::uint64_t>();
       in_range = u <= static_cast<std::uint64_t>(kMax) &&
@@ -481,11 +487,14 @@ std::string MatrixText(const Eigen::Matrix3d& m) {
 template <typename Enum, std::size_t N>
 bool ParseName(const std::string& name, const Enum (&values)[N],
                const char* (*name_of)(Enum), Enum* out, std::string* expected) {
+  const Enum* found =
+      std::find_if(std::begin(values), std::end(values),
+                   [&](Enum value) { return name == name_of(value); });
+  if (found != std::end(values)) {
+    *out = *found;
+    return true;
+  }
   for (const Enum value : values) {
-    if (name == name_of(value)) {
-      *out = value;
-      return true;
-    }
     *expected += (expected->empty() ? "" : ", ") + std::string(name_of(value));
   }
   return false;

@@ -232,7 +232,7 @@ Status Parser::CheckLine() {
   const char* const end = p + line_.size();
   if (end - p < 8) return CheckBytes(p, end);
   auto check_word = [this](const char* at) {
-    std::uint64_t word;
+    std::uint64_t word = 0;
     std::memcpy(&word, at, sizeof(word));
     return HasControlByte(word) ? CheckBytes(at, at + 8) : Status::Ok();
   };
@@ -285,7 +285,8 @@ Status Parser::ParseHeader() {
       return Error(where, "empty column name in the header; expected one of " +
                               std::string(kAllColumns));
     }
-    const auto it = std::find(kSlotNames.begin(), kSlotNames.end(), name);
+    const auto* const it =
+        std::find(kSlotNames.begin(), kSlotNames.end(), name);
     const bool known_but_for_case =
         it == kSlotNames.end() &&
         std::any_of(kSlotNames.begin(), kSlotNames.end(),
@@ -486,8 +487,8 @@ Status Parser::ParseRow(Dataset* dataset) {
           std::string_view(field_begin, (comma ? comma : end) - field_begin));
       // An empty field is reported where it would have started.
       if (field.empty()) field = std::string_view(field_begin, 0);
-      double unused_double;
-      int unused_int;
+      double unused_double = 0.0;
+      int unused_int = 0;
       Status status = slot < kNumRequired
                           ? ParseDouble(field, slot, &unused_double)
                           : ParseId(field, slot, &unused_int);
@@ -718,9 +719,13 @@ Status StreamFile(const std::string& path, Parser* parser, Dataset* out) {
   if (fd < 0) return Status::IoError(ErrnoMessage("cannot open", path, errno));
   struct FdCloser {
     int fd;
+    FdCloser(const FdCloser&) = delete;
+    FdCloser& operator=(const FdCloser&) = delete;
+    FdCloser(FdCloser&&) = delete;
+    FdCloser& operator=(FdCloser&&) = delete;
     ~FdCloser() { ::close(fd); }
   } closer{fd};
-  struct stat st;
+  struct stat st {};
   if (::fstat(fd, &st) != 0) {
     return Status::IoError(ErrnoMessage("cannot stat", path, errno));
   }

@@ -110,15 +110,15 @@ enum class RunEnd { kConverged, kRunCap, kBudget, kInfeasible };
 // Storage for one call, allocated once.
 struct Workspace {
   Workspace(int n, int population)
-      : vertices((n + 1) * n),
+      : vertices(static_cast<std::size_t>(n + 1) * n),
         values(n + 1),
         order(n + 1),
         centroid(n),
         reflected(n),
         trial(n),
-        population(population * n),
+        population(static_cast<std::size_t>(population) * n),
         population_values(population),
-        children(population * n),
+        children(static_cast<std::size_t>(population) * n),
         children_values(population) {}
 
   // Nelder-Mead: vertex i is vertices[i * n, (i + 1) * n); order[0..n]
@@ -246,12 +246,12 @@ RunEnd NelderMead(Evaluator& evaluator, Workspace& ws, int n,
 
     // Reflect.
     for (int j = 0; j < n; ++j) xr[j] = c[j] + o.reflection * (c[j] - xw[j]);
-    double fr;
+    double fr = 0.0;
     if (!evaluate(xr, &fr)) break;
     if (fr < f_best) {
       // Expand.
       for (int j = 0; j < n; ++j) xt[j] = c[j] + o.expansion * (xr[j] - c[j]);
-      double fe;
+      double fe = 0.0;
       if (!evaluate(xt, &fe)) {
         accept(xr, fr);  // Known to beat the best vertex.
         break;
@@ -273,7 +273,7 @@ RunEnd NelderMead(Evaluator& evaluator, Workspace& ws, int n,
       xt[j] = outside ? c[j] + o.contraction * (xr[j] - c[j])
                       : c[j] + o.contraction * (xw[j] - c[j]);
     }
-    double fc;
+    double fc = 0.0;
     if (!evaluate(xt, &fc)) break;
     if (outside ? fc <= fr : fc < f_worst) {
       accept(xt, fc);
@@ -284,7 +284,7 @@ RunEnd NelderMead(Evaluator& evaluator, Workspace& ws, int n,
     for (int k = 1; k <= n && !stopped; ++k) {
       double* xk = vertex(order[k]);
       for (int j = 0; j < n; ++j) xt[j] = xb[j] + o.shrink * (xk[j] - xb[j]);
-      double fs;
+      double fs = 0.0;
       if (evaluate(xt, &fs)) {
         std::copy(xt, xt + n, xk);
         fv[order[k]] = fs;

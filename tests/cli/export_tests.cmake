@@ -40,6 +40,9 @@ function(probecal_c_export_test name cal data stride)
   add_test(NAME cli.${name}
     COMMAND ${CMAKE_COMMAND} "-DPROBECAL=$<TARGET_FILE:probecal_cli>"
             "-DC_COMPILER=${CMAKE_C_COMPILER}"
+            # The build's own flags: a sanitizer build's archive needs its
+            # runtime at link time (the asan preset).
+            "-DC_FLAGS=${CMAKE_C_FLAGS} ${CMAKE_EXE_LINKER_FLAGS}"
             "-DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include"
             "-DCORE_C=$<TARGET_FILE:probecal_core_c>"
             "-DC_SOURCE=${export_in}/check_point.c"

@@ -119,7 +119,9 @@ inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
                           BatchReport* report) noexcept {
   // Locals: the compiler can keep them in registers (references would be
   // reloaded after every output store, which might alias them).
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): on purpose
   const Matrix3<T> a = a_in;
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): on purpose
   const Vector3<T> offset = offset_in;
   T finiteness = T(0);
   for (int start = 0; start < count; start += kBlock) {
@@ -150,7 +152,9 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
                               BatchReport* report) noexcept {
   // Locals: the compiler can keep them in registers (references would be
   // reloaded after every output store, which might alias them).
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): on purpose
   const Matrix3<T> a = a_in;
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): on purpose
   const Vector3<T> offset = offset_in;
   const T tip_radius = tip_radius_in;
   const T min_deflection = min_deflection_in;
@@ -287,8 +291,8 @@ struct ProbeCalibration {
   static constexpr int kCapacity = kMaxOrientations;
 
   StoredMatrix3<T> machine_from_probe;
-  T tip_radius;
-  int num_orientations;  // 1 .. kMaxOrientations
+  T tip_radius = T(0);
+  int num_orientations = 1;  // 1 .. kMaxOrientations
   StoredVector3<T> offset_in_machine[kMaxOrientations];  // [0] unused (zero)
 
   // Identity matrix, zero radius, one orientation, zero offsets.

@@ -4,7 +4,8 @@
 #
 #   cmake -DPROBECAL=exe -DC_COMPILER=cc -DINCLUDE_DIR=dir -DCORE_C=lib.a
 #         -DC_SOURCE=check_point.c -DCAL=cal.json -DDATA=readings.csv
-#         -DWORK=dir [-DSTRIDE=n] [-DMIN_DEFLECTION=mm] -P check_c_export.cmake
+#         -DWORK=dir [-DSTRIDE=n] [-DMIN_DEFLECTION=mm] ["-DC_FLAGS=flags"]
+#         -P check_c_export.cmake
 #
 # Every STRIDE-th row of DATA is checked (default every row).
 cmake_minimum_required(VERSION 3.22)  # List commands keep empty elements.
@@ -14,6 +15,7 @@ endif()
 if(NOT DEFINED MIN_DEFLECTION)
   set(MIN_DEFLECTION 0.001)
 endif()
+separate_arguments(c_flags UNIX_COMMAND "${C_FLAGS}")
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
@@ -29,7 +31,7 @@ endfunction()
 run("${PROBECAL}" export "${CAL}" --format c-header -o "${WORK}/probe_cal.h")
 run("${PROBECAL}" apply "${CAL}" "${DATA}" -o "${WORK}/applied.csv" --surface
     --min-deflection ${MIN_DEFLECTION})
-run("${C_COMPILER}" -std=c99 -Wall -Wextra -pedantic -Werror
+run("${C_COMPILER}" -std=c99 -Wall -Wextra -pedantic -Werror ${c_flags}
     "-I${INCLUDE_DIR}" "-I${WORK}" "${C_SOURCE}" "${CORE_C}" -lstdc++ -lm
     -o "${WORK}/check_point")
 
