@@ -539,6 +539,11 @@ bool CalibrationOptions::IsValid(std::string* error) const {
       !(parameter_tolerance >= 0.0)) {
     return fail("tolerances must be non-negative");
   }
+  // Ceres' max_trust_region_radius is 1e16.
+  if (!(initial_trust_region_radius > 0.0 &&
+        initial_trust_region_radius <= 1e16)) {
+    return fail("initial trust region radius must be in (0, 1e16]");
+  }
   if (num_threads < 1) return fail("num_threads must be >= 1");
   if (solver == SolverType::kSimplexGa && loss != LossType::kNone) {
     return fail("a robust loss is available with the ceres solver only");
@@ -812,6 +817,8 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     solver_options.function_tolerance = options.function_tolerance;
     solver_options.gradient_tolerance = options.gradient_tolerance;
     solver_options.parameter_tolerance = options.parameter_tolerance;
+    solver_options.initial_trust_region_radius =
+        options.initial_trust_region_radius;
     solver_options.num_threads = options.num_threads;
     solver_options.logging_type = ceres::SILENT;
     ceres::Solver::Summary ceres_summary;

@@ -360,6 +360,11 @@ TEST(CalibrateBadInput, BadOptions) {
   options = Options();
   options.loss_scale = 0.0;
   ExpectInvalid(GoodData(), options, "loss scale");
+  for (double radius : {0.0, -1.0, 1e17, std::nan("")}) {
+    options = Options();
+    options.initial_trust_region_radius = radius;
+    ExpectInvalid(GoodData(), options, "initial trust region radius");
+  }
 }
 
 }  // namespace

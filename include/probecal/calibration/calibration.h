@@ -90,6 +90,18 @@ struct CalibrationOptions {
   double function_tolerance = 1e-20;
   double gradient_tolerance = 1e-40;
   double parameter_tolerance = 1e-15;
+  // Levenberg-Marquardt's first trust region (Ceres'
+  // initial_trust_region_radius): its damping is 1/radius of the
+  // column-scaled J^T J's unit diagonal. The start values are already close
+  // (closed form, src/calibration/initial_guess.h), so the first steps should
+  // be Gauss-Newton in every direction the data see: 1e8 damps only scaled
+  // singular values below 1e-4, below what any usable scan plan gives (10-1000
+  // condition, see rank_tolerance). Ceres' default 1e4 assumes a poor start
+  // and spends its first iterations growing the region. Measured on 5 seeds
+  // at 1,000 to 100,000 points and 8 seeds of the paper's 384: 2 iterations
+  // instead of 4 to 9 at large N, 35 instead of 54 for paper5, the same
+  // optimum (docs/performance.md). The stopping rules above are unchanged.
+  double initial_trust_region_radius = 1e8;
   // Threads Ceres may use for residual evaluation.
   int num_threads = 1;
   // A quantity is undetermined when its standard deviation, as its effect on
