@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 namespace probecal {
 namespace {
@@ -452,6 +453,157 @@ Status FitFixed(const char* caller, const Eigen::Vector3d* points,
                    radius, fit);
 }
 
+// The sums of RefineSphere's normal equations at one iterate (J_i =
+// [-u_i^T, -1], u_i the unit vector, r_i the residual):
+//   J^T J = [sum u u^T, sum u; sum u^T, n],  -J^T r = [sum r u, sum r].
+// T: double, or Eigen::Array4d for four points at a time (then Reduce adds
+// the lanes).
+template <typename T>
+T ZeroOf() {
+  if constexpr (std::is_same_v<T, double>) {
+    return 0.0;
+  } else {
+    return T::Zero();
+  }
+}
+
+template <typename T>
+struct WarmSumsOf {
+  T uxx = ZeroOf<T>(), uxy = ZeroOf<T>(), uxz = ZeroOf<T>(), uyy = ZeroOf<T>(),
+    uyz = ZeroOf<T>(), uzz = ZeroOf<T>();
+  T ux = ZeroOf<T>(), uy = ZeroOf<T>(), uz = ZeroOf<T>();
+  T rx = ZeroOf<T>(), ry = ZeroOf<T>(), rz = ZeroOf<T>(), r1 = ZeroOf<T>(),
+    cost = ZeroOf<T>();
+
+  void Add(const T& x, const T& y, const T& z, const T& r) {
+    uxx += x * x;
+    uxy += x * y;
+    uxz += x * z;
+    uyy += y * y;
+    uyz += y * z;
+    uzz += z * z;
+    ux += x;
+    uy += y;
+    uz += z;
+    rx += r * x;
+    ry += r * y;
+    rz += r * z;
+    r1 += r;
+    cost += r * r;
+  }
+};
+using WarmSums = WarmSumsOf<double>;
+
+// Adds the lane sums of `lanes` to `sums`.
+void Reduce(const WarmSumsOf<Eigen::Array4d>& lanes, WarmSums* sums) {
+  sums->uxx += lanes.uxx.sum();
+  sums->uxy += lanes.uxy.sum();
+  sums->uxz += lanes.uxz.sum();
+  sums->uyy += lanes.uyy.sum();
+  sums->uyz += lanes.uyz.sum();
+  sums->uzz += lanes.uzz.sum();
+  sums->ux += lanes.ux.sum();
+  sums->uy += lanes.uy.sum();
+  sums->uz += lanes.uz.sum();
+  sums->rx += lanes.rx.sum();
+  sums->ry += lanes.ry.sum();
+  sums->rz += lanes.rz.sum();
+  sums->r1 += lanes.r1.sum();
+  sums->cost += lanes.cost.sum();
+}
+
+// RefineSphere's iteration for any layout of the points: `accumulate(shift,
+// c, rho, &sums)` takes one pass at the centre shift + c, `scale()` returns
+// the largest |coordinate| (the step tolerance's scale).
+template <typename Accumulate, typename Scale>
+Status RefineSphereFrom(std::size_t count, const SphereFitOptions& options,
+                        const Accumulate& accumulate, const Scale& scale_of,
+                        SphereFit* fit) {
+  constexpr char kCaller[] = "RefineSphere";
+  // A warm start converges in one or two steps; a start that needs more is
+  // not warm, and the caller's cold fit (FitSphere) does better.
+  constexpr int kMaxWarmIterations = 8;
+  Status status = CheckCommon(kCaller, &options, fit);
+  if (!status.ok()) return status;
+  if (count < 4) {
+    return Status::InvalidArgument(std::string(kCaller) +
+                                   ": need at least 4 points, got " +
+                                   std::to_string(count));
+  }
+  if (!fit->center.allFinite() || !std::isfinite(fit->radius) ||
+      !(fit->radius > 0.0)) {
+    return Status::InvalidArgument(
+        std::string(kCaller) + ": the start is not a sphere: centre " +
+        FormatPoint(fit->center) + ", radius " + FormatDouble(fit->radius));
+  }
+  // Gauss-Newton as Minimize's undamped steps, on the unknowns (c', rho)
+  // about shift = the start's centre, with the normal equations accumulated
+  // from their 14 distinct sums (WarmSums), one division a point.
+  // The first pass also takes the coordinate scale of the step tolerance (as
+  // ComputeMoments does for FitSphere); non-finite points show in the sums.
+  const Eigen::Vector3d shift = fit->center;
+  Eigen::Vector4d p(0.0, 0.0, 0.0, fit->radius);
+  double scale = 0.0;
+  double previous_cost = std::numeric_limits<double>::infinity();
+  double previous_step = 0.0;
+  double step_tolerance = 0.0;
+  Eigen::LLT<Eigen::Matrix4d> llt;
+  const double n = static_cast<double>(count);
+  for (int iteration = 1; iteration <= kMaxWarmIterations; ++iteration) {
+    const Eigen::Vector3d c = p.head<3>();
+    const double rho = p(3);
+    WarmSums s;
+    accumulate(shift, c, rho, &s);
+    if (iteration == 1) {
+      scale = scale_of();
+      step_tolerance = options.parameter_tolerance * scale;
+    }
+    // Non-finite points or a point at the centre: not a warm start's case.
+    if (!std::isfinite(s.cost) || !std::isfinite(s.uxx + s.uyy + s.uzz) ||
+        !std::isfinite(scale)) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": non-finite residuals from this start");
+    }
+    // A step that raised the cost (outside the linear regime, where the
+    // comparison is rounding noise; see Minimize): no warm start.
+    const double rho_scale = std::abs(rho) + c.cwiseAbs().maxCoeff();
+    if (s.cost > previous_cost &&
+        previous_step > kLinearRegimeStep * rho_scale) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": a step raised the cost");
+    }
+    Eigen::Matrix4d jtj;
+    jtj << s.uxx, s.uxy, s.uxz, s.ux, s.uxy, s.uyy, s.uyz, s.uy, s.uxz, s.uyz,
+        s.uzz, s.uz, s.ux, s.uy, s.uz, n;
+    llt.compute(jtj);
+    const double rcond = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+    if (!(rcond >= kMinReciprocalCondition)) {
+      return Status::NumericalError(std::string(kCaller) +
+                                    ": singular normal equations");
+    }
+    const Eigen::Vector4d step =
+        llt.solve(Eigen::Vector4d(s.rx, s.ry, s.rz, s.r1));
+    const double step_size = step.cwiseAbs().maxCoeff();
+    const double rounding_floor =
+        kRoundingFloorFactor * kEpsilon * rho_scale / std::sqrt(rcond);
+    p += step;
+    if (step_size <= std::max(step_tolerance, rounding_floor)) {
+      if (!p.allFinite() || !(p(3) > 0.0)) break;
+      fit->center = shift + p.head<3>();
+      fit->radius = p(3);
+      fit->rms = -1.0;
+      fit->max_abs_residual = -1.0;
+      fit->iterations = iteration;
+      fit->converged = true;
+      return Status::Ok();
+    }
+    previous_cost = s.cost;
+    previous_step = step_size;
+  }
+  return Status::NumericalError(std::string(kCaller) +
+                                ": no convergence from this start");
+}
+
 }  // namespace
 
 bool SphereFitOptions::IsValid(std::string* error) const {
@@ -534,112 +686,73 @@ Status FitSphere(const std::vector<Eigen::Vector3d>& points,
 
 Status RefineSphere(const Eigen::Vector3d* points, std::size_t count,
                     const SphereFitOptions& options, SphereFit* fit) {
-  constexpr char kCaller[] = "RefineSphere";
-  // A warm start converges in one or two steps; a start that needs more is
-  // not warm, and the caller's cold fit (FitSphere) does better.
-  constexpr int kMaxWarmIterations = 8;
-  Status status = CheckCommon(kCaller, &options, fit);
-  if (!status.ok()) return status;
-  if (points == nullptr || count < 4) {
-    return Status::InvalidArgument(std::string(kCaller) +
-                                   ": need at least 4 points, got " +
-                                   std::to_string(points ? count : 0));
-  }
-  if (!fit->center.allFinite() || !std::isfinite(fit->radius) ||
-      !(fit->radius > 0.0)) {
-    return Status::InvalidArgument(
-        std::string(kCaller) + ": the start is not a sphere: centre " +
-        FormatPoint(fit->center) + ", radius " + FormatDouble(fit->radius));
-  }
-  // Gauss-Newton as Minimize's undamped steps, on the unknowns (c', rho)
-  // about shift = the start's centre, with the normal equations accumulated
-  // from their 14 distinct sums (J_i = [-u_i^T, -1], u_i the unit vector):
-  //   J^T J = [sum u u^T, sum u; sum u^T, n],  -J^T r = [sum r u, sum r],
-  // one division a point.
-  // The first pass also checks finiteness and takes the coordinate scale of
-  // the step tolerance (as ComputeMoments does for FitSphere).
-  const Eigen::Vector3d shift = fit->center;
-  Eigen::Vector4d p(0.0, 0.0, 0.0, fit->radius);
-  double scale = 0.0;
-  double previous_cost = std::numeric_limits<double>::infinity();
-  double previous_step = 0.0;
-  double step_tolerance = 0.0;
-  Eigen::LLT<Eigen::Matrix4d> llt;
-  const double n = static_cast<double>(count);
-  for (int iteration = 1; iteration <= kMaxWarmIterations; ++iteration) {
-    const Eigen::Vector3d c = p.head<3>();
-    const double rho = p(3);
-    double uxx = 0, uxy = 0, uxz = 0, uyy = 0, uyz = 0, uzz = 0;
-    double ux = 0, uy = 0, uz = 0, rx = 0, ry = 0, rz = 0, r1 = 0, cost = 0;
+  if (points == nullptr) count = 0;  // refused below with the count
+  auto accumulate = [points, count](const Eigen::Vector3d& shift,
+                                    const Eigen::Vector3d& c, double rho,
+                                    WarmSums* sums) {
+    WarmSums s;
     for (std::size_t i = 0; i < count; ++i) {
       const Eigen::Vector3d d = (points[i] - shift) - c;
       const double length = d.norm();
       const double inverse = 1.0 / length;
-      const double x = d(0) * inverse, y = d(1) * inverse, z = d(2) * inverse;
-      const double r = length - rho;
-      uxx += x * x;
-      uxy += x * y;
-      uxz += x * z;
-      uyy += y * y;
-      uyz += y * z;
-      uzz += z * z;
-      ux += x;
-      uy += y;
-      uz += z;
-      rx += r * x;
-      ry += r * y;
-      rz += r * z;
-      r1 += r;
-      cost += r * r;
+      s.Add(d(0) * inverse, d(1) * inverse, d(2) * inverse, length - rho);
     }
-    if (iteration == 1) {
-      for (std::size_t i = 0; i < count; ++i) {
-        scale = std::max(scale, points[i].cwiseAbs().maxCoeff());
-      }
-      step_tolerance = options.parameter_tolerance * scale;
+    *sums = s;
+  };
+  auto scale = [points, count]() {
+    double scale = 0.0;
+    for (std::size_t i = 0; i < count; ++i) {
+      scale = std::max(scale, points[i].cwiseAbs().maxCoeff());
     }
-    // Non-finite points or a point at the centre: not a warm start's case.
-    if (!std::isfinite(cost) || !std::isfinite(uxx + uyy + uzz) ||
-        !std::isfinite(scale)) {
-      return Status::NumericalError(std::string(kCaller) +
-                                    ": non-finite residuals from this start");
+    return scale;
+  };
+  return RefineSphereFrom(count, options, accumulate, scale, fit);
+}
+
+Status RefineSphere(const double* x, const double* y, const double* z,
+                    std::size_t count, const SphereFitOptions& options,
+                    SphereFit* fit) {
+  if (x == nullptr || y == nullptr || z == nullptr) count = 0;
+  // Four points a step in Eigen's fixed-size packets (two SSE2 registers):
+  // the square roots, divisions and sums vectorise; the tail goes to lane 0.
+  using Lanes = Eigen::Array4d;
+  using ConstLanes = Eigen::Map<const Lanes>;
+  const std::size_t blocked = count - count % 4;
+  auto accumulate = [=](const Eigen::Vector3d& shift, const Eigen::Vector3d& c,
+                        double rho, WarmSums* sums) {
+    WarmSumsOf<Lanes> lanes;
+    for (std::size_t i = 0; i < blocked; i += 4) {
+      const Lanes dx = (ConstLanes(x + i) - shift(0)) - c(0);
+      const Lanes dy = (ConstLanes(y + i) - shift(1)) - c(1);
+      const Lanes dz = (ConstLanes(z + i) - shift(2)) - c(2);
+      const Lanes length = (dx * dx + dy * dy + dz * dz).sqrt();
+      const Lanes inverse = length.inverse();
+      lanes.Add(dx * inverse, dy * inverse, dz * inverse, length - rho);
     }
-    // A step that raised the cost (outside the linear regime, where the
-    // comparison is rounding noise; see Minimize): no warm start.
-    const double rho_scale = std::abs(rho) + c.cwiseAbs().maxCoeff();
-    if (cost > previous_cost && previous_step > kLinearRegimeStep * rho_scale) {
-      return Status::NumericalError(std::string(kCaller) +
-                                    ": a step raised the cost");
+    WarmSums s;
+    for (std::size_t i = blocked; i < count; ++i) {
+      const Eigen::Vector3d d = (Eigen::Vector3d(x[i], y[i], z[i]) - shift) - c;
+      const double length = d.norm();
+      const double inverse = 1.0 / length;
+      s.Add(d(0) * inverse, d(1) * inverse, d(2) * inverse, length - rho);
     }
-    Eigen::Matrix4d jtj;
-    jtj << uxx, uxy, uxz, ux, uxy, uyy, uyz, uy, uxz, uyz, uzz, uz, ux, uy, uz,
-        n;
-    llt.compute(jtj);
-    const double rcond = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
-    if (!(rcond >= kMinReciprocalCondition)) {
-      return Status::NumericalError(std::string(kCaller) +
-                                    ": singular normal equations");
+    Reduce(lanes, &s);
+    *sums = s;
+  };
+  auto scale = [=]() {
+    Lanes m = Lanes::Zero();
+    for (std::size_t i = 0; i < blocked; i += 4) {
+      m = m.max(ConstLanes(x + i).abs())
+              .max(ConstLanes(y + i).abs())
+              .max(ConstLanes(z + i).abs());
     }
-    const Eigen::Vector4d step = llt.solve(Eigen::Vector4d(rx, ry, rz, r1));
-    const double step_size = step.cwiseAbs().maxCoeff();
-    const double rounding_floor =
-        kRoundingFloorFactor * kEpsilon * rho_scale / std::sqrt(rcond);
-    p += step;
-    if (step_size <= std::max(step_tolerance, rounding_floor)) {
-      if (!p.allFinite() || !(p(3) > 0.0)) break;
-      fit->center = shift + p.head<3>();
-      fit->radius = p(3);
-      fit->rms = -1.0;
-      fit->max_abs_residual = -1.0;
-      fit->iterations = iteration;
-      fit->converged = true;
-      return Status::Ok();
+    double scale = m.maxCoeff();
+    for (std::size_t i = blocked; i < count; ++i) {
+      scale = std::max({scale, std::abs(x[i]), std::abs(y[i]), std::abs(z[i])});
     }
-    previous_cost = cost;
-    previous_step = step_size;
-  }
-  return Status::NumericalError(std::string(kCaller) +
-                                ": no convergence from this start");
+    return scale;
+  };
+  return RefineSphereFrom(count, options, accumulate, scale, fit);
 }
 
 Status FitSphereFixedRadius(const Eigen::Vector3d* points, std::size_t count,

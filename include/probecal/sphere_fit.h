@@ -128,6 +128,14 @@ Status FitSphere(const std::vector<Eigen::Vector3d>& points,
 Status RefineSphere(const Eigen::Vector3d* points, std::size_t count,
                     const SphereFitOptions& options, SphereFit* fit);
 
+// RefineSphere on coordinate arrays x[i], y[i], z[i] (structure of arrays):
+// the same iteration and tests, its passes four points at a time (vectorised
+// square roots and divisions), so its sums, and the fit, differ from the
+// overload above only by the rounding of the summation order.
+Status RefineSphere(const double* x, const double* y, const double* z,
+                    std::size_t count, const SphereFitOptions& options,
+                    SphereFit* fit);
+
 // The geometric fit of the centre with the radius fixed (> 0, finite),
 // started from the algebraic fit's centre. That start needs >= 4 points, not
 // coplanar: coplanar points (one scanned circle) leave two mirror-image

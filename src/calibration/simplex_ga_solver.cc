@@ -1,6 +1,7 @@
 #include "calibration/simplex_ga_solver.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -56,16 +57,35 @@ double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
 }
 
 FrameFitter::FrameFitter(const Dataset& dataset, int num_orientations)
-    : dataset_(dataset),
-      num_orientations_(num_orientations),
-      points_(num_orientations),
+    : num_orientations_(num_orientations),
+      begin_(num_orientations + 1, 0),
       centers_(num_orientations),
       last_fit_(num_orientations) {
-  std::vector<std::size_t> counts(num_orientations, 0);
-  for (std::size_t i = 0; i < dataset.size(); ++i) {
-    ++counts[dataset.orientation[i]];
+  const std::size_t n = dataset.size();
+  for (std::size_t i = 0; i < n; ++i) ++begin_[dataset.orientation[i] + 1];
+  std::size_t largest = 0;
+  for (int k = 0; k < num_orientations; ++k) {
+    largest = std::max(largest, begin_[k + 1]);
+    begin_[k + 1] += begin_[k];
   }
-  for (int k = 0; k < num_orientations; ++k) points_[k].reserve(counts[k]);
+  for (std::vector<double>* v :
+       {&sx_, &sy_, &sz_, &px_, &py_, &pz_, &x_, &y_, &z_}) {
+    v->resize(n);
+  }
+  // Stable grouping: within an orientation the points keep their order.
+  std::vector<std::size_t> next(begin_.begin(), begin_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = next[dataset.orientation[i]]++;
+    const Eigen::Vector3d& s = dataset.scale_in_machine[i];
+    const Eigen::Vector3d& p = dataset.deflection_in_probe[i];
+    sx_[j] = s(0);
+    sy_[j] = s(1);
+    sz_[j] = s(2);
+    px_[j] = p(0);
+    py_[j] = p(1);
+    pz_[j] = p(2);
+  }
+  cold_points_.reserve(largest);
   const int m = 3 * num_orientations + 1;
   normal_.resize(m, m);
   rhs_.resize(m);
@@ -77,31 +97,47 @@ double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
                         FrameSolution* solution) {
   const Eigen::Matrix3d& a = machine_from_probe;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  const Dataset& dataset = dataset_;
   const int num_orientations = num_orientations_;
-  const std::size_t n = dataset.size();
-  // clear() keeps the capacity reserved: no allocation after the first call.
-  for (std::vector<Eigen::Vector3d>& p : points_) p.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    points_[dataset.orientation[i]].push_back(
-        dataset.scale_in_machine[i] + a * dataset.deflection_in_probe[i]);
+  const std::size_t n = x_.size();
+  {
+    // x = s + A p, each row summed as Eigen's A * p sums it; plain loops on
+    // unaliased arrays, which the compiler vectorises.
+    const double* const px = px_.data();
+    const double* const py = py_.data();
+    const double* const pz = pz_.data();
+    auto row = [&](int r, const double* __restrict s, double* __restrict x) {
+      const double a0 = a(r, 0), a1 = a(r, 1), a2 = a(r, 2);
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = s[i] + ((a0 * px[i] + a1 * py[i]) + a2 * pz[i]);
+      }
+    };
+    row(0, sx_.data(), x_.data());
+    row(1, sy_.data(), y_.data());
+    row(2, sz_.data(), z_.data());
   }
-  const auto& points = points_;
   std::vector<Eigen::Vector3d>& centers = centers_;
   double rho = 0.0;
   SphereFitOptions fit_options;
   for (int k = 0; k < num_orientations; ++k) {
+    const std::size_t b = begin_[k], count = begin_[k + 1] - b;
     SphereFit& fit = last_fit_[k];
-    const bool warm =
-        warm_start && fit.radius > 0.0 &&
-        RefineSphere(points[k].data(), points[k].size(), fit_options, &fit)
-            .ok();
-    if (!warm && !FitSphere(points[k], fit_options, &fit).ok()) {
-      fit = SphereFit();  // no warm start from a failed fit
-      return kInf;
+    const bool warm = warm_start && fit.radius > 0.0 &&
+                      RefineSphere(x_.data() + b, y_.data() + b, z_.data() + b,
+                                   count, fit_options, &fit)
+                          .ok();
+    if (!warm) {
+      // clear() keeps the capacity reserved: no allocation.
+      cold_points_.clear();
+      for (std::size_t i = b; i < b + count; ++i) {
+        cold_points_.emplace_back(x_[i], y_[i], z_[i]);
+      }
+      if (!FitSphere(cold_points_, fit_options, &fit).ok()) {
+        fit = SphereFit();  // no warm start from a failed fit
+        return kInf;
+      }
     }
     centers[k] = fit.center;
-    rho += fit.radius * static_cast<double>(points[k].size());
+    rho += fit.radius * static_cast<double>(count);
   }
   rho /= static_cast<double>(n);
   if (num_orientations > 1) {
@@ -114,8 +150,9 @@ double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
       normal.setZero();
       rhs.setZero();
       for (int k = 0; k < num_orientations; ++k) {
-        for (const Eigen::Vector3d& x : points[k]) {
-          const Eigen::Vector3d d = x - centers[k];
+        for (std::size_t i = begin_[k]; i < begin_[k + 1]; ++i) {
+          const Eigen::Vector3d d =
+              Eigen::Vector3d(x_[i], y_[i], z_[i]) - centers[k];
           const double dist = d.norm();
           const Eigen::Vector3d u = d / dist;
           const double e = dist - rho;
@@ -142,10 +179,13 @@ double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
   }
   long double ssr = 0.0L;
   for (int k = 0; k < num_orientations; ++k) {
-    for (const Eigen::Vector3d& x : points[k]) {
-      const long double dx = static_cast<long double>(x(0)) - centers[k](0);
-      const long double dy = static_cast<long double>(x(1)) - centers[k](1);
-      const long double dz = static_cast<long double>(x(2)) - centers[k](2);
+    // long double (x87 on x86-64): see the header. A double-double pass
+    // (TwoSum, Dekker products) vectorised on SSE2 was measured slower: 88
+    // instructions a point against ~30, 87 ms against 66 ms CPU a solve.
+    for (std::size_t i = begin_[k]; i < begin_[k + 1]; ++i) {
+      const long double dx = static_cast<long double>(x_[i]) - centers[k](0);
+      const long double dy = static_cast<long double>(y_[i]) - centers[k](1);
+      const long double dz = static_cast<long double>(z_[i]) - centers[k](2);
       const long double e = std::sqrt(dx * dx + dy * dy + dz * dz) - rho;
       ssr += e * e;
     }

@@ -10,9 +10,10 @@
 //           (3 variables: the quaternion's norm is no search direction);
 //   linear  the nine entries of A, L = 0.01.
 // The objective is accumulated in long double: near the optimum the frame
-// enters at second order (physics.md P1), the cost at fourth, and double
-// rounding of the sum would hide the last decades from a method that only
-// compares values.
+// enters at second order (physics.md P1), the cost at fourth, and the
+// residuals |x - c| - rho (~1e-15 mm of 30 mm) sit at the rounding of
+// double, which would hide the last decades from a method that only compares
+// values.
 #ifndef PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
 #define PROBECAL_SRC_CALIBRATION_SIMPLEX_GA_SOLVER_H_
 
@@ -39,16 +40,19 @@ double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
                           const Eigen::Matrix3d& machine_from_probe,
                           double sphere_radius, FrameSolution* solution);
 
-// FitSpheresForFrame for many trial frames of one data set: the tip centres'
-// buffers, the joint normal equations and their factorisation are allocated
-// once, and with `warm_start` each orientation's free fit starts from the
-// previous frame's (RefineSphere) rather than from the algebraic fit with
-// its moments and shape checks: two or three Gauss-Newton passes instead of
-// six or seven. Both starts converge to the same minimum to the fit's
-// tolerance (64 epsilon of the coordinates), and the cost is stationary
-// there, so the returned cost differs from the cold one by O(n tolerance^2),
-// some 1e-21 mm^2, far below its own double rounding. A warm fit that fails
-// falls back to the cold one. Without warm_start the result is bit for bit
+// FitSpheresForFrame for many trial frames of one data set. The readings are
+// copied once, grouped by orientation, into one array per coordinate
+// (structure of arrays), so that the tip centres of a trial frame, the
+// sphere fits' passes and the cost vectorise; the buffers, the joint normal
+// equations and their factorisation are allocated once. With `warm_start`
+// each orientation's free fit starts from the previous frame's
+// (RefineSphere) rather than from the algebraic fit with its moments and
+// shape checks: two or three Gauss-Newton passes instead of six or seven.
+// Both starts converge to the same minimum to the fit's tolerance (64
+// epsilon of the coordinates), and the cost is stationary there, so the
+// returned cost differs from the cold one by O(n tolerance^2), some 1e-21
+// mm^2, far below its own double rounding. A warm fit that fails falls back
+// to the cold one. Without warm_start the result is bit for bit
 // FitSpheresForFrame's.
 class FrameFitter {
  public:
@@ -58,9 +62,12 @@ class FrameFitter {
              bool warm_start, FrameSolution* solution);
 
  private:
-  const Dataset& dataset_;
   const int num_orientations_;
-  std::vector<std::vector<Eigen::Vector3d>> points_;  // per orientation
+  // Orientation k holds the points [begin_[k], begin_[k + 1]) of each array.
+  std::vector<std::size_t> begin_;
+  std::vector<double> sx_, sy_, sz_, px_, py_, pz_;  // the readings s, p
+  std::vector<double> x_, y_, z_;  // the trial frame's tip centres s + A p
+  std::vector<Eigen::Vector3d> cold_points_;  // one orientation, for FitSphere
   std::vector<Eigen::Vector3d> centers_;
   std::vector<SphereFit> last_fit_;  // warm starts; radius < 0: none yet
   Eigen::MatrixXd normal_;

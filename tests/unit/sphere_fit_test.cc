@@ -675,6 +675,55 @@ TEST(SphereFitTest, RefineFromAWarmStartReachesTheSameMinimum) {
             StatusCode::kInvalidArgument);
 }
 
+// The coordinate-array overload runs the same iteration four points at a
+// time: only the order of its sums differs, so it agrees with the point
+// overload to the rounding of the step tolerance (the same 1e-11 mm as
+// above), for counts that are and are not multiples of 4, and refuses the
+// same inputs.
+TEST(SphereFitTest, RefineOnCoordinateArraysAgreesWithRefineOnPoints) {
+  constexpr double kSameMinimumTol = 1e-11;  // mm
+  auto rng = Rng(47);
+  const Eigen::Vector3d center(250.0, -120.0, -380.0);
+  for (const int count : {4, 7, 384, 385, 1027}) {
+    const auto points = CapPoints(rng, center, 30.0, Eigen::Vector3d(0, 1, 2),
+                                  kPi / 2, count, 0.002);
+    std::vector<double> x, y, z;
+    for (const Eigen::Vector3d& q : points) {
+      x.push_back(q(0));
+      y.push_back(q(1));
+      z.push_back(q(2));
+    }
+    SphereFit start;
+    start.center = center + Eigen::Vector3d(3e-4, -2e-4, 1e-4);
+    start.radius = 30.0 + 2e-4;
+    SphereFit on_points = start;
+    SphereFit on_arrays = start;
+    const Status a = RefineSphere(points.data(), points.size(),
+                                  SphereFitOptions(), &on_points);
+    const Status b = RefineSphere(x.data(), y.data(), z.data(), x.size(),
+                                  SphereFitOptions(), &on_arrays);
+    ASSERT_EQ(a.ok(), b.ok())
+        << count << ": " << a.message() << " / " << b.message();
+    if (!a.ok()) continue;  // 4 points on a cap: may be singular either way
+    EXPECT_TRUE(on_arrays.converged) << count;
+    EXPECT_LE((on_arrays.center - on_points.center).cwiseAbs().maxCoeff(),
+              kSameMinimumTol)
+        << count;
+    EXPECT_NEAR(on_arrays.radius, on_points.radius, kSameMinimumTol) << count;
+  }
+  SphereFit bad;
+  bad.radius = 10.0;
+  const double coordinate[3] = {1.0, 2.0, 3.0};
+  EXPECT_EQ(RefineSphere(coordinate, coordinate, coordinate, 3,
+                         SphereFitOptions(), &bad)
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      RefineSphere(nullptr, coordinate, coordinate, 8, SphereFitOptions(), &bad)
+          .code(),
+      StatusCode::kInvalidArgument);
+}
+
 TEST(SphereFitTest, SuccessfulFitsDoNotAllocate) {
   auto rng = Rng(9);
   const Eigen::Vector3d center(250.0, 250.0, -250.0);
