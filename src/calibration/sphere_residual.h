@@ -103,9 +103,19 @@ class SphereRadiusResidual {
       // nearly cancel exactly, so only the small remainder carries rounding.
       // The readings stay double: Jet x double products carry one
       // derivative multiply per term where Jet x Jet would carry two.
-      const core::Vector3<T> v = core::TipInMachine(
-          machine_from_probe, shift + scale_[i], deflection_[i]);
-      residuals[i] = sqrt(v.squaredNorm()) - radius;
+      // Written out rather than through Eigen's product (the expression
+      // core::TipInMachine evaluates, in its order): with Jets Eigen
+      // evaluated it in a non-inlined kernel with Jet temporaries.
+      const Eigen::Vector3d& s = scale_[i];
+      const Eigen::Vector3d& p = deflection_[i];
+      T squared_norm = T(0.0);
+      for (int r = 0; r < 3; ++r) {
+        const T v = (shift(r) + s(r)) + (machine_from_probe(r, 0) * p(0) +
+                                         machine_from_probe(r, 1) * p(1) +
+                                         machine_from_probe(r, 2) * p(2));
+        squared_norm += v * v;
+      }
+      residuals[i] = sqrt(squared_norm) - radius;
     }
     return true;
   }
