@@ -46,6 +46,25 @@ void ModelFromSearch(core::ModelType model, const double* start,
   for (int i = 0; i < core::NumParameters(model); ++i) params[i] = v[i];
 }
 
+// x = s + A p, each row summed as Eigen's A * p sums it, for n points in
+// coordinate arrays: one loop for the three rows, so that p is loaded once;
+// unaliased (restrict) arrays, so that the compiler vectorises it.
+void TipCenters(const Eigen::Matrix3d& a, std::size_t n,
+                const double* __restrict sx, const double* __restrict sy,
+                const double* __restrict sz, const double* __restrict px,
+                const double* __restrict py, const double* __restrict pz,
+                double* __restrict x, double* __restrict y,
+                double* __restrict z) {
+  const double a00 = a(0, 0), a01 = a(0, 1), a02 = a(0, 2);
+  const double a10 = a(1, 0), a11 = a(1, 1), a12 = a(1, 2);
+  const double a20 = a(2, 0), a21 = a(2, 1), a22 = a(2, 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = sx[i] + ((a00 * px[i] + a01 * py[i]) + a02 * pz[i]);
+    y[i] = sy[i] + ((a10 * px[i] + a11 * py[i]) + a12 * pz[i]);
+    z[i] = sz[i] + ((a20 * px[i] + a21 * py[i]) + a22 * pz[i]);
+  }
+}
+
 }  // namespace
 
 double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
@@ -99,22 +118,8 @@ double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int num_orientations = num_orientations_;
   const std::size_t n = x_.size();
-  {
-    // x = s + A p, each row summed as Eigen's A * p sums it; plain loops on
-    // unaliased arrays, which the compiler vectorises.
-    const double* const px = px_.data();
-    const double* const py = py_.data();
-    const double* const pz = pz_.data();
-    auto row = [&](int r, const double* __restrict s, double* __restrict x) {
-      const double a0 = a(r, 0), a1 = a(r, 1), a2 = a(r, 2);
-      for (std::size_t i = 0; i < n; ++i) {
-        x[i] = s[i] + ((a0 * px[i] + a1 * py[i]) + a2 * pz[i]);
-      }
-    };
-    row(0, sx_.data(), x_.data());
-    row(1, sy_.data(), y_.data());
-    row(2, sz_.data(), z_.data());
-  }
+  TipCenters(a, n, sx_.data(), sy_.data(), sz_.data(), px_.data(), py_.data(),
+             pz_.data(), x_.data(), y_.data(), z_.data());
   std::vector<Eigen::Vector3d>& centers = centers_;
   double rho = 0.0;
   SphereFitOptions fit_options;

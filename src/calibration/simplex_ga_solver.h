@@ -50,10 +50,12 @@ double FitSpheresForFrame(const Dataset& dataset, int num_orientations,
 // shape checks: two or three Gauss-Newton passes instead of six or seven.
 // Both starts converge to the same minimum to the fit's tolerance (64
 // epsilon of the coordinates), and the cost is stationary there, so the
-// returned cost differs from the cold one by O(n tolerance^2), some 1e-21
-// mm^2, far below its own double rounding. A warm fit that fails falls back
-// to the cold one. Without warm_start the result is bit for bit
-// FitSpheresForFrame's.
+// returned cost differs from the cold one by at most O(n tolerance^2), some
+// 1e-21 mm^2: far below noisy data's costs, though not below the 2.5e-27 of
+// the paper's exact data, where the fits in fact converge far inside their
+// tolerance (paper_experiments_test: the Ceres optimum to 2e-7). A warm fit
+// that fails falls back to the cold one. Without warm_start the result is
+// bit for bit FitSpheresForFrame's.
 class FrameFitter {
  public:
   FrameFitter(const Dataset& dataset, int num_orientations);
