@@ -56,6 +56,18 @@ void Dataset::Add(const Eigen::Vector3d& scale,
   orientation.push_back(orientation_id);
 }
 
+void Dataset::AddPointOf(const Dataset& source, std::size_t i) {
+  Add(source.scale_in_machine[i], source.deflection_in_probe[i],
+      source.group[i], source.orientation[i]);
+}
+
+Dataset Dataset::Select(const std::vector<std::size_t>& indices) const {
+  Dataset out;
+  out.Reserve(indices.size());
+  for (std::size_t i : indices) out.AddPointOf(*this, i);
+  return out;
+}
+
 DatasetSummary Summarize(const Dataset& dataset) {
   DatasetSummary summary;
   const std::size_t n = dataset.size();

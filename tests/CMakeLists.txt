@@ -10,7 +10,9 @@ function(probecal_add_gtest)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;LABELS;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE GTest::gtest_main ${ARG_LIBS})
-  target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tests/ for support/*.h, the helpers several suites share.
+  target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${ARG_NAME} PRIVATE
     PROBECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PROBECAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -36,6 +36,10 @@ struct Dataset {
   void Clear();
   void Add(const Eigen::Vector3d& scale, const Eigen::Vector3d& deflection,
            int group_id = 0, int orientation_id = 0);
+  // Appends point i of `source` (all four fields).
+  void AddPointOf(const Dataset& source, std::size_t i);
+  // The points at `indices`, in that order (repeats allowed).
+  Dataset Select(const std::vector<std::size_t>& indices) const;
 };
 
 // What `probecal inspect` prints: counts and ranges of a dataset.

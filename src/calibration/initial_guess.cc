@@ -65,8 +65,7 @@ Dataset StartSubsample(const Dataset& dataset, int num_orientations) {
   for (std::size_t i = 0; i < n; ++i) {
     const int k = dataset.orientation[i];
     if (threshold[k] == UINT64_MAX || Mix(i) < threshold[k]) {
-      sub.Add(dataset.scale_in_machine[i], dataset.deflection_in_probe[i],
-              dataset.group[i], k);
+      sub.AddPointOf(dataset, i);
       ++kept[k];
     }
   }
@@ -78,8 +77,7 @@ Dataset StartSubsample(const Dataset& dataset, int num_orientations) {
     }
     for (std::size_t i = 0; i < n && kept[k] < count[k]; ++i) {
       if (dataset.orientation[i] == k && !(Mix(i) < threshold[k])) {
-        sub.Add(dataset.scale_in_machine[i], dataset.deflection_in_probe[i],
-                dataset.group[i], k);
+        sub.AddPointOf(dataset, i);
         if (++kept[k] >= kStartValueMinPerOrientation) break;
       }
     }

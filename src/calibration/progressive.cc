@@ -24,16 +24,6 @@ std::vector<std::size_t> BitReversedOrder(std::size_t n) {
   return order;
 }
 
-Dataset Subset(const Dataset& dataset, const std::vector<std::size_t>& idx) {
-  Dataset out;
-  out.Reserve(idx.size());
-  for (std::size_t i : idx) {
-    out.Add(dataset.scale_in_machine[i], dataset.deflection_in_probe[i],
-            dataset.group[i], dataset.orientation[i]);
-  }
-  return out;
-}
-
 }  // namespace
 
 std::vector<std::vector<std::size_t>> ProgressiveStages(
@@ -87,7 +77,7 @@ Status CalibrateProgressive(const Dataset& dataset,
   std::optional<StartKind> first_start;
   for (std::size_t j = 0; j < stages.size(); ++j) {
     const bool final_stage = j + 1 == stages.size();
-    const Dataset subset = final_stage ? Dataset() : Subset(dataset, stages[j]);
+    const Dataset subset = final_stage ? Dataset() : dataset.Select(stages[j]);
     const Dataset& data = final_stage ? dataset : subset;
     if (!final_stage && !ValidateCalibrationInput(data, stage_options).ok()) {
       continue;  // Too few points for the unknowns: nothing to solve yet.

@@ -44,9 +44,13 @@
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/design_study.h"
 #include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
 
 namespace probecal {
 namespace {
+
+using test::AtTruth;
+using test::SimulateOrDie;
 
 constexpr double kClosedFormRelTol = 1e-8;
 // A figure quoted as "about 0.14" or "about 5e-3" is checked to within 10%
@@ -58,22 +62,6 @@ constexpr double kScalingRelTol = 1e-12;
 
 // The paper's noise along the normal: 2 um scale + 2 um probe per axis.
 const double kPaperSigma = std::sqrt(2.0) * 0.002;  // mm
-
-Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan) {
-  Dataset data;
-  const Status status = sim::Simulate(truth, plan, sim::ErrorModel(), &data);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return data;
-}
-
-CalibrationResult AtTruth(const sim::Truth& truth) {
-  CalibrationResult at;
-  at.machine_from_probe = truth.machine_from_probe;
-  at.tip_radius = truth.tip_radius;
-  at.sphere_center = truth.sphere_center;
-  at.offsets = truth.offset_in_machine;
-  return at;
-}
 
 CalibrationResult Bound(const sim::ScanPlan& plan, core::ModelType model,
                         double sigma,

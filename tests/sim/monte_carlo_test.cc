@@ -72,6 +72,7 @@
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/design_study.h"
 #include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
 
 namespace probecal {
 namespace {
@@ -187,14 +188,10 @@ CalibrationResult BoundAtTruth(const Design& design) {
   CalibrationOptions options;
   options.model = design.model;
   options.sphere_radius = design.truth.sphere_radius;
-  CalibrationResult at;
-  at.machine_from_probe = design.truth.machine_from_probe;
-  at.tip_radius = design.truth.tip_radius;
-  at.sphere_center = design.truth.sphere_center;
-  at.offsets = design.truth.offset_in_machine;
   CalibrationResult bound;
   const Status status =
-      CramerRaoBound(NoiseFree(design), options, at, design.Sigma(), &bound);
+      CramerRaoBound(NoiseFree(design), options, test::AtTruth(design.truth),
+                     design.Sigma(), &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
 }

@@ -51,9 +51,13 @@
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/design_study.h"
 #include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
 
 namespace probecal {
 namespace {
+
+using test::AtTruth;
+using test::SimulateOrDie;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kRoundingUlps = 4.0;
@@ -118,14 +122,6 @@ sim::ScanPlan ObservablePlan(std::vector<double> depths = {0.05, 0.3},
   return plan;
 }
 
-Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan,
-                      const sim::ErrorModel& errors) {
-  Dataset data;
-  const Status status = sim::Simulate(truth, plan, errors, &data);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return data;
-}
-
 CalibrationOptions Options(const sim::Truth& truth,
                            core::ModelType model = core::ModelType::kLinear) {
   CalibrationOptions options;
@@ -140,15 +136,6 @@ CalibrationResult CalibrateOrDie(const Dataset& data,
   const Status status = Calibrate(data, options, &result);
   EXPECT_TRUE(status.ok()) << status.message();
   return result;
-}
-
-CalibrationResult AtTruth(const sim::Truth& truth) {
-  CalibrationResult at;
-  at.machine_from_probe = truth.machine_from_probe;
-  at.tip_radius = truth.tip_radius;
-  at.sphere_center = truth.sphere_center;
-  at.offsets = truth.offset_in_machine;
-  return at;
 }
 
 CalibrationResult BoundOrDie(const Dataset& data,
@@ -625,17 +612,6 @@ TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
 
 // --- Order, duplicates, groups ---------------------------------------------
 
-// Reorders the points: out[j] = data[order[j]].
-Dataset Reordered(const Dataset& data, const std::vector<std::size_t>& order) {
-  Dataset out;
-  out.Reserve(order.size());
-  for (std::size_t i : order) {
-    out.Add(data.scale_in_machine[i], data.deflection_in_probe[i],
-            data.group[i], data.orientation[i]);
-  }
-  return out;
-}
-
 // A seeded Fisher-Yates permutation (std::shuffle's algorithm is not
 // specified by the standard; sim::Random's draws are).
 std::vector<std::size_t> Permutation(std::size_t n, std::uint64_t seed) {
@@ -664,7 +640,7 @@ TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
   const sim::Truth truth = LinearTruth(kTableCentre);
   const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(5));
   const std::vector<std::size_t> order = Permutation(data.size(), 99);
-  const Dataset shuffled = Reordered(data, order);
+  const Dataset shuffled = data.Select(order);
   for (ProgressiveOrder progressive :
        {ProgressiveOrder::kNone, ProgressiveOrder::kSpread}) {
     CalibrationOptions options = Options(truth);
@@ -713,7 +689,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
     twice.push_back(i);
     twice.push_back(i);
   }
-  const Dataset doubled = Reordered(data, twice);
+  const Dataset doubled = data.Select(twice);
   const CalibrationOptions options = Options(truth);
   const CalibrationResult a = CalibrateOrDie(data, options);
   const CalibrationResult b = CalibrateOrDie(doubled, options);
@@ -767,7 +743,7 @@ Dataset KeepGroups(const Dataset& data, const std::vector<int>& keep) {
       idx.push_back(i);
     }
   }
-  return Reordered(data, idx);
+  return data.Select(idx);
 }
 
 // Data that may not determine the calibration: the calibration is either

@@ -10,9 +10,12 @@
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
 
 namespace probecal {
 namespace {
+
+using test::SimulateOrDie;
 
 // Exact data: residuals are computed to ~2 eps |x| ~ 2e-13 mm (coordinates up
 // to ~500 mm); a parameter is then known to that times the condition number
@@ -43,14 +46,6 @@ Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   EXPECT_EQ(core::RigidModel::MatrixFromParameters(q, &r),
             core::CoreStatus::kOk);
   return r;
-}
-
-Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan,
-                      const sim::ErrorModel& errors) {
-  Dataset data;
-  const Status status = sim::Simulate(truth, plan, errors, &data);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return data;
 }
 
 double MaxAbs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }

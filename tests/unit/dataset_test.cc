@@ -37,6 +37,20 @@ TEST(DatasetTest, AddReserveClear) {
   EXPECT_TRUE(dataset.orientation.empty());
 }
 
+TEST(DatasetTest, SelectKeepsAllFieldsInIndexOrder) {
+  Dataset d;
+  for (int i = 0; i < 4; ++i) {
+    d.Add(Eigen::Vector3d(i, 0, 0), Eigen::Vector3d(0, i, 0), 10 + i, i % 2);
+  }
+  const Dataset picked = d.Select({3, 0, 3});
+  ASSERT_EQ(picked.size(), 3u);
+  EXPECT_EQ(picked.scale_in_machine[0], Eigen::Vector3d(3, 0, 0));
+  EXPECT_EQ(picked.deflection_in_probe[1], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(picked.group, (std::vector<int>{13, 10, 13}));
+  EXPECT_EQ(picked.orientation, (std::vector<int>{1, 0, 1}));
+  EXPECT_TRUE(d.Select({}).empty());
+}
+
 TEST(SummarizeTest, EmptyDatasetGivesDefaultSummary) {
   const DatasetSummary summary = Summarize(Dataset());
   EXPECT_EQ(summary.num_points, 0u);
