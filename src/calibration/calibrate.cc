@@ -206,6 +206,90 @@ void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
   }
 }
 
+// Ends the solve where the cost can no longer tell a step from rounding
+// (docs/solvers.md, "The rounding floor"). Computing e_i = |s + A p + o - c|
+// - (R + r) in double rounds it by about u m_i, u = 2^-53, m_i = |s + o| +
+// 2 (R + r): the tip coordinates, then the operations on |v|. (At the
+// paper's exact data the residuals left at the floor are 36 u, m_i is 90 u.)
+// These errors are independent from point to point, so the computed cost
+// 1/2 sum e_i^2 carries a rounding noise of about
+//   noise(C) = u sqrt(2 C mean(m^2)) + u^2 sqrt(sum m_i^4).
+// A step whose predicted decrease and actual change are both below that,
+// sized by at least the first trust region (an undamped step, not one
+// Levenberg-Marquardt shrank after rejections), is accepted or rejected by
+// rounding: what the solver does after it, the cost cannot verify. Ceres'
+// own rules go on until the trust region collapses under the parameter
+// tolerance, 10 to 20 iterations later at the same accuracy (measured:
+// docs/performance.md).
+class RoundingFloorCallback : public ceres::IterationCallback {
+ public:
+  RoundingFloorCallback(double mean_m2, double sum_m4, double initial_radius)
+      : mean_m2_(mean_m2),
+        sum_m4_(sum_m4),
+        radius_(initial_radius),
+        min_radius_(initial_radius) {}
+
+  double Noise(double cost) const {
+    constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
+    return kU * std::sqrt(2.0 * std::max(cost, 0.0) * mean_m2_) +
+           kU * kU * std::sqrt(sum_m4_);
+  }
+
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& summary) override {
+    const double step_radius = radius_;  // the radius this step was sized by
+    radius_ = summary.trust_region_radius;
+    if (summary.iteration == 0 || !summary.step_is_valid ||
+        summary.relative_decrease == 0.0) {
+      return ceres::SOLVER_CONTINUE;
+    }
+    const double noise = Noise(summary.cost);
+    const double predicted = summary.cost_change / summary.relative_decrease;
+    if (step_radius >= min_radius_ && std::abs(summary.cost_change) <= noise &&
+        std::abs(predicted) <= noise) {
+      reached_ = true;
+      message_ = "Converged at the cost's rounding floor: the last step " +
+                 Format("changed the cost by %.2e", summary.cost_change) +
+                 Format(" mm^2 (predicted %.2e)", predicted) +
+                 Format(", within its rounding noise %.2e.", noise);
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+  bool reached() const { return reached_; }
+  const std::string& Message() const { return message_; }
+
+ private:
+  double mean_m2_;
+  double sum_m4_;
+  double radius_;
+  double min_radius_;
+  bool reached_ = false;
+  std::string message_;
+};
+
+// RoundingFloorCallback for the points at the start values.
+RoundingFloorCallback MakeRoundingFloorCallback(
+    const SortedPoints& sorted, const internal::StartValues& start,
+    double sphere_radius, double initial_radius) {
+  const double radius = 2.0 * (sphere_radius + std::abs(start.tip_radius));
+  double sum_m2 = 0.0, sum_m4 = 0.0;
+  const std::size_t n = sorted.begin_of_orientation.back();
+  for (std::size_t k = 0; k + 1 < sorted.begin_of_orientation.size(); ++k) {
+    const Eigen::Vector3d offset =
+        k == 0 ? Eigen::Vector3d::Zero() : start.offsets[k];
+    for (std::size_t i = sorted.begin_of_orientation[k];
+         i < sorted.begin_of_orientation[k + 1]; ++i) {
+      const double m2 = std::pow((sorted.scale[i] + offset).norm() + radius, 2);
+      sum_m2 += m2;
+      sum_m4 += m2 * m2;
+    }
+  }
+  return RoundingFloorCallback(sum_m2 / static_cast<double>(n), sum_m4,
+                               initial_radius);
+}
+
 // Where a parameter block's columns sit in the tangent-space Jacobian.
 struct BlockColumns {
   const double* block;
@@ -821,6 +905,12 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
         options.initial_trust_region_radius;
     solver_options.num_threads = options.num_threads;
     solver_options.logging_type = ceres::SILENT;
+    RoundingFloorCallback floor =
+        MakeRoundingFloorCallback(sorted, start, options.sphere_radius,
+                                  options.initial_trust_region_radius);
+    if (options.stop_at_rounding_floor) {
+      solver_options.callbacks.push_back(&floor);
+    }
     ceres::Solver::Summary ceres_summary;
     ceres::Solve(solver_options, &problem, &ceres_summary);
     summary.solver = "ceres";
@@ -828,10 +918,11 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     summary.evaluations = ceres_summary.num_residual_evaluations;
     summary.initial_cost = ceres_summary.initial_cost;
     summary.final_cost = ceres_summary.final_cost;
-    summary.message = ceres_summary.message;
+    summary.message = floor.reached() ? floor.Message() : ceres_summary.message;
     summary.ceres_report = ceres_summary.FullReport();
     switch (ceres_summary.termination_type) {
       case ceres::CONVERGENCE:
+      case ceres::USER_SUCCESS:
         summary.termination = TerminationType::kConvergence;
         break;
       case ceres::NO_CONVERGENCE:

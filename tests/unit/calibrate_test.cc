@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "probecal/calibration/calibration.h"
@@ -260,6 +261,117 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
   options.loss = LossType::kNone;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
   EXPECT_EQ(result.outliers.size(), 5u);
+}
+
+// --- The rounding floor (CalibrationOptions::stop_at_rounding_floor) ------
+
+// The rounding magnitudes of RoundingFloorCallback, recomputed here from the
+// data: e_i is computed to about u m_i, m_i = |s_i + o| + 2 (R + r).
+struct CostRounding {
+  double sum_m2 = 0.0, sum_m4 = 0.0, u = 0.0;
+  std::size_t n = 0;
+  // The rounding noise of the cost 1/2 sum e_i^2 at C.
+  double Noise(double cost) const {
+    return u * std::sqrt(2.0 * cost * sum_m2 / n) + u * u * std::sqrt(sum_m4);
+  }
+  // The cost that rounding alone leaves: 1/2 sum (u m_i)^2.
+  double Level() const { return 0.5 * u * u * sum_m2; }
+};
+
+CostRounding RoundingOf(const Dataset& data, const CalibrationResult& r) {
+  CostRounding c;
+  c.u = 0.5 * std::numeric_limits<double>::epsilon();
+  c.n = data.size();
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const int k = data.orientation[i];
+    const Eigen::Vector3d offset =
+        k == 0 ? Eigen::Vector3d::Zero() : r.offsets[k];
+    const double m = (data.scale_in_machine[i] + offset).norm() +
+                     2.0 * (r.sphere_radius + r.tip_radius);
+    c.sum_m2 += m * m;
+    c.sum_m4 += m * m * m * m;
+  }
+  return c;
+}
+
+// Calibrate with the floor rule and with Ceres' rules alone.
+bool SolveBothWays(const Dataset& data, core::ModelType model,
+                   double sphere_radius, CalibrationResult* floor,
+                   CalibrationResult* ceres_rules) {
+  CalibrationOptions options;
+  options.model = model;
+  options.sphere_radius = sphere_radius;
+  if (!Calibrate(data, options, floor).ok()) return false;
+  options.stop_at_rounding_floor = false;
+  return Calibrate(data, options, ceres_rules).ok();
+}
+
+TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
+  // The paper's experiment 3 at two depths with friction (the benchmark's
+  // 384-point linear set), exact data: both rules reach the truth to the
+  // exact-data tolerance; the floor rule says why it stopped and stops before
+  // Ceres' trust region collapses (8 iterations instead of 18).
+  const sim::Truth truth = sim::PaperTruth();
+  sim::ScanPlan plan = sim::PaperPlan();
+  plan.points_per_circle = 64;
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  const Dataset data =
+      SimulateOrDie(truth, plan, sim::PaperErrors(3, false, 2013));
+  CalibrationResult floor, ceres_rules;
+  ASSERT_TRUE(SolveBothWays(data, core::ModelType::kLinear, truth.sphere_radius,
+                            &floor, &ceres_rules));
+  for (const CalibrationResult* r : {&floor, &ceres_rules}) {
+    EXPECT_EQ(r->summary.termination, TerminationType::kConvergence);
+    EXPECT_LE(MaxAbs(r->machine_from_probe - truth.machine_from_probe),
+              kExactMatrixTol);
+    EXPECT_NEAR(r->tip_radius, truth.tip_radius, kExactLengthTol);
+  }
+  EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
+      << floor.summary.message;
+  EXPECT_EQ(ceres_rules.summary.message.find("rounding floor"),
+            std::string::npos);
+  EXPECT_LT(floor.summary.iterations, ceres_rules.summary.iterations);
+  // Where it stopped, the residuals are rounding alone.
+  EXPECT_LE(floor.summary.final_cost, RoundingOf(data, floor).Level());
+}
+
+TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
+  // With noise, stopping where the predicted decrease of an undamped step is
+  // below the cost's rounding noise leaves an excess cost of at most that
+  // noise, i.e. a distance sqrt(2 noise) from the optimum in the metric of
+  // J^T J, which is sqrt(2 noise) / sigma standard deviations in every
+  // quantity. Ceres' rules wander at the floor by as much, so the two answers
+  // differ by at most twice that (here about 1e-4 sd; measured 5e-6).
+  sim::Truth truth = sim::PaperTruth();
+  truth.machine_from_probe *= 1.01;
+  truth.sphere_center = Eigen::Vector3d(250, -120, -380);
+  sim::ErrorModel errors;
+  errors.seed = 11;
+  errors.scale_noise_mm = 0.5e-3;
+  const Dataset data = SimulateOrDie(truth, ObservablePlan(100), errors);
+  CalibrationResult floor, ceres_rules;
+  ASSERT_TRUE(SolveBothWays(data, core::ModelType::kRigid, truth.sphere_radius,
+                            &floor, &ceres_rules));
+  ASSERT_TRUE(floor.determined);
+  EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
+      << floor.summary.message;
+  const double noise = RoundingOf(data, floor).Noise(floor.summary.final_cost);
+  const double bound_in_sd =
+      2.0 * std::sqrt(2.0 * noise) / floor.residual_sigma;
+  EXPECT_LT(bound_in_sd, 1e-3);  // the rule can cost nothing measurable
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_LE(std::abs(floor.machine_from_probe(i, j) -
+                         ceres_rules.machine_from_probe(i, j)),
+                bound_in_sd * floor.matrix_sd(i, j));
+    }
+    EXPECT_LE(std::abs(floor.sphere_center(i) - ceres_rules.sphere_center(i)),
+              bound_in_sd * floor.sphere_center_sd(i));
+  }
+  EXPECT_LE(std::abs(floor.tip_radius - ceres_rules.tip_radius),
+            bound_in_sd * floor.tip_radius_sd);
+  EXPECT_LE(floor.summary.iterations, ceres_rules.summary.iterations);
 }
 
 // --- Bad input, rejected before solving. ----------------------------------

@@ -102,6 +102,14 @@ struct CalibrationOptions {
   // instead of 4 to 9 at large N, 35 instead of 54 for paper5, the same
   // optimum (docs/performance.md). The stopping rules above are unchanged.
   double initial_trust_region_radius = 1e8;
+  // End the solve at the cost's rounding floor: once an undamped step's
+  // predicted and actual change of the cost are both below the rounding
+  // noise of the cost itself, Levenberg-Marquardt accepts or rejects steps by
+  // rounding, and the rules above would wait until its trust region
+  // collapses under parameter_tolerance: 10 to 30 iterations more, at the
+  // accuracy the double-precision cost already had (docs/solvers.md, "The
+  // rounding floor"). false: Ceres' rules alone.
+  bool stop_at_rounding_floor = true;
   // Threads Ceres may use for residual evaluation.
   int num_threads = 1;
   // A quantity is undetermined when its standard deviation, as its effect on
