@@ -290,6 +290,189 @@ RoundingFloorCallback MakeRoundingFloorCallback(
                                initial_radius);
 }
 
+// The parameter blocks as one vector: model, centre, tip radius, offsets of
+// orientations 1..K-1.
+Eigen::VectorXd PackParameters(const Parameters& params, int num_model) {
+  const int num_offsets = static_cast<int>(params.offsets.size()) - 1;
+  Eigen::VectorXd x(num_model + 4 + 3 * std::max(num_offsets, 0));
+  int j = 0;
+  for (int i = 0; i < num_model; ++i) x(j++) = params.model[i];
+  for (int i = 0; i < 3; ++i) x(j++) = params.center[i];
+  x(j++) = params.tip_radius;
+  for (int k = 1; k <= num_offsets; ++k) {
+    for (int i = 0; i < 3; ++i) x(j++) = params.offsets[k][i];
+  }
+  return x;
+}
+
+void UnpackParameters(const Eigen::VectorXd& x, int num_model,
+                      Parameters* params) {
+  int j = 0;
+  for (int i = 0; i < num_model; ++i) params->model[i] = x(j++);
+  for (int i = 0; i < 3; ++i) params->center[i] = x(j++);
+  params->tip_radius = x(j++);
+  for (std::size_t k = 1; k < params->offsets.size(); ++k) {
+    for (int i = 0; i < 3; ++i) params->offsets[k][i] = x(j++);
+  }
+}
+
+// Down a valley, Gauss-Newton converges linearly: where the frame enters
+// the residual only at second order (physics.md P3), the Jacobian of exact
+// data is singular at the optimum and each step covers half the remaining
+// distance, x_{k+1} - x* = (x_k - x*) / 2 + O(|x_k - x*|^2) (17 iterations
+// from the closed-form start on the paper's data, docs/solvers.md). When
+// three successive accepted steps are parallel and shrink by the same ratio
+// rho, the rest of that geometric series, s rho / (1 - rho), is taken in one
+// jump (Aitken's delta-squared, as extrapolated Newton methods do at
+// singular roots). The solve stops there; CalibrateOnce restarts it from the
+// jump if that lowers the cost, so Ceres' rules, unchanged, decide where it
+// converges.
+class ValleyExtrapolation : public ceres::IterationCallback {
+ public:
+  // Steps within 2.6 degrees of each other, ratios within 2%.
+  static constexpr double kMinCosine = 0.999;
+  static constexpr double kRatioAgreement = 0.02;
+  // How far the jump may land from the iterates' limit: 1e-7 in the raw
+  // parameters (axis components and gains, mm for lengths), a tenth of the
+  // 1e-6 the paper's exact data must reach. A jump taken earlier, while the
+  // ratio still drifts, lands elsewhere on a valley the cost cannot see
+  // (paper5's, docs/results.md: 2e-5 off, measured) and stays there.
+  static constexpr double kMaxJumpUncertainty = 1e-7;
+
+  ValleyExtrapolation(const Parameters* params, int num_model)
+      : params_(params), num_model_(num_model) {}
+
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0 && !summary.step_is_successful) {
+      return ceres::SOLVER_CONTINUE;
+    }
+    // Solver::Options::update_state_every_iteration: params_ holds x_k.
+    for (int i = 0; i < 3; ++i) iterates_[i].swap(iterates_[i + 1]);
+    iterates_[3] = PackParameters(*params_, num_model_);
+    if (++count_ < 4) return ceres::SOLVER_CONTINUE;
+    const Eigen::VectorXd s1 = iterates_[1] - iterates_[0];
+    const Eigen::VectorXd s2 = iterates_[2] - iterates_[1];
+    const Eigen::VectorXd s3 = iterates_[3] - iterates_[2];
+    const double n1 = s1.norm(), n2 = s2.norm(), n3 = s3.norm();
+    if (!(n1 > 0.0 && n2 > 0.0 && n3 > 0.0)) return ceres::SOLVER_CONTINUE;
+    const double rho1 = n2 / n1, rho = n3 / n2;
+    // The jump s rho / (1 - rho) moves by s d(rho) / (1 - rho)^2 when rho
+    // changes by d(rho): with d(rho) = |rho - rho1|, that is how far the jump
+    // may land from where the iterates converge.
+    const double uncertainty =
+        n3 * std::abs(rho - rho1) / ((1.0 - rho) * (1.0 - rho));
+    if (s1.dot(s2) > kMinCosine * n1 * n2 &&
+        s2.dot(s3) > kMinCosine * n2 * n3 && rho > 0.1 && rho < 0.9 &&
+        std::abs(rho - rho1) <= kRatioAgreement * rho &&
+        uncertainty <= kMaxJumpUncertainty) {
+      jump_ = s3 * (rho / (1.0 - rho));
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+  // The extrapolation, empty unless the solve stopped for it.
+  const Eigen::VectorXd& jump() const { return jump_; }
+
+ private:
+  const Parameters* params_;
+  int num_model_;
+  Eigen::VectorXd iterates_[4];
+  int count_ = 0;
+  Eigen::VectorXd jump_;
+};
+
+// Levenberg-Marquardt from the start in `params` (method.md M3), with the
+// rounding-floor stop and the valley extrapolation; fills the solver fields
+// of `summary`.
+void SolveWithCeres(const CalibrationOptions& options,
+                    const SortedPoints& sorted,
+                    const internal::StartValues& start, Parameters* params,
+                    ceres::Problem* problem, SolverSummary* summary) {
+  ceres::Solver::Options solver_options;
+  // The normal equations: one O(N p^2) product and a p x p Cholesky per
+  // step, where QR's Householder sweep costs twice that (0.87 of 1.25 s at
+  // 100,000 points). Squaring the condition number costs no accuracy here:
+  // the step only has to be accurate enough for the iteration to contract,
+  // while the optimum is where the gradient J^T e, evaluated in double,
+  // vanishes. Measured on the paper's exact data (cond up to 2e7, where the
+  // frame enters at second order, physics.md P3): the same axis errors as
+  // with DENSE_QR (rigid 1.2e-7 to 2.0e-7, paper5 1.9e-3 to 5e-5, the
+  // fourth-order valley of docs/results.md) and the same iteration counts.
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.initial_trust_region_radius =
+      options.initial_trust_region_radius;
+  solver_options.num_threads = options.num_threads;
+  solver_options.logging_type = ceres::SILENT;
+  // Down a valley: solve, jump, solve again (ValleyExtrapolation), at most
+  // kMaxJumps times; each restart costs one Jacobian evaluation.
+  constexpr int kMaxJumps = 4;
+  const int num_model = core::NumParameters(options.model);
+  bool may_jump = options.extrapolate_valleys;
+  int jumps = 0;
+  summary->solver = "ceres";
+  summary->iterations = 0;
+  summary->evaluations = 0;
+  ceres::Solver::Summary ceres_summary;
+  for (int solve = 0;; ++solve) {
+    RoundingFloorCallback floor =
+        MakeRoundingFloorCallback(sorted, start, options.sphere_radius,
+                                  options.initial_trust_region_radius);
+    ValleyExtrapolation valley(params, num_model);
+    solver_options.callbacks.clear();
+    if (options.stop_at_rounding_floor) {
+      solver_options.callbacks.push_back(&floor);
+    }
+    may_jump = may_jump && jumps < kMaxJumps;
+    if (may_jump) solver_options.callbacks.push_back(&valley);
+    solver_options.update_state_every_iteration = may_jump;
+    ceres::Solve(solver_options, problem, &ceres_summary);
+    summary->iterations +=
+        static_cast<int>(ceres_summary.iterations.size()) - 1;
+    summary->evaluations += ceres_summary.num_residual_evaluations;
+    if (solve == 0) summary->initial_cost = ceres_summary.initial_cost;
+    summary->final_cost = ceres_summary.final_cost;
+    summary->message =
+        floor.reached() ? floor.Message() : ceres_summary.message;
+    if (valley.jump().size() == 0) break;
+    // The jump, if it lowers the cost; else on without jumps.
+    const Eigen::VectorXd here = PackParameters(*params, num_model);
+    UnpackParameters(here + valley.jump(), num_model, params);
+    double cost = 0.0;
+    if (problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr,
+                          nullptr, nullptr) &&
+        cost < ceres_summary.final_cost) {
+      ++jumps;
+    } else {
+      UnpackParameters(here, num_model, params);
+      may_jump = false;
+    }
+  }
+  if (jumps > 0) {
+    summary->message +=
+        " (" + std::to_string(jumps) +
+        (jumps == 1 ? " valley extrapolation)" : " valley extrapolations)");
+  }
+  summary->ceres_report = ceres_summary.FullReport();
+  switch (ceres_summary.termination_type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      summary->termination = TerminationType::kConvergence;
+      break;
+    case ceres::NO_CONVERGENCE:
+      summary->termination = TerminationType::kNoConvergence;
+      break;
+    default:
+      summary->termination = TerminationType::kFailure;
+      break;
+  }
+}
+
 // Where a parameter block's columns sit in the tangent-space Jacobian.
 struct BlockColumns {
   const double* block;
@@ -886,52 +1069,7 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
                      nullptr);
     summary.final_cost = cost;
   } else {
-    ceres::Solver::Options solver_options;
-    // The normal equations: one O(N p^2) product and a p x p Cholesky per
-    // step, where QR's Householder sweep costs twice that (0.87 of 1.25 s at
-    // 100,000 points). Squaring the condition number costs no accuracy here:
-    // the step only has to be accurate enough for the iteration to contract,
-    // while the optimum is where the gradient J^T e, evaluated in double,
-    // vanishes. Measured on the paper's exact data (cond up to 2e7, where the
-    // frame enters at second order, physics.md P3): the same axis errors as
-    // with DENSE_QR (rigid 1.2e-7 to 2.0e-7, paper5 1.9e-3 to 5e-5, the
-    // fourth-order valley of docs/results.md) and the same iteration counts.
-    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = options.function_tolerance;
-    solver_options.gradient_tolerance = options.gradient_tolerance;
-    solver_options.parameter_tolerance = options.parameter_tolerance;
-    solver_options.initial_trust_region_radius =
-        options.initial_trust_region_radius;
-    solver_options.num_threads = options.num_threads;
-    solver_options.logging_type = ceres::SILENT;
-    RoundingFloorCallback floor =
-        MakeRoundingFloorCallback(sorted, start, options.sphere_radius,
-                                  options.initial_trust_region_radius);
-    if (options.stop_at_rounding_floor) {
-      solver_options.callbacks.push_back(&floor);
-    }
-    ceres::Solver::Summary ceres_summary;
-    ceres::Solve(solver_options, &problem, &ceres_summary);
-    summary.solver = "ceres";
-    summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
-    summary.evaluations = ceres_summary.num_residual_evaluations;
-    summary.initial_cost = ceres_summary.initial_cost;
-    summary.final_cost = ceres_summary.final_cost;
-    summary.message = floor.reached() ? floor.Message() : ceres_summary.message;
-    summary.ceres_report = ceres_summary.FullReport();
-    switch (ceres_summary.termination_type) {
-      case ceres::CONVERGENCE:
-      case ceres::USER_SUCCESS:
-        summary.termination = TerminationType::kConvergence;
-        break;
-      case ceres::NO_CONVERGENCE:
-        summary.termination = TerminationType::kNoConvergence;
-        break;
-      default:
-        summary.termination = TerminationType::kFailure;
-        break;
-    }
+    SolveWithCeres(options, sorted, start, &params, &problem, &summary);
   }
 
   // The solution, through the core.

@@ -294,16 +294,33 @@ CostRounding RoundingOf(const Dataset& data, const CalibrationResult& r) {
   return c;
 }
 
-// Calibrate with the floor rule and with Ceres' rules alone.
-bool SolveBothWays(const Dataset& data, core::ModelType model,
-                   double sphere_radius, CalibrationResult* floor,
-                   CalibrationResult* ceres_rules) {
+// Calibrate with an option on (its default) and off.
+bool SolveOnAndOff(const Dataset& data, core::ModelType model,
+                   double sphere_radius, bool CalibrationOptions::*option,
+                   CalibrationResult* on, CalibrationResult* off) {
   CalibrationOptions options;
   options.model = model;
   options.sphere_radius = sphere_radius;
-  if (!Calibrate(data, options, floor).ok()) return false;
-  options.stop_at_rounding_floor = false;
-  return Calibrate(data, options, ceres_rules).ok();
+  if (!Calibrate(data, options, on).ok()) return false;
+  options.*option = false;
+  return Calibrate(data, options, off).ok();
+}
+
+// Two solves end within `bound_in_sd` standard deviations of each other in
+// every matrix entry, the centre and the tip radius.
+void ExpectWithinSds(const CalibrationResult& a, const CalibrationResult& b,
+                     double bound_in_sd) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_LE(
+          std::abs(a.machine_from_probe(i, j) - b.machine_from_probe(i, j)),
+          bound_in_sd * a.matrix_sd(i, j));
+    }
+    EXPECT_LE(std::abs(a.sphere_center(i) - b.sphere_center(i)),
+              bound_in_sd * a.sphere_center_sd(i));
+  }
+  EXPECT_LE(std::abs(a.tip_radius - b.tip_radius),
+            bound_in_sd * a.tip_radius_sd);
 }
 
 TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
@@ -319,8 +336,9 @@ TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
   const Dataset data =
       SimulateOrDie(truth, plan, sim::PaperErrors(3, false, 2013));
   CalibrationResult floor, ceres_rules;
-  ASSERT_TRUE(SolveBothWays(data, core::ModelType::kLinear, truth.sphere_radius,
-                            &floor, &ceres_rules));
+  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kLinear, truth.sphere_radius,
+                            &CalibrationOptions::stop_at_rounding_floor, &floor,
+                            &ceres_rules));
   for (const CalibrationResult* r : {&floor, &ceres_rules}) {
     EXPECT_EQ(r->summary.termination, TerminationType::kConvergence);
     EXPECT_LE(MaxAbs(r->machine_from_probe - truth.machine_from_probe),
@@ -351,8 +369,9 @@ TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
   errors.scale_noise_mm = 0.5e-3;
   const Dataset data = SimulateOrDie(truth, ObservablePlan(100), errors);
   CalibrationResult floor, ceres_rules;
-  ASSERT_TRUE(SolveBothWays(data, core::ModelType::kRigid, truth.sphere_radius,
-                            &floor, &ceres_rules));
+  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
+                            &CalibrationOptions::stop_at_rounding_floor, &floor,
+                            &ceres_rules));
   ASSERT_TRUE(floor.determined);
   EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
       << floor.summary.message;
@@ -360,18 +379,66 @@ TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
   const double bound_in_sd =
       2.0 * std::sqrt(2.0 * noise) / floor.residual_sigma;
   EXPECT_LT(bound_in_sd, 1e-3);  // the rule can cost nothing measurable
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      EXPECT_LE(std::abs(floor.machine_from_probe(i, j) -
-                         ceres_rules.machine_from_probe(i, j)),
-                bound_in_sd * floor.matrix_sd(i, j));
-    }
-    EXPECT_LE(std::abs(floor.sphere_center(i) - ceres_rules.sphere_center(i)),
-              bound_in_sd * floor.sphere_center_sd(i));
-  }
-  EXPECT_LE(std::abs(floor.tip_radius - ceres_rules.tip_radius),
-            bound_in_sd * floor.tip_radius_sd);
+  ExpectWithinSds(floor, ceres_rules, bound_in_sd);
   EXPECT_LE(floor.summary.iterations, ceres_rules.summary.iterations);
+}
+
+// --- Valley extrapolation (CalibrationOptions::extrapolate_valleys) -------
+
+// Largest error of the probe's X and Y unit axes.
+double AxisError(const CalibrationResult& r, const sim::Truth& truth) {
+  double error = 0.0;
+  for (int c = 0; c < 2; ++c) {
+    error =
+        std::max(error, MaxAbs(r.machine_from_probe.col(c).normalized() -
+                               truth.machine_from_probe.col(c).normalized()));
+  }
+  return error;
+}
+
+TEST(ValleyExtrapolation, PaperExactDataSameLimitInFewerIterations) {
+  // Experiment 3 read as positioning error: down the second-order valley
+  // (physics.md P3) each Gauss-Newton step halves the distance to the truth;
+  // with the jump paper5 and rigid still reach the engine's 1e-6 on the axes,
+  // in fewer iterations (measured: 11 and 7 instead of 18 and 19).
+  const sim::Truth truth = sim::PaperTruth();
+  const Dataset data =
+      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(3, false, 2013));
+  constexpr double kAxisTol = 1e-6;  // the engine issue's requirement
+  for (core::ModelType model :
+       {core::ModelType::kPaper5, core::ModelType::kRigid}) {
+    SCOPED_TRACE(core::ModelName(model));
+    CalibrationResult jumps, plain;
+    ASSERT_TRUE(SolveOnAndOff(data, model, truth.sphere_radius,
+                              &CalibrationOptions::extrapolate_valleys, &jumps,
+                              &plain));
+    EXPECT_NE(jumps.summary.message.find("valley extrapolation"),
+              std::string::npos)
+        << jumps.summary.message;
+    EXPECT_EQ(plain.summary.message.find("valley"), std::string::npos);
+    EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
+    EXPECT_LE(AxisError(jumps, truth), kAxisTol);
+    EXPECT_LE(AxisError(plain, truth), kAxisTol);
+    EXPECT_NEAR(jumps.tip_radius, truth.tip_radius, kExactLengthTol);
+  }
+}
+
+TEST(ValleyExtrapolation, NoisyDataSameOptimumWithinTheFloorsBound) {
+  // Experiment 2 read as measurement noise (2 um, physics.md P3): rigid
+  // walks down its valley in 40 iterations, 26 with the jump, to the same
+  // optimum within the rounding floor's bound (see the RoundingFloor test).
+  const sim::Truth truth = sim::PaperTruth();
+  const Dataset data =
+      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 2013));
+  CalibrationResult jumps, plain;
+  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
+                            &CalibrationOptions::extrapolate_valleys, &jumps,
+                            &plain));
+  EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
+  const double noise = RoundingOf(data, jumps).Noise(jumps.summary.final_cost);
+  const double bound_in_sd =
+      2.0 * std::sqrt(2.0 * noise) / jumps.residual_sigma;
+  ExpectWithinSds(jumps, plain, bound_in_sd);
 }
 
 // --- Bad input, rejected before solving. ----------------------------------

@@ -110,6 +110,12 @@ struct CalibrationOptions {
   // accuracy the double-precision cost already had (docs/solvers.md, "The
   // rounding floor"). false: Ceres' rules alone.
   bool stop_at_rounding_floor = true;
+  // Where Gauss-Newton converges linearly down a valley (each step half the
+  // last, physics.md P3's second-order frame), jump to the limit of that
+  // geometric series and restart Ceres from there if the cost is lower
+  // (src/calibration/calibrate.cc, ValleyExtrapolation). Where the solve
+  // converges is still decided by the rules above. false: one plain solve.
+  bool extrapolate_valleys = true;
   // Threads Ceres may use for residual evaluation.
   int num_threads = 1;
   // A quantity is undetermined when its standard deviation, as its effect on
