@@ -110,7 +110,7 @@ Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
                               const Eigen::Matrix3d& machine_from_probe,
                               double sphere_radius,
                               const std::optional<double>& tip_radius,
-                              StartValues* start) {
+                              StartValues* start, const StartValues* near) {
   // Per orientation: a sphere fit of its own transformed points; the offset
   // of orientation k moves its centre onto the reference centre (M4).
   std::vector<std::vector<Eigen::Vector3d>> points(num_orientations);
@@ -125,12 +125,21 @@ Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
   std::size_t radius_count = 0;
   for (int k = 0; k < num_orientations; ++k) {
     SphereFit fit;
-    const Status status =
-        tip_radius
-            ? FitSphereFixedRadius(points[k].data(), points[k].size(),
-                                   sphere_radius + *tip_radius, fit_options,
-                                   &fit)
-            : FitSphere(points[k].data(), points[k].size(), fit_options, &fit);
+    Status status;
+    if (tip_radius) {
+      status =
+          FitSphereFixedRadius(points[k].data(), points[k].size(),
+                               sphere_radius + *tip_radius, fit_options, &fit);
+    } else if (near != nullptr) {
+      // The previous round's spheres, whose points FitSphere accepted: the
+      // same minimum from a warm start, without the moments and shape checks.
+      fit.center = near->sphere_center - near->offsets[k];
+      fit.radius = sphere_radius + near->tip_radius;
+      status =
+          RefineSphere(points[k].data(), points[k].size(), fit_options, &fit);
+    } else {
+      status = FitSphere(points[k].data(), points[k].size(), fit_options, &fit);
+    }
     if (!status.ok()) {
       return Status(status.code(), "start values, orientation " +
                                        std::to_string(k) + ": " +
@@ -216,14 +225,15 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
   // Closed form, from the identity start's centre, radius and offsets.
   StartValues closed = identity;
   closed.kind = StartKind::kClosedForm;
+  // Column-major: each column of the rows is contiguous for the dots below.
+  Eigen::Matrix<double, Eigen::Dynamic, 10> rows(dataset.size(), 10);
+  Eigen::VectorXd misfits(dataset.size());
   for (int round = 0; round < kClosedFormRounds; ++round) {
     // Unknowns: the change of A (9, row-major) and of k = (R + r)^2, so that
     // a poor start radius is not absorbed into the gain of A.
     using Vector10 = Eigen::Matrix<double, 10, 1>;
     using Matrix10 = Eigen::Matrix<double, 10, 10>;
     const double rho = big_r + closed.tip_radius;
-    Matrix10 normal = Matrix10::Zero();
-    Vector10 rhs = Vector10::Zero();
     for (std::size_t i = 0; i < dataset.size(); ++i) {
       const Eigen::Vector3d v = dataset.scale_in_machine[i] +
                                 closed.offsets[dataset.orientation[i]] -
@@ -231,16 +241,24 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
       const Eigen::Vector3d& p = dataset.deflection_in_probe[i];
       const Eigen::Vector3d ap = closed.machine_from_probe * p;
       // Row: d(v^T A p)/dA_jk = v_j p_k, and -1/2 for k.
-      Vector10 row;
+      const auto i_row = static_cast<Eigen::Index>(i);
       for (int j = 0; j < 3; ++j) {
-        for (int k = 0; k < 3; ++k) row(3 * j + k) = v(j) * p(k);
+        for (int k = 0; k < 3; ++k) rows(i_row, 3 * j + k) = v(j) * p(k);
       }
-      row(9) = -0.5;
+      rows(i_row, 9) = -0.5;
       const double target =
           0.5 * (rho * rho - v.squaredNorm() - ap.squaredNorm());
-      const double misfit = target - v.dot(ap);
-      normal.noalias() += row * row.transpose();
-      rhs += row * misfit;
+      misfits(i_row) = target - v.dot(ap);
+    }
+    // The normal equations' lower triangle (what the eigen-decomposition
+    // reads) as 55 vectorised column dot products: an outer product per
+    // point was 30% of a paper5 calibration of 384 points, Eigen's GEMM on
+    // ten columns not much less (callgrind).
+    Matrix10 normal;
+    Vector10 rhs;
+    for (int c = 0; c < 10; ++c) {
+      for (int r = c; r < 10; ++r) normal(r, c) = rows.col(r).dot(rows.col(c));
+      rhs(c) = rows.col(c).dot(misfits);
     }
     // Scale k's column to the others' size before the eigen-decomposition.
     const double k_scale =
@@ -269,7 +287,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
     StartValues next;
     status = FitCentreRadiusOffsets(dataset, num_orientations,
                                     ProjectToModel(options.model, a), big_r,
-                                    options.tip_radius, &next);
+                                    options.tip_radius, &next, &closed);
     // On radial data the linearised equation is also solved exactly by the
     // collapse A = -(R + r - d)/d I, k = 0 (every tip centre at c): such a
     // round is no estimate, and the previous one is kept.

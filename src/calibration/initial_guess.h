@@ -37,12 +37,15 @@ struct StartValues {
   StartKind kind = StartKind::kIdentity;
 };
 
-// Centre, tip radius (unless given) and offsets for a fixed matrix A.
+// Centre, tip radius (unless given) and offsets for a fixed matrix A. With
+// `near` (start values of the same data at a nearby A, whose sphere fits
+// succeeded), the free-radius fits start from its spheres (RefineSphere).
 Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
                               const Eigen::Matrix3d& machine_from_probe,
                               double sphere_radius,
                               const std::optional<double>& tip_radius,
-                              StartValues* start);
+                              StartValues* start,
+                              const StartValues* near = nullptr);
 
 // The start the calibration uses (see the file comment).
 Status ComputeStartValues(const Dataset& dataset, int num_orientations,
