@@ -117,9 +117,9 @@ TEST_P(PaperPositioning, RigidFrameRecoveredToOneMicroradian) {
 TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
   // paper5's two gains and the tip radius cancel every rotation of radial
   // single-depth data to second order (docs/results.md): the cost is flat to
-  // rounding along that valley, where the solver's path (its damping), not
-  // the data, decides how far it goes, so the frame must be reported
-  // undetermined however small the residual and the axis error.
+  // rounding along that valley, where the solver's path (its damping, its
+  // valley jump), not the data, decides how far it goes, so the frame must be
+  // reported undetermined however small the residual and the axis error.
   const CalibrationResult result =
       RunExperiment(GetParam(), false, core::ModelType::kPaper5);
   EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
