@@ -297,10 +297,10 @@ Eigen::VectorXd PackParameters(const Parameters& params, int num_model) {
   Eigen::VectorXd x(num_model + 4 + 3 * std::max(num_offsets, 0));
   int j = 0;
   for (int i = 0; i < num_model; ++i) x(j++) = params.model[i];
-  for (int i = 0; i < 3; ++i) x(j++) = params.center[i];
+  for (const double c : params.center) x(j++) = c;
   x(j++) = params.tip_radius;
   for (int k = 1; k <= num_offsets; ++k) {
-    for (int i = 0; i < 3; ++i) x(j++) = params.offsets[k][i];
+    for (const double o : params.offsets[k]) x(j++) = o;
   }
   return x;
 }
@@ -309,10 +309,10 @@ void UnpackParameters(const Eigen::VectorXd& x, int num_model,
                       Parameters* params) {
   int j = 0;
   for (int i = 0; i < num_model; ++i) params->model[i] = x(j++);
-  for (int i = 0; i < 3; ++i) params->center[i] = x(j++);
+  for (double& c : params->center) c = x(j++);
   params->tip_radius = x(j++);
   for (std::size_t k = 1; k < params->offsets.size(); ++k) {
-    for (int i = 0; i < 3; ++i) params->offsets[k][i] = x(j++);
+    for (double& o : params->offsets[k]) o = x(j++);
   }
 }
 
