@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -154,6 +155,7 @@ TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
       EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
       const CoreStatus status = this->cal_.SurfacePoint(
           r.scale[i], r.deflection[i], k, min_deflection, &surface, &tip2);
+      EXPECT_TRUE(SameBits(tip2, tips[i].data())) << i;
       if (status == CoreStatus::kOk) {
         EXPECT_EQ(defined[i], 1) << i;
         EXPECT_TRUE(SameBits(surface, surfaces[i].data())) << i;
@@ -169,6 +171,61 @@ TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
     EXPECT_EQ(report.first_undefined, first_undefined);
     EXPECT_EQ(report.first_non_finite, -1);
   }
+}
+
+TYPED_TEST(ApplyTest, PerPointSurfaceEqualsTheEigenExpressionsBitForBit) {
+  // SurfacePoint has its own SSE2 form for float and double (apply.h,
+  // Sse2Point): it must give the bits of the Eigen expressions of the
+  // header comment, tip and surface, for a matrix with no zero entries (so
+  // that the summation order shows), with and without the offset.
+  using T = TypeParam;
+  ProbeCalibration<T> cal;
+  cal.SetIdentity();
+  cal.machine_from_probe << T(1.0123), T(-0.0217), T(0.0431), T(0.0189),
+      T(0.9871), T(-0.0333), T(-0.0521), T(0.0277), T(1.0049);
+  cal.tip_radius = T(2.5);
+  cal.num_orientations = 2;
+  cal.offset_in_machine[1] = StoredVector3<T>(T(10.25), T(-20.5), T(30.125));
+  const Readings<T> r(1003);
+  const T min_deflection = T(kDefaultMinDeflection);
+  const Matrix3<T> a = cal.machine_from_probe;
+  for (int k = 0; k < 2; ++k) {
+    int undefined = 0;
+    for (int i = 0; i < r.size(); ++i) {
+      const Vector3<T> d = a * r.deflection[i];
+      Vector3<T> tip = r.scale[i] + d;
+      if (k > 0) tip += cal.offset_in_machine[k];
+      Vector3<T> expected;
+      const CoreStatus expected_status =
+          SurfaceFromTip(tip, d, cal.tip_radius, min_deflection, &expected);
+      Vector3<T> surface, surface_tip;
+      const CoreStatus status =
+          cal.SurfacePoint(r.scale[i], r.deflection[i], k, min_deflection,
+                           &surface, &surface_tip);
+      ASSERT_EQ(status, expected_status) << i;
+      EXPECT_TRUE(SameBits(tip, surface_tip.data())) << i;
+      if (status == CoreStatus::kOk) {
+        EXPECT_TRUE(SameBits(expected, surface.data())) << i;
+      } else {
+        ++undefined;
+      }
+    }
+    EXPECT_EQ(undefined, 11);  // i % 97 == 5 for i < 1003
+  }
+  // Non-finite input, and a deflection whose squared length overflows.
+  Vector3<T> surface, tip;
+  const Vector3<T> s(T(1), T(2), T(3));
+  EXPECT_EQ(cal.SurfacePoint(
+                Vector3<T>(T(1), std::numeric_limits<T>::infinity(), T(3)),
+                Vector3<T>(T(0.1), T(0), T(0)), 0, min_deflection, &surface),
+            CoreStatus::kNonFinite);
+  const T huge = std::sqrt(std::numeric_limits<T>::max());
+  EXPECT_EQ(cal.SurfacePoint(s, Vector3<T>(huge, huge, T(0)), 0, min_deflection,
+                             &surface, &tip),
+            CoreStatus::kNonFinite);
+  EXPECT_EQ(
+      cal.SurfacePoint(s, Vector3<T>(T(0), T(0), T(0)), 1, T(0), &surface),
+      CoreStatus::kUndefinedDirection);
 }
 
 TYPED_TEST(ApplyTest, BatchInPlaceTipCentres) {

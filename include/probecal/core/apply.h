@@ -257,6 +257,136 @@ class Sse2Tips {
   V a_[3][3];
   V offset_[3];
 };
+// SurfacePoint() on one reading in SSE2 registers: x, y, z in the lanes of
+// one register (float), or x, y in one and z alone (double, Eigen's own
+// split), each lane doing the per-point expressions' operations in Eigen
+// 3.4's order (A p as in Sse2Tips::Deflections; squaredNorm x0 + (x1 + x2)
+// for float, (x0 + x1) + x2 for double), so the bits are the Eigen path's.
+// Fewer instructions than Eigen's code for a 3-vector (float 84 -> 69,
+// double 91 -> 69 per reading in a loop, callgrind): the per-point cost is
+// instruction throughput. Stores are typed scalar stores: the vector store
+// intrinsics may alias anything, and after one the compiler reloads every
+// value a caller's loop holds.
+struct Sse2Point {
+  // x y z 0 from three floats (a 16-byte load could read past them).
+  static __m128 LoadXyz(const float* v) noexcept {
+    const __m128 xy =
+        _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(v));
+    return _mm_movelh_ps(xy, _mm_load_ss(v + 2));
+  }
+  static void StoreXyz(__m128 v, float* out) noexcept {
+    _mm_store_ss(out, v);
+    _mm_store_ss(out + 1, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 1, 1, 1)));
+    _mm_store_ss(out + 2, _mm_movehl_ps(v, v));
+  }
+
+  // length >= this <=> length >= min_deflection && length > 0, for a length
+  // >= 0 (a square root): one comparison where a caller's loop hoists this.
+  template <typename T>
+  static T DirectionThreshold(T min_deflection) noexcept {
+    const T smallest = std::numeric_limits<T>::denorm_min();
+    return min_deflection >= smallest || std::isnan(min_deflection)
+               ? min_deflection
+               : smallest;
+  }
+  // The status of a length outside [DirectionThreshold, max]: NaN or
+  // infinite, else below the threshold.
+  template <typename T>
+  static CoreStatus LengthStatus(T length) noexcept {
+    return length <= std::numeric_limits<T>::max()
+               ? CoreStatus::kUndefinedDirection
+               : CoreStatus::kNonFinite;
+  }
+
+  // `a`: the column-major 3x3; `offset`: null for the reference orientation.
+  static CoreStatus Surface(const float* a, const float* offset,
+                            float tip_radius, float min_deflection,
+                            const float* s, const float* p, float* surface,
+                            float* tip_out) noexcept {
+    const __m128 pv = LoadXyz(p);
+    // The columns: 16-byte loads at a, a + 3 and a + 5 stay inside the nine
+    // entries; lane 3 is another entry, unused (the finiteness test masks
+    // it, no result lane reads it).
+    const __m128 c0 = _mm_loadu_ps(a);
+    const __m128 c1 = _mm_loadu_ps(a + 3);
+    const __m128 c2_shifted = _mm_loadu_ps(a + 5);
+    const __m128 c2 =
+        _mm_shuffle_ps(c2_shifted, c2_shifted, _MM_SHUFFLE(3, 3, 2, 1));
+    const __m128 x0 = c0 * _mm_shuffle_ps(pv, pv, 0x00);
+    const __m128 x1 = c1 * _mm_shuffle_ps(pv, pv, 0x55);
+    const __m128 x2 = c2 * _mm_shuffle_ps(pv, pv, 0xAA);
+    const __m128 d = x0 + (x1 + x2);
+    __m128 tip = LoadXyz(s) + d;
+    if (offset != nullptr) tip = tip + LoadXyz(offset);
+    // x - x is +0 for a finite x and NaN otherwise, on purpose.
+    const __m128 zero_or_nan = tip - tip;  // NOLINT(misc-redundant-expression)
+    if ((_mm_movemask_ps(_mm_cmpunord_ps(zero_or_nan, zero_or_nan)) & 7) != 0) {
+      return CoreStatus::kNonFinite;
+    }
+    if (tip_out != nullptr) StoreXyz(tip, tip_out);
+    const __m128 q = d * d;
+    const float q0 = _mm_cvtss_f32(q);
+    const float q1 = _mm_cvtss_f32(_mm_shuffle_ps(q, q, 0x55));
+    const float q2 = _mm_cvtss_f32(_mm_movehl_ps(q, q));
+    const __m128 length_v = _mm_sqrt_ss(_mm_set_ss(q0 + (q1 + q2)));
+    const float length = _mm_cvtss_f32(length_v);
+    if (!(length >= DirectionThreshold(min_deflection) &&
+          length <= std::numeric_limits<float>::max())) {
+      return LengthStatus(length);
+    }
+    const __m128 scale = _mm_div_ss(_mm_set_ss(tip_radius), length_v);
+    StoreXyz(tip - _mm_shuffle_ps(scale, scale, 0) * d, surface);
+    return CoreStatus::kOk;
+  }
+
+  static CoreStatus Surface(const double* a, const double* offset,
+                            double tip_radius, double min_deflection,
+                            const double* s, const double* p, double* surface,
+                            double* tip_out) noexcept {
+    const __m128d p0 = _mm_set1_pd(p[0]);
+    const __m128d p1 = _mm_set1_pd(p[1]);
+    const __m128d p2 = _mm_set1_pd(p[2]);
+    // Rows 0-1 (x0 + x1) + x2 in one register, row 2 x0 + (x1 + x2).
+    const __m128d d_xy = (_mm_loadu_pd(a) * p0 + _mm_loadu_pd(a + 3) * p1) +
+                         _mm_loadu_pd(a + 6) * p2;
+    const double d_z = a[2] * p[0] + (a[5] * p[1] + a[8] * p[2]);
+    __m128d tip_xy = _mm_loadu_pd(s) + d_xy;
+    double tip_z = s[2] + d_z;
+    if (offset != nullptr) {
+      tip_xy = tip_xy + _mm_loadu_pd(offset);
+      tip_z += offset[2];
+    }
+    // x - x is +0 for a finite x and NaN otherwise, on purpose.
+    const __m128d zero_or_nan_xy =
+        tip_xy - tip_xy;  // NOLINT(misc-redundant-expression)
+    if (!(_mm_cvtsd_f64(zero_or_nan_xy) +
+              _mm_cvtsd_f64(_mm_unpackhi_pd(zero_or_nan_xy, zero_or_nan_xy)) +
+              (tip_z - tip_z) ==  // NOLINT(misc-redundant-expression)
+          0.0)) {
+      return CoreStatus::kNonFinite;
+    }
+    if (tip_out != nullptr) {
+      _mm_store_sd(tip_out, tip_xy);
+      _mm_storeh_pd(tip_out + 1, tip_xy);
+      tip_out[2] = tip_z;
+    }
+    const __m128d q_xy = d_xy * d_xy;
+    const __m128d q = _mm_set_sd(
+        (_mm_cvtsd_f64(q_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(q_xy, q_xy))) +
+        d_z * d_z);
+    const double length = _mm_cvtsd_f64(_mm_sqrt_sd(q, q));
+    if (!(length >= DirectionThreshold(min_deflection) &&
+          length <= std::numeric_limits<double>::max())) {
+      return LengthStatus(length);
+    }
+    const double scale = tip_radius / length;
+    const __m128d surface_xy = tip_xy - (_mm_set1_pd(scale) * d_xy);
+    _mm_store_sd(surface, surface_xy);
+    _mm_storeh_pd(surface + 1, surface_xy);
+    surface[2] = tip_z - scale * d_z;
+    return CoreStatus::kOk;
+  }
+};
 #endif  // PROBECAL_CORE_APPLY_SSE2
 
 template <typename T, bool kWithOffset>
@@ -574,6 +704,16 @@ struct ProbeCalibration {
                           Vector3<T>* surface_in_machine,
                           Vector3<T>* tip_in_machine = nullptr) const noexcept {
     if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
+#if PROBECAL_CORE_APPLY_SSE2
+    if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
+      return apply_internal::Sse2Point::Surface(
+          machine_from_probe.data(),
+          orientation > 0 ? offset_in_machine[orientation].data() : nullptr,
+          tip_radius, min_deflection, scale_in_machine.data(),
+          deflection_in_probe.data(), surface_in_machine->data(),
+          tip_in_machine != nullptr ? tip_in_machine->data() : nullptr);
+    }
+#endif
     const Vector3<T> deflection_in_machine =
         machine_from_probe * deflection_in_probe;
     Vector3<T> tip = scale_in_machine + deflection_in_machine;
