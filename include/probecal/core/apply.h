@@ -325,16 +325,16 @@ struct Sse2Point {
     }
     if (tip_out != nullptr) StoreXyz(tip, tip_out);
     const __m128 q = d * d;
-    const float q0 = _mm_cvtss_f32(q);
-    const float q1 = _mm_cvtss_f32(_mm_shuffle_ps(q, q, 0x55));
-    const float q2 = _mm_cvtss_f32(_mm_movehl_ps(q, q));
-    const __m128 length_v = _mm_sqrt_ss(_mm_set_ss(q0 + (q1 + q2)));
+    // Lane 0: q0 + (q1 + q2); the other lanes are not used. (Building it
+    // with _mm_set_ss would zero them through a general register.)
+    const __m128 length_v =
+        _mm_sqrt_ss(q + (_mm_shuffle_ps(q, q, 0x55) + _mm_movehl_ps(q, q)));
     const float length = _mm_cvtss_f32(length_v);
     if (!(length >= DirectionThreshold(min_deflection) &&
           length <= std::numeric_limits<float>::max())) {
       return LengthStatus(length);
     }
-    const __m128 scale = _mm_div_ss(_mm_set_ss(tip_radius), length_v);
+    const __m128 scale = _mm_div_ss(_mm_set1_ps(tip_radius), length_v);
     StoreXyz(tip - _mm_shuffle_ps(scale, scale, 0) * d, surface);
     return CoreStatus::kOk;
   }
@@ -371,9 +371,9 @@ struct Sse2Point {
       tip_out[2] = tip_z;
     }
     const __m128d q_xy = d_xy * d_xy;
-    const __m128d q = _mm_set_sd(
-        (_mm_cvtsd_f64(q_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(q_xy, q_xy))) +
-        d_z * d_z);
+    // Lane 0: (q0 + q1) + q2.
+    const __m128d q =
+        (q_xy + _mm_unpackhi_pd(q_xy, q_xy)) + _mm_set1_pd(d_z * d_z);
     const double length = _mm_cvtsd_f64(_mm_sqrt_sd(q, q));
     if (!(length >= DirectionThreshold(min_deflection) &&
           length <= std::numeric_limits<double>::max())) {
