@@ -221,19 +221,26 @@ void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
 // own rules go on until the trust region collapses under the parameter
 // tolerance, 10 to 20 iterations later at the same accuracy (measured:
 // docs/performance.md).
-class RoundingFloorCallback : public ceres::IterationCallback {
- public:
-  RoundingFloorCallback(double mean_m2, double sum_m4, double initial_radius)
-      : mean_m2_(mean_m2),
-        sum_m4_(sum_m4),
-        radius_(initial_radius),
-        min_radius_(initial_radius) {}
+// The magnitudes m_i of the points at the start values: mean(m^2) and
+// sum m_i^4.
+struct RoundingMagnitudes {
+  double mean_m2 = 0.0;
+  double sum_m4 = 0.0;
 
   double Noise(double cost) const {
     constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
-    return kU * std::sqrt(2.0 * std::max(cost, 0.0) * mean_m2_) +
-           kU * kU * std::sqrt(sum_m4_);
+    return kU * std::sqrt(2.0 * std::max(cost, 0.0) * mean_m2) +
+           kU * kU * std::sqrt(sum_m4);
   }
+};
+
+class RoundingFloorCallback : public ceres::IterationCallback {
+ public:
+  RoundingFloorCallback(const RoundingMagnitudes& magnitudes,
+                        double initial_radius)
+      : magnitudes_(magnitudes),
+        radius_(initial_radius),
+        min_radius_(initial_radius) {}
 
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& summary) override {
@@ -243,11 +250,10 @@ class RoundingFloorCallback : public ceres::IterationCallback {
         summary.relative_decrease == 0.0) {
       return ceres::SOLVER_CONTINUE;
     }
-    const double noise = Noise(summary.cost);
+    const double noise = magnitudes_.Noise(summary.cost);
     const double predicted = summary.cost_change / summary.relative_decrease;
     if (step_radius >= min_radius_ && std::abs(summary.cost_change) <= noise &&
         std::abs(predicted) <= noise) {
-      reached_ = true;
       message_ = "Converged at the cost's rounding floor: the last step " +
                  Format("changed the cost by %.2e", summary.cost_change) +
                  Format(" mm^2 (predicted %.2e)", predicted) +
@@ -257,22 +263,20 @@ class RoundingFloorCallback : public ceres::IterationCallback {
     return ceres::SOLVER_CONTINUE;
   }
 
-  bool reached() const { return reached_; }
+  bool reached() const { return !message_.empty(); }
   const std::string& Message() const { return message_; }
 
  private:
-  double mean_m2_;
-  double sum_m4_;
+  RoundingMagnitudes magnitudes_;
   double radius_;
   double min_radius_;
-  bool reached_ = false;
-  std::string message_;
+  std::string message_;  // set when the floor ended the solve
 };
 
-// RoundingFloorCallback for the points at the start values.
-RoundingFloorCallback MakeRoundingFloorCallback(
-    const SortedPoints& sorted, const internal::StartValues& start,
-    double sphere_radius, double initial_radius) {
+// RoundingMagnitudes of the points at the start values.
+RoundingMagnitudes MagnitudesAtStart(const SortedPoints& sorted,
+                                     const internal::StartValues& start,
+                                     double sphere_radius) {
   const double radius = 2.0 * (sphere_radius + std::abs(start.tip_radius));
   double sum_m2 = 0.0, sum_m4 = 0.0;
   const std::size_t n = sorted.begin_of_orientation.back();
@@ -286,8 +290,7 @@ RoundingFloorCallback MakeRoundingFloorCallback(
       sum_m4 += m2 * m2;
     }
   }
-  return RoundingFloorCallback(sum_m2 / static_cast<double>(n), sum_m4,
-                               initial_radius);
+  return RoundingMagnitudes{sum_m2 / static_cast<double>(n), sum_m4};
 }
 
 // The parameter blocks as one vector: model, centre, tip radius, offsets of
@@ -401,7 +404,6 @@ void SolveWithCeres(const CalibrationOptions& options,
   // with DENSE_QR (rigid 1.2e-7 to 2.0e-7, paper5 1.9e-3 to 5e-5, the
   // fourth-order valley of docs/results.md) and the same iteration counts.
   solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;
@@ -418,11 +420,15 @@ void SolveWithCeres(const CalibrationOptions& options,
   summary->solver = "ceres";
   summary->iterations = 0;
   summary->evaluations = 0;
+  const RoundingMagnitudes magnitudes =
+      MagnitudesAtStart(sorted, start, options.sphere_radius);
   ceres::Solver::Summary ceres_summary;
   for (int solve = 0;; ++solve) {
-    RoundingFloorCallback floor =
-        MakeRoundingFloorCallback(sorted, start, options.sphere_radius,
-                                  options.initial_trust_region_radius);
+    RoundingFloorCallback floor(magnitudes,
+                                options.initial_trust_region_radius);
+    // The restarts share one iteration budget.
+    solver_options.max_num_iterations =
+        std::max(options.max_iterations - summary->iterations, 0);
     ValleyExtrapolation valley(params, num_model);
     solver_options.callbacks.clear();
     if (options.stop_at_rounding_floor) {

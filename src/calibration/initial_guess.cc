@@ -250,14 +250,18 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
           0.5 * (rho * rho - v.squaredNorm() - ap.squaredNorm());
       misfits(i_row) = target - v.dot(ap);
     }
-    // The normal equations' lower triangle (what the eigen-decomposition
-    // reads) as 55 vectorised column dot products: an outer product per
-    // point was 30% of a paper5 calibration of 384 points, Eigen's GEMM on
-    // ten columns not much less (callgrind).
+    // The normal equations as 55 vectorised column dot products, mirrored
+    // into the upper triangle: a 10x10 outer product per point was most of
+    // this function's own 1.0M instructions in a 384-point paper5
+    // calibration of 8.9M, Eigen's GEMM on ten columns not much less
+    // (callgrind).
     Matrix10 normal;
     Vector10 rhs;
     for (int c = 0; c < 10; ++c) {
-      for (int r = c; r < 10; ++r) normal(r, c) = rows.col(r).dot(rows.col(c));
+      for (int r = c; r < 10; ++r) {
+        normal(r, c) = rows.col(r).dot(rows.col(c));
+        normal(c, r) = normal(r, c);
+      }
       rhs(c) = rows.col(c).dot(misfits);
     }
     // Scale k's column to the others' size before the eigen-decomposition.
