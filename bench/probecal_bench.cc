@@ -490,17 +490,16 @@ PROBECAL_APPLY_BATCH_BENCH(double, false);
 PROBECAL_APPLY_BATCH_BENCH(float, true);
 PROBECAL_APPLY_BATCH_BENCH(double, true);
 
-// Analysis: the memory floor of the apply loops, the same three streams
-// (read scale and deflection, write the result) with one addition a
-// coordinate, out = s + p.
-template <typename T>
-void BM_ApplyStreamFloor(benchmark::State& state) {
-  const std::size_t n = static_cast<std::size_t>(state.range(0));
-  ApplyData<T>& d = MakeApplyData<T>(n);
+// The analysis loops below: `per_reading(i)` over the n readings of the
+// apply data set, timed pass by pass like BM_Apply, ns per reading.
+template <typename T, typename PerReading>
+void TimeReadingLoop(benchmark::State& state, ApplyData<T>& d,
+                     PerReading per_reading) {
+  const std::size_t n = d.scale.size();
   double seconds = 0.0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    for (std::size_t i = 0; i < n; ++i) d.out[i] = d.scale[i] + d.deflection[i];
+    for (std::size_t i = 0; i < n; ++i) per_reading(i);
     benchmark::DoNotOptimize(d.out.data());
     benchmark::ClobberMemory();
     seconds += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -508,6 +507,17 @@ void BM_ApplyStreamFloor(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(n);
   state.counters["ns_per_point"] =
       seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+}
+
+// Analysis: the memory floor of the apply loops, the same three streams
+// (read scale and deflection, write the result) with one addition a
+// coordinate, out = s + p.
+template <typename T>
+void BM_ApplyStreamFloor(benchmark::State& state) {
+  ApplyData<T>& d = MakeApplyData<T>(static_cast<std::size_t>(state.range(0)));
+  TimeReadingLoop(state, d, [&d](std::size_t i) {
+    d.out[i] = d.scale[i] + d.deflection[i];
+  });
 }
 BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, float)->ArgName("n")->Arg(1000000)
     ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
@@ -519,27 +529,33 @@ BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, double)->ArgName("n")->Arg(1000000)
 // orientation check, finiteness check and status: what the checks cost.
 template <typename T>
 void BM_ApplyBareLoop(benchmark::State& state) {
-  const std::size_t n = static_cast<std::size_t>(state.range(0));
-  ApplyData<T>& d = MakeApplyData<T>(n);
+  ApplyData<T>& d = MakeApplyData<T>(static_cast<std::size_t>(state.range(0)));
   const core::Matrix3<T> a = d.calibration.machine_from_probe;
   const core::Vector3<T> offset = d.calibration.offset_in_machine[1];
-  double seconds = 0.0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    for (std::size_t i = 0; i < n; ++i) {
-      d.out[i] = d.scale[i] + a * d.deflection[i] + offset;
-    }
-    benchmark::DoNotOptimize(d.out.data());
-    benchmark::ClobberMemory();
-    seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-  }
-  state.counters["points"] = static_cast<double>(n);
-  state.counters["ns_per_point"] =
-      seconds * 1e9 / (static_cast<double>(n) * state.iterations());
+  TimeReadingLoop(state, d, [&d, &a, &offset](std::size_t i) {
+    d.out[i] = d.scale[i] + a * d.deflection[i] + offset;
+  });
 }
 BENCHMARK_TEMPLATE(BM_ApplyBareLoop, float)->ArgName("n")->Arg(1000000)
     ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 BENCHMARK_TEMPLATE(BM_ApplyBareLoop, double)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
+
+// Analysis, not a target row: the part of SurfacePoint that no arrangement of
+// its other work removes, the correctly rounded square root of |A p|^2 and
+// the division r / |A p| (both on the divider, one waiting for the other),
+// with as little around them as a loop allows: out = (r / |p|) p.
+template <typename T>
+void BM_ApplyDivisionFloor(benchmark::State& state) {
+  ApplyData<T>& d = MakeApplyData<T>(static_cast<std::size_t>(state.range(0)));
+  const T tip_radius = d.calibration.tip_radius;
+  TimeReadingLoop(state, d, [&d, tip_radius](std::size_t i) {
+    d.out[i] = (tip_radius / d.deflection[i].norm()) * d.deflection[i];
+  });
+}
+BENCHMARK_TEMPLATE(BM_ApplyDivisionFloor, float)->ArgName("n")->Arg(1000000)
+    ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
+BENCHMARK_TEMPLATE(BM_ApplyDivisionFloor, double)->ArgName("n")->Arg(1000000)
     ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 
 // --- Row 8: `probecal calibrate` on a 100k-point CSV, whole process --------
