@@ -10,6 +10,10 @@
 #include <random>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include "test_tolerances.h"
 
 namespace probecal::core {
@@ -227,6 +231,37 @@ TYPED_TEST(ApplyTest, PerPointSurfaceEqualsTheEigenExpressionsBitForBit) {
       cal.SurfacePoint(s, Vector3<T>(T(0), T(0), T(0)), 1, T(0), &surface),
       CoreStatus::kUndefinedDirection);
 }
+
+#if defined(__SSE2__)
+TYPED_TEST(ApplyTest, ZeroDeflectionHasNoDirectionWithDenormalsAreZero) {
+  // Controller firmware often runs with denormals-are-zero and
+  // flush-to-zero (MXCSR DAZ | FTZ). A zero deflection must still have no
+  // direction at min_deflection 0, per point and batched, not give r / 0
+  // (a NaN surface point) with kOk.
+  using T = TypeParam;
+  ProbeCalibration<T> cal;
+  cal.SetIdentity();
+  cal.tip_radius = T(2);
+  cal.num_orientations = 2;
+  const Vector3<T> s(T(1), T(2), T(3));
+  const Vector3<T> zero = Vector3<T>::Zero();
+  const unsigned int saved = _mm_getcsr();
+  _mm_setcsr(saved | 0x8040u);  // FTZ (bit 15) | DAZ (bit 6)
+  Vector3<T> surface, tip;
+  const CoreStatus per_point =
+      cal.SurfacePoint(s, zero, 1, T(0), &surface, &tip);
+  Vector3<T> batch_surface;
+  unsigned char defined = 1;
+  const CoreStatus batch =
+      cal.SurfacePoints(s.data(), zero.data(), 1, 1, T(0), batch_surface.data(),
+                        nullptr, &defined);
+  _mm_setcsr(saved);
+  EXPECT_EQ(per_point, CoreStatus::kUndefinedDirection);
+  EXPECT_EQ(batch, CoreStatus::kUndefinedDirection);
+  EXPECT_EQ(defined, 0);
+  EXPECT_TRUE(SameBits(tip, s.data()));
+}
+#endif
 
 TYPED_TEST(ApplyTest, BatchInPlaceTipCentres) {
   using T = TypeParam;

@@ -280,17 +280,18 @@ struct Sse2Point {
     _mm_store_ss(out + 2, _mm_movehl_ps(v, v));
   }
 
-  // length >= this <=> length >= min_deflection && length > 0, for a length
-  // >= 0 (a square root): one comparison where a caller's loop hoists this.
+  // Whether a length (a square root: +0 or more, or NaN) gives a direction
+  // as SurfaceFromTip() decides, finite included. length > 0 is its own
+  // comparison: folded into the threshold as the smallest denormal it would
+  // pass a zero length where the caller runs with denormals-are-zero, as
+  // controller firmware often does (then r / 0 gave a NaN surface and kOk).
   template <typename T>
-  static T DirectionThreshold(T min_deflection) noexcept {
-    const T smallest = std::numeric_limits<T>::denorm_min();
-    return min_deflection >= smallest || std::isnan(min_deflection)
-               ? min_deflection
-               : smallest;
+  static bool HasDirection(T length, T min_deflection) noexcept {
+    return length >= min_deflection && length > T(0) &&
+           length <= std::numeric_limits<T>::max();
   }
-  // The status of a length outside [DirectionThreshold, max]: NaN or
-  // infinite, else below the threshold.
+  // The status of a length that has none: NaN or infinite, else below the
+  // threshold.
   template <typename T>
   static CoreStatus LengthStatus(T length) noexcept {
     return length <= std::numeric_limits<T>::max()
@@ -330,10 +331,7 @@ struct Sse2Point {
     const __m128 length_v =
         _mm_sqrt_ss(q + (_mm_shuffle_ps(q, q, 0x55) + _mm_movehl_ps(q, q)));
     const float length = _mm_cvtss_f32(length_v);
-    if (!(length >= DirectionThreshold(min_deflection) &&
-          length <= std::numeric_limits<float>::max())) {
-      return LengthStatus(length);
-    }
+    if (!HasDirection(length, min_deflection)) return LengthStatus(length);
     const __m128 scale = _mm_div_ss(_mm_set1_ps(tip_radius), length_v);
     StoreXyz(tip - _mm_shuffle_ps(scale, scale, 0) * d, surface);
     return CoreStatus::kOk;
@@ -375,10 +373,7 @@ struct Sse2Point {
     const __m128d q =
         (q_xy + _mm_unpackhi_pd(q_xy, q_xy)) + _mm_set1_pd(d_z * d_z);
     const double length = _mm_cvtsd_f64(_mm_sqrt_sd(q, q));
-    if (!(length >= DirectionThreshold(min_deflection) &&
-          length <= std::numeric_limits<double>::max())) {
-      return LengthStatus(length);
-    }
+    if (!HasDirection(length, min_deflection)) return LengthStatus(length);
     const double scale = tip_radius / length;
     const __m128d surface_xy = tip_xy - (_mm_set1_pd(scale) * d_xy);
     _mm_store_sd(surface, surface_xy);
