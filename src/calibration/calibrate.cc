@@ -285,7 +285,8 @@ RoundingMagnitudes MagnitudesAtStart(const SortedPoints& sorted,
         k == 0 ? Eigen::Vector3d::Zero() : start.offsets[k];
     for (std::size_t i = sorted.begin_of_orientation[k];
          i < sorted.begin_of_orientation[k + 1]; ++i) {
-      const double m2 = std::pow((sorted.scale[i] + offset).norm() + radius, 2);
+      const double m = (sorted.scale[i] + offset).norm() + radius;
+      const double m2 = m * m;
       sum_m2 += m2;
       sum_m4 += m2 * m2;
     }
@@ -420,8 +421,11 @@ void SolveWithCeres(const CalibrationOptions& options,
   summary->solver = "ceres";
   summary->iterations = 0;
   summary->evaluations = 0;
+  // An O(N) pass: only where the floor rule uses it.
   const RoundingMagnitudes magnitudes =
-      MagnitudesAtStart(sorted, start, options.sphere_radius);
+      options.stop_at_rounding_floor
+          ? MagnitudesAtStart(sorted, start, options.sphere_radius)
+          : RoundingMagnitudes{};
   ceres::Solver::Summary ceres_summary;
   for (int solve = 0;; ++solve) {
     RoundingFloorCallback floor(magnitudes,
