@@ -1,4 +1,4 @@
-// `probecal design`: the Cramer-Rao bound of scan plans (physics.md P2), a
+// `probecal design`: the Cramer-Rao bound of scan plans (docs/physics.md P2), a
 // markdown table sweeping depths, tangential ratio, points per circle and
 // latitude circles (simulation/design_study.h; docs/design.md).
 #include "design.h"
@@ -79,7 +79,7 @@ int RunDesign(const DesignOptions& o, bool sigma_given) {
     return kExitBadInput;
   }
   std::printf(
-      "Cramer-Rao bound (physics.md P2), model %s, residual noise sigma = "
+      "Cramer-Rao bound (docs/physics.md P2), model %s, residual noise sigma = "
       "%.4g um along the normal, sphere R = %g mm, tip r = %g mm, the "
       "paper's probe frame; %s great circles%s, stem half angle %g deg; "
       "undetermined threshold %g um on a point.\n\n",

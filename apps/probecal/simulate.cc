@@ -214,7 +214,7 @@ std::function<int()> SetupSimulate(CLI::App& app) {
                 "With --experiment: the measurement-noise reading (the "
                 "scales and the probe report noisy values) instead of the "
                 "positioning reading (the path and touch depth vary, the "
-                "data stay exactly consistent); physics.md P3");
+                "data stay exactly consistent); docs/physics.md P3");
   sub->add_option("--seed", o->seed,
                   "Seed of every random draw; the same seed gives the same "
                   "file")
@@ -265,13 +265,13 @@ std::function<int()> SetupSimulate(CLI::App& app) {
   sub->add_option("--depths", o->depths,
                   "Touch depths, mm, comma-separated: each circle is scanned "
                   "at each (two or more separate gain from tip radius, "
-                  "physics.md P1)")
+                  "docs/physics.md P1)")
       ->default_str("0.05")
       ->group(plan_group);
   sub->add_option("--friction", o->friction,
                   "Tangential force against the scan direction as a fraction "
                   "of the normal force, in [0, 1] (makes the orientation "
-                  "observable, physics.md P1)")
+                  "observable, docs/physics.md P1)")
       ->check(CLI::Range(0.0, 1.0))
       ->default_str("0")
       ->group(plan_group);

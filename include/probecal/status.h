@@ -1,6 +1,6 @@
 // probecal::Status: the outcome of a library call that can fail.
 //
-// The library throws nothing across its boundary (style.md "Errors"): file I/O
+// The library throws nothing across its boundary (as Ceres does): file I/O
 // and validation return a Status with a message a user can act on; the
 // command-line tool alone turns it into an exit code.
 #ifndef PROBECAL_STATUS_H_

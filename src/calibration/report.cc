@@ -22,7 +22,7 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   if (!r.determined) {
     Append(&out,
            "!! WARNING: %zu quantit%s NOT DETERMINED by these data "
-           "(physics.md P1-P4).\n"
+           "(docs/physics.md P1-P4).\n"
            "!! Do not use them: the scan plan cannot fix them at this noise "
            "level.\n",
            r.undetermined.size(),

@@ -291,7 +291,7 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
           NominalPoint(plan, circle, j, &normal, &tangent);
           if (has_stem && normal.dot(stem) > cos_stem) continue;
 
-          // Positioning error (physics.md P3 reading 1): move the contact
+          // Positioning error (docs/physics.md P3 reading 1): move the contact
           // point along the surface, then re-orthogonalise the direction.
           const Eigen::Vector3d g = errors.path_sigma_mm * path_draw;
           const Eigen::Vector3d shift = g - g.dot(normal) * normal;

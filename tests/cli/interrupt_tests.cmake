@@ -1,4 +1,4 @@
-# --- Interrupted writes (issue 8, "nothing lost") ---------------------------
+# --- Interrupted writes ("nothing lost") ---------------------------
 # Included by tests/cli/CMakeLists.txt: ${data} and ${out} are defined there.
 # Every command that writes a file is killed (SIGKILL) in the middle of the
 # write and just before the rename, deterministically through the
@@ -68,7 +68,8 @@ probecal_interrupt_test(NAME simulate_complete MODE complete FILE big.csv
 # .pair.json.staged.<pid>.<n>), then the data set written, then the truth
 # renamed into place. Killed while writing the data set: both files keep
 # their previous version, but the complete staged truth stays behind
-# (src/io/truth_json.cc names it; allowed here, see issue 8's report).
+# (src/io/truth_json.cc names it; allowed here: the staged file is complete
+# and named, so nothing is lost).
 probecal_interrupt_test(NAME simulate_pair_data_mid MODE mid FILE pair.csv
   PREVIOUS ${previous} UNCHANGED pair.json ALLOW .pair.json.staged.
   ARGS ${big_sim} -o @DIR@/pair.csv --truth @DIR@/pair.json)

@@ -1,4 +1,4 @@
-# --- Resource limits (issue 8) -------------------------------------------------
+# --- Resource limits -----------------------------------------------------------
 # Included by tests/cli/CMakeLists.txt: probecal_cli_test, ${data} and ${out}
 # are defined there.
 #

@@ -94,7 +94,7 @@ add_test(NAME cli.simulate_exp1_readings_agree
 set_tests_properties(cli.simulate_exp1_readings_agree PROPERTIES LABELS cli
   FIXTURES_REQUIRED "sim_exp1;sim_exp1_noise")
 
-# One's own plan that determines everything (physics.md P1): latitude
+# One's own plan that determines everything (docs/physics.md P1): latitude
 # circles, two depths, friction 0.2, a stem, three head orientations (the
 # ';' of --offsets cannot travel through probecal_cli_test's argument list,
 # hence add_test and $<SEMICOLON>), positioning error and 0.1 um scale

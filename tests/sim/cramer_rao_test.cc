@@ -1,12 +1,12 @@
-// The Cramer-Rao bound (physics.md P2) checked against figures derived
-// independently of the code: physics.md P2's numbers for the paper's set-up
+// The Cramer-Rao bound (docs/physics.md P2) checked against figures derived
+// independently of the code: docs/physics.md P2's numbers for the paper's set-up
 // and for two depths with tangential deflection, closed forms of the bound
 // for those plans, and its scaling in sigma, N and the tangential deflection.
-// Also the identifiability claims of physics.md P1 as properties of J, and
+// Also the identifiability claims of docs/physics.md P1 as properties of J, and
 // the design study built on the bound (simulation/design_study.h).
 //
 // The noise: the paper's errors (method.md M8) read as measurement noise
-// (physics.md P3 reading 2) are 2 um per machine axis on the scale reading s
+// (docs/physics.md P3 reading 2) are 2 um per machine axis on the scale reading s
 // and 2 um per probe axis on the deflection reading p. The residual
 // e = |s + A p - c| - (R + r) moves by n . (ds + A dp) to first order; with A
 // a rotation, A dp is isotropic 2 um, so the residual noise along the normal
@@ -17,7 +17,7 @@
 // centre is x = c + (R + r) n, so de/dc = -n, de/dr = -1 and, for a rotation
 // w of the frame in machine coordinates (A -> (I + [w]x) A), de/dw =
 // n . (w x D) with D = A p the deflection. With D = d (n - f t) (simulate.h)
-// the radial part drops out (physics.md P1) and, on a great circle about the
+// the radial part drops out (docs/physics.md P1) and, on a great circle about the
 // unit axis a (t = a x n, so t x n = -a), de/dw = d f a: a constant along the
 // circle. Over a full circle of equally spaced points sum n = 0, so the
 // centre decouples from the rotation and the tip radius, and
@@ -30,7 +30,7 @@
 // must match them to the rounding of its eigen-decomposition of J^T J
 // (condition numbers below 1e4 here: ~1e-12 relative); kClosedFormRelTol =
 // 1e-8 leaves a wide margin and still catches any factor or sign error.
-// physics.md quotes its figures to one or two significant digits: they are
+// docs/physics.md quotes its figures to one or two significant digits: they are
 // checked to that rounding (kQuotedFigureRelTol).
 #include <gtest/gtest.h>
 
@@ -136,7 +136,7 @@ Eigen::Matrix3d UnitAxesSd(const Eigen::Matrix3d& axes,
 }
 
 TEST(CramerRao, PaperSetUpLeavesTheFrameUndetermined) {
-  // physics.md P2: frame undetermined, tip radius bound about 0.14 um.
+  // docs/physics.md P2: frame undetermined, tip radius bound about 0.14 um.
   const sim::ScanPlan plan = sim::PaperPlan();
   for (core::ModelType model :
        {core::ModelType::kRigid, core::ModelType::kPaper5,
@@ -166,13 +166,13 @@ TEST(CramerRao, PaperSetUpLeavesTheFrameUndetermined) {
               kClosedFormRelTol * closed_form);
   EXPECT_NEAR(rigid.tip_radius_sd, 0.14e-3, kQuotedFigureRelTol * 0.14e-3);
   // The linear model's isotropic gain moves every residual by (g - 1) d at
-  // one depth, exactly as the tip radius does (physics.md P1).
+  // one depth, exactly as the tip radius does (docs/physics.md P1).
   EXPECT_TRUE(Flagged(Bound(plan, core::ModelType::kLinear, kPaperSigma),
                       "tip_radius"));
 }
 
 TEST(CramerRao, TwoDepthsAndFrictionDetermineTheRotation) {
-  // physics.md P2: two depths (0.05, 0.3 mm) and a 20% tangential
+  // docs/physics.md P2: two depths (0.05, 0.3 mm) and a 20% tangential
   // deflection bring the rigid-rotation bound to about 5e-3 rad.
   const sim::Truth truth = sim::PaperTruth();
   const CalibrationResult bound =
@@ -261,7 +261,7 @@ TEST(CramerRao, BoundScalesLinearlyInSigma) {
 }
 
 TEST(CramerRao, RotationBoundScalesAsSigmaOverTangentialDeflectionSqrtN) {
-  // physics.md P2: sd w ~ sigma / (d_tangential sqrt(N)). Exact for the
+  // docs/physics.md P2: sd w ~ sigma / (d_tangential sqrt(N)). Exact for the
   // closed form above: J^T J scales as f^2 d^2 M in the rotation block and
   // the Schur complement keeps that factor.
   const double reference = [] {
@@ -287,7 +287,7 @@ TEST(CramerRao, RotationBoundScalesAsSigmaOverTangentialDeflectionSqrtN) {
 }
 
 TEST(CramerRao, GreatCirclesCannotFixAGeneralMatrix) {
-  // physics.md P1: three great circles, even with two depths and friction,
+  // docs/physics.md P1: three great circles, even with two depths and friction,
   // leave one direction of the linear model unobservable; latitude circles
   // remove it. The rigid model has no such direction.
   sim::ScanPlan plan = TwoDepthsWithFriction(64);

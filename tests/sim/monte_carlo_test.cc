@@ -1,5 +1,5 @@
-// Accuracy against the physical limit (physics.md P2, P4): Monte Carlo
-// trials of measurement noise (physics.md P3 reading 2: scale and probe
+// Accuracy against the physical limit (docs/physics.md P2, P4): Monte Carlo
+// trials of measurement noise (docs/physics.md P3 reading 2: scale and probe
 // noise, truth fixed), each calibrated from scratch, compared with the
 // Cramer-Rao bound at the truth and with the standard deviations the
 // calibration reports; the one place where least squares is not efficient
@@ -287,7 +287,7 @@ sim::ScanPlan Plan(std::vector<double> depths, double friction,
   return plan;
 }
 
-// Identifiable designs (physics.md P1): several depths, a tangential
+// Identifiable designs (docs/physics.md P1): several depths, a tangential
 // deflection and latitude circles (the linear model needs them).
 std::vector<Design> IdentifiableDesigns() {
   const sim::ScanPlan two_depths = Plan({0.05, 0.3}, 0.4, {30.0, 60.0}, 48);
@@ -413,7 +413,7 @@ TEST(ErrorsInVariables, PaperProbeNoiseBiasesTheLinearModelAsPredicted) {
 }
 
 TEST(Unobservable, PaperPlanFlagsTheFrameInEveryTrial) {
-  // physics.md P1, P3 reading 2: one depth, radial deflection, the paper's
+  // docs/physics.md P1, P3 reading 2: one depth, radial deflection, the paper's
   // 2 um + 2 um. The rotation is invisible; every trial must say so, or
   // refuse the solve. (32 points per circle: the flag does not depend on N.)
   // The rigid model flags the frame in every trial. The linear and paper5

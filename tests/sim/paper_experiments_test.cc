@@ -1,12 +1,12 @@
 // The paper's experiments 1-4 (method.md M8) under both readings of its
-// errors (physics.md P3), with the Ceres solver from the paper's start value
+// errors (docs/physics.md P3), with the Ceres solver from the paper's start value
 // (r = 5.000, X = (1,0,0), Y = (0,1,0)). Prints the paper's value, ours and
 // the truth side by side (Tables 2, 4, 6, 8).
 //
 // Tolerances:
 //  - positioning reading: the data are exactly consistent, so the truth must
 //    come back to solver precision. The frame enters at second order
-//    (physics.md P1), so residual rounding (~3e-15 mm) limits the axes to
+//    (docs/physics.md P1), so residual rounding (~3e-15 mm) limits the axes to
 //    ~sqrt(3e-15 / (d^2 / 2(R+r))) / sqrt(N) ~ 1e-7; 1e-6 is the issue's
 //    figure and holds with a factor 5 to spare. The tip radius enters at first
 //    order: 0.1 um (1e-4 mm) is far above its ~1e-12 mm precision.
@@ -110,7 +110,7 @@ TEST_P(PaperPositioning, RigidFrameRecoveredToOneMicroradian) {
   EXPECT_LE(AxisError(result), kAxisTol);
   EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
   // Exact data, but the frame is a second-order direction at the solution:
-  // the covariance cannot vouch for it (physics.md P1, P4).
+  // the covariance cannot vouch for it (docs/physics.md P1, P4).
   EXPECT_FALSE(result.determined);
 }
 
@@ -161,7 +161,7 @@ TEST_P(PaperNoise, FrameReportedUndetermined) {
         RunExperiment(GetParam(), true, model, &status);
     if (!status.ok()) {
       // Failing loudly is honest too: the linear model's gain and tip radius
-      // can slide to a non-physical optimum on one depth (physics.md P1).
+      // can slide to a non-physical optimum on one depth (docs/physics.md P1).
       EXPECT_EQ(status.code(), StatusCode::kNumericalError);
       continue;
     }
@@ -192,7 +192,7 @@ TEST(PaperExperiment4, HybridOnFormError) {
 
 TEST(PaperExperiment4, FormErrorIsReported) {
   // Experiment 4's 2 um sphere error is form error: measurement noise in
-  // either reading (physics.md P3). Report what it gives, whatever it is.
+  // either reading (docs/physics.md P3). Report what it gives, whatever it is.
   const CalibrationResult result =
       RunExperiment(4, false, core::ModelType::kRigid);
   EXPECT_GT(result.residuals.rms, 1e-3);  // ~2 um of form error remains

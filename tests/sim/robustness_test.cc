@@ -1,9 +1,9 @@
-// Numerical robustness (issue 8): a sphere far from the machine origin,
+// Numerical robustness: a sphere far from the machine origin,
 // sphere radii from 1 to 100 mm, deflections from 10 um to 1 mm, float32
 // apply far from the origin, points in any order, duplicated points and data
 // sets of a single group, each a test.
 //
-// Tolerances. All come from calibration's CramerRaoBound (physics.md P2),
+// Tolerances. All come from calibration's CramerRaoBound (docs/physics.md P2),
 // which gives, for every reported quantity q with gradient g_q,
 // sd_q(sigma) = sigma sqrt(g_q^T (J^T J)^-1 g_q): the effect on q of
 // independent residual errors of sd sigma, through the conditioning of J.
@@ -69,7 +69,7 @@ const Eigen::Vector3d kFarCentre(1500.0, -1200.0, -600.0);
 // Where the other tests put the sphere: off the origin, as on a machine.
 const Eigen::Vector3d kTableCentre(120.0, -80.0, -250.0);
 
-// Measurement noise (physics.md P3 reading 2) for the noisy cases: 1 um
+// Measurement noise (docs/physics.md P3 reading 2) for the noisy cases: 1 um
 // per machine axis, 0.5 um per probe axis (a probe quieter than the scales,
 // where least squares is efficient for the linear model: monte_carlo_test).
 sim::ErrorModel Noise(std::uint64_t seed) {
@@ -81,7 +81,7 @@ sim::ErrorModel Noise(std::uint64_t seed) {
 }
 const double kNoiseSigma = sim::NoiseAlongNormal(0.001, 0.0005);
 
-// Positioning error only (physics.md P3 reading 1): exactly consistent data.
+// Positioning error only (docs/physics.md P3 reading 1): exactly consistent data.
 // 2 um off the path; the touch depth off by 2 um, or by a sixteenth of the
 // smallest depth where that is less (Simulate needs 8 sigma below it).
 sim::ErrorModel Exact(std::uint64_t seed, const sim::ScanPlan& plan) {
@@ -110,7 +110,7 @@ sim::Truth LinearTruth(const Eigen::Vector3d& centre,
   return truth;
 }
 
-// Determines every unknown of the linear model (physics.md P1): great and
+// Determines every unknown of the linear model (docs/physics.md P1): great and
 // latitude circles, two depths, tangential deflection.
 sim::ScanPlan ObservablePlan(std::vector<double> depths = {0.05, 0.3},
                              int points_per_circle = 36) {
@@ -307,7 +307,7 @@ double ExpectWithinBound(const CalibrationResult& result,
   return worst;
 }
 
-// Honest flags (physics.md P4): a quantity whose bound, as an effect on a
+// Honest flags (docs/physics.md P4): a quantity whose bound, as an effect on a
 // point, exceeds the undetermined threshold by kFlagMargin is flagged; one
 // below it by kFlagMargin is not. The reported sd is the bound times
 // sigma_hat / sigma (relative sd 1 / sqrt(2 (N - p)), 3.8% at N = 360) at
@@ -460,7 +460,7 @@ TEST(RobustnessSphereRadius, OneToHundredMillimetres) {
 
 TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
   // Depths d / 2 and d. The rotation's bound scales as sigma / (f d sqrt N)
-  // (physics.md P2), so the frame's effect on a point, bound times d, hardly
+  // (docs/physics.md P2), so the frame's effect on a point, bound times d, hardly
   // depends on d (gains and cross-talk add a weaker dependence): the flags
   // follow the bound, the tolerances follow d.
   for (double depth : {0.01, 0.1, 1.0}) {
@@ -510,7 +510,7 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
 // back the precision.
 constexpr double kFloatEps = std::numeric_limits<float>::epsilon();
 constexpr double kFloatProductUlps = 4.0;
-constexpr double kFloatTargetMm = 1e-4;  // the issue's 0.1 um
+constexpr double kFloatTargetMm = 1e-4;  // 0.1 um, the float apply target
 
 double FloatUlp(double x) {
   const double a = std::abs(x);
@@ -680,8 +680,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   // variance sum e^2 / (N - p) becomes 2 sum e^2 / (2N - p) and J^T J
   // doubles, so every sd shrinks by sqrt((N - p) / (2N - p)), about
   // 1 / sqrt(2). That is what the library does (pinned here); it is not
-  // honest, copies are not new information, and nothing warns (see the
-  // report of issue 8).
+  // honest, copies are not new information, and nothing warns yet.
   const sim::Truth truth = LinearTruth(kTableCentre);
   const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(8));
   std::vector<std::size_t> twice;

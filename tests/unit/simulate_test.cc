@@ -218,7 +218,7 @@ TEST(SimulateTest, OrientationsRepeatThePath) {
   }
 }
 
-// --- Simulate: the two readings of physics.md P3 -------------------------
+// --- Simulate: the two readings of docs/physics.md P3 -------------------------
 
 // Positioning error only: every point satisfies the model exactly, whatever
 // the error's size. Tolerance: rounding at the coordinates' magnitude
@@ -301,7 +301,7 @@ TEST(SimulateTest, FormErrorGivesItsSigma) {
 TEST(SimulateTest, PaperExperimentFourNoise) {
   // Noise reading: scale, probe and form, independent: sqrt(3) sigma.
   ExpectNoiseRms(PaperErrors(4, true, 9), std::sqrt(3.0) * 2 * kUm);
-  // Positioning reading: the form error is left (physics.md P3).
+  // Positioning reading: the form error is left (docs/physics.md P3).
   ExpectNoiseRms(PaperErrors(4, false, 9), 2 * kUm);
 }
 

@@ -1,5 +1,5 @@
 // The Ceres cost functor's autodiff derivatives against central differences
-// (style.md "Tests"; COLMAP reprojection_error_test.cc), for every model and
+// (as COLMAP checks its cost functions), for every model and
 // with and without a head offset.
 //
 // Tolerance: central differences with step h = 1e-6 have truncation error

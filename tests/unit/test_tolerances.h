@@ -1,4 +1,4 @@
-// Named tolerances for the unit tests (style.md "Tests").
+// Named tolerances for the unit tests.
 //
 // Arithmetic tolerances are a few ulps of the scalar scaled by the size of the
 // quantities involved; physical ones are in mm.

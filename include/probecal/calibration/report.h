@@ -1,5 +1,5 @@
 // The readable calibration report `probecal calibrate` prints: undetermined
-// quantities first and loud (physics.md P4), then the calibration with its
+// quantities first and loud (docs/physics.md P4), then the calibration with its
 // standard deviations, residual statistics and the solver summary.
 #ifndef PROBECAL_CALIBRATION_REPORT_H_
 #define PROBECAL_CALIBRATION_REPORT_H_

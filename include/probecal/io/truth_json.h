@@ -17,7 +17,7 @@
 //             "lobing_order", "exactly_consistent"}}
 //
 // "exactly_consistent" is true when the error model holds positioning error
-// only (physics.md P3 reading 1): the data then satisfy the model to rounding
+// only (docs/physics.md P3 reading 1): the data then satisfy the model to rounding
 // and a calibration must recover the truth to the solver's precision.
 // Doubles are written with 17 significant digits (they read back bit for
 // bit); the seed is an unsigned 64-bit integer.

@@ -1,5 +1,5 @@
 // The scan-design study: how well a scan plan can determine the probe frame
-// and the tip radius, before anyone scans (physics.md P1, P2, P4).
+// and the tip radius, before anyone scans (docs/physics.md P1, P2, P4).
 //
 // For a truth and a plan, the study simulates the noise-free scan and takes
 // the Cramer-Rao bound sigma^2 (J^T J)^-1 at the truth (CramerRaoBound in
@@ -79,7 +79,7 @@ struct DesignBound {
 // The bound of `plan` for `truth` (noise-free simulated points at the truth),
 // `model` and residual noise `sigma_mm`. Quantities whose bound sd, as an
 // effect on a point, exceeds `undetermined_threshold` mm are above threshold
-// (CalibrationOptions::undetermined_threshold, physics.md P4).
+// (CalibrationOptions::undetermined_threshold, docs/physics.md P4).
 Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
                       core::ModelType model, double sigma_mm,
                       double undetermined_threshold, DesignBound* out);

@@ -2,12 +2,12 @@
 //
 // The truth (sphere, probe frame, tip, head offsets), the scan plan and the
 // error model are kept apart (COLMAP scene/synthetic.h), and the error model
-// keeps the two readings of physics.md P3 apart:
+// keeps the two readings of docs/physics.md P3 apart:
 //   positioning error  the contact point and the touch depth differ from the
 //                      plan, but the readings record where things really are:
 //                      the data stay exactly consistent with the model;
 //   measurement noise  the readings are off, or the sphere is not a sphere:
-//                      residual noise, physics.md P2 applies.
+//                      residual noise, docs/physics.md P2 applies.
 //
 // Geometry of one point (the surface pushes the tip outward, core/types.h):
 // nominal outward unit normal n, scan direction t (unit tangent), depth d,
@@ -30,7 +30,7 @@
 // C isotropic (all three equal, e.g. the default 1, 1, 1) D = d (n - f t) is
 // computed by exactly the expression used before anisotropy existed: the same
 // bits. An anisotropic C tilts D off the normal even without friction
-// (physics.md P1: one of the things that make the orientation observable).
+// (docs/physics.md P1: one of the things that make the orientation observable).
 //
 // Reproducibility: every draw comes from one std::mt19937_64 (its output is
 // fixed by the C++ standard) through Random below, not std::*_distribution
@@ -126,7 +126,7 @@ struct ScanPlan {
   std::vector<double> depths_mm = {0.05};       // touch depths d, > 0
   // Tangential force against the scan direction, as a fraction of the
   // normal force; with isotropic compliance, the tangential deflection as a
-  // fraction of the depth (physics.md P1: what makes the orientation
+  // fraction of the depth (docs/physics.md P1: what makes the orientation
   // observable). In [0, 1].
   double friction_ratio = 0.0;
   // Points whose nominal outward normal makes an angle below the half angle
@@ -159,7 +159,7 @@ struct ScanPlan {
   bool IsValid(std::string* error) const;
 };
 
-// Errors, kept apart by physics.md P3. Sigmas are one standard deviation of a
+// Errors, kept apart by docs/physics.md P3. Sigmas are one standard deviation of a
 // Gaussian, mm, >= 0. Every nominal point (blocked ones too) consumes the same
 // 11 normal draws in this order: path (3), touch (1), form (1), scale (3),
 // probe (3), whatever the sigmas; so changing one sigma, the stem or the
@@ -168,7 +168,7 @@ struct ScanPlan {
 struct ErrorModel {
   std::uint64_t seed = 1;
 
-  // Positioning error (physics.md P3 reading 1): the data stay exactly
+  // Positioning error (docs/physics.md P3 reading 1): the data stay exactly
   // consistent with the model.
   // The contact point moves along the surface: an isotropic 3D draw of this
   // sigma, projected on the tangent plane (2 components of this sigma).
@@ -177,7 +177,7 @@ struct ErrorModel {
   // kSigmaGuard * touch_sigma_mm below the smallest depth.
   double touch_sigma_mm = 0.0;
 
-  // Measurement noise (physics.md P3 reading 2): what is reported is off.
+  // Measurement noise (docs/physics.md P3 reading 2): what is reported is off.
   double scale_noise_mm = 0.0;  // per machine axis, added to s
   double probe_noise_mm = 0.0;  // per probe axis, added to p
   double form_error_mm = 0.0;   // per point radial deviation of the surface
@@ -224,10 +224,10 @@ ScanPlan PaperPlan();
 // Experiment 1: no error; 2: 2.0 um machine error; 3: + 2.0 um probe error;
 // 4: + 2.0 um sphere error. The paper says only "random": 2.0 um is taken as
 // one standard deviation. measurement_noise_reading = false (positioning,
-// physics.md P3 reading 1): machine -> path_sigma, probe -> touch_sigma;
+// docs/physics.md P3 reading 1): machine -> path_sigma, probe -> touch_sigma;
 // true (P3 reading 2): machine -> scale_noise, probe -> probe_noise. The
 // sphere error is form error in both readings: a surface that is not a
-// sphere is measurement noise whatever the reading (physics.md P3), so
+// sphere is measurement noise whatever the reading (docs/physics.md P3), so
 // experiment 4 is never noise-free. An experiment outside 1..4 gives NaN
 // sigmas, which ErrorModel::IsValid (and Simulate) reject.
 ErrorModel PaperErrors(int experiment, bool measurement_noise_reading,

@@ -1,6 +1,6 @@
 // Kills a probecal command while it writes a file, and checks that the file is
 // then either absent or its complete previous version, never truncated, and
-// that no temporary is left behind (issue 8, "nothing lost").
+// that no temporary is left behind ("nothing lost").
 //
 // Usage:
 //   interrupt_write MODE TARGET [--previous TEXT] [--allow-leftover PREFIX]

@@ -1,5 +1,5 @@
 // Writes the CSV files the CLI tests calibrate: the paper's experiment 2
-// under the measurement-noise reading (frame undetermined, physics.md P3) and
+// under the measurement-noise reading (frame undetermined, docs/physics.md P3) and
 // a well-posed scan (determined). Usage: write_paper_data OUT_DIR
 #include <cstdio>
 #include <string>
