@@ -64,6 +64,12 @@ add_library(probecal
   src/io/atomic_file.cc
   src/dataset.cc
   src/sphere_fit.cc
+  src/sphere_fit/algebraic.cc
+  src/sphere_fit/common.cc
+  src/sphere_fit/fixed_radius.cc
+  src/sphere_fit/geometric.cc
+  src/sphere_fit/moments.cc
+  src/sphere_fit/refine.cc
   src/simulation/simulate.cc
   src/simulation/design_study.cc
   src/io/truth_json.cc

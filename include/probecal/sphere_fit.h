@@ -10,9 +10,9 @@
 // Levenberg-Marquardt (Gauss-Newton while steps are accepted), started from
 // the algebraic fit, on fixed-size 4x4 (3x3 for a fixed radius) normal
 // equations built in one pass over the points per iteration; a whole fit is
-// about iterations + 4 passes (validation, moments, start, final residuals),
-// e.g. ~25 us for 384 points on one core. Nothing is allocated on success:
-// these fits run thousands of times inside the calibration's optimizer loop.
+// about iterations + 4 passes (validation, moments, start, final residuals).
+// Nothing is allocated on success: these fits run thousands of times inside
+// the calibration's optimizer loop.
 //
 // Conditioning. All sums are taken on the points less their mean, so that
 // data sitting ~1000 mm from the origin with a ~4 mm radius (the NIST sets)
@@ -47,10 +47,10 @@ namespace probecal {
 //  - Numerics: for a uniformly covered cap of half-angle t, tau ~ 0.28 t and
 //    the Gauss-Newton normal matrix has condition ~ 1.2 / tau^4 (the centre
 //    moving along the cap's axis trades against the radius at second order;
-//    measured, sphere_fit_test ThinCapAtThresholdIsStillExact). At 1e-3 that
-//    is ~1e12: the solve keeps ~4 digits, ample for the iteration, whose
-//    fixed point comes from the residuals. At 1e-4 it is ~1e16, singular in
-//    double.
+//    sphere_fit_moments_test ThinCapAtThresholdIsStillExact checks it). At
+//    1e-3 that is ~1e12: the solve keeps ~4 digits, ample for the iteration,
+//    whose fixed point comes from the residuals. At 1e-4 it is ~1e16,
+//    singular in double.
 //  - Physics: 1e-3 is a cap of 0.2 degrees half-angle, 0.18 mm across on a
 //    25 mm reference sphere: no scan that can calibrate a probe is that
 //    small, so the threshold refuses only data that cannot determine a sphere.

@@ -137,6 +137,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/export_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/report_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fit_sphere_tests.cmake)
 
-# Reliability (issue 8): resource limits, interrupted writes.
-include(${CMAKE_CURRENT_SOURCE_DIR}/limits_tests.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/interrupt_tests.cmake OPTIONAL)
+# Reliability: resource limits, interrupted writes.
+include(${CMAKE_CURRENT_SOURCE_DIR}/limits_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/interrupt_tests.cmake)

@@ -43,26 +43,34 @@ add_test(NAME cli.fit_sphere_exact_fixed_json
 set_tests_properties(cli.fit_sphere_exact_fixed_json PROPERTIES LABELS cli
   FIXTURES_REQUIRED fit_sphere_fixed)
 
-# The NIST least-squares sphere reference pairs (../shared/reference/
-# nist-sphere): centre and radius to 2 eps * the largest |coordinate|
-# (4.1e-13 mm for sph5, ~1e-15 mm for sph11 and sph14), in exact decimal
-# arithmetic (check_nist_sphere.cmake says why that tolerance). Skipped, with
-# a message, where ../shared is absent. The fixed-radius fit at the
-# reference radius (diameter / 2, all its digits) has the reference centre.
-set(nist ${PROJECT_SOURCE_DIR}/../shared/reference/nist-sphere)
+# The NIST least-squares sphere reference pairs (tests/data/nist-sphere,
+# README there): probecal fit-sphere writes its JSON, then check_nist_fit
+# compares centre and radius with the reference within 2 eps * the largest
+# |coordinate| (4.1e-13 mm for sph5, ~1e-15 mm for sph11 and sph14), in exact
+# decimal arithmetic (tools/check_nist_fit.cc says why that tolerance). The
+# fixed-radius fit at the reference radius (diameter / 2, all its digits) has
+# the reference centre.
+add_executable(check_nist_fit tools/check_nist_fit.cc)
+set(nist ${PROJECT_SOURCE_DIR}/tests/data/nist-sphere)
 foreach(case sph5 sph11 sph14 sph5_fixed)
   string(REPLACE "_fixed" "" name ${case})
-  set(defs "")
+  set(radius "")
+  set(stdout "free radius")
   if(case STREQUAL "sph5_fixed")
-    set(defs -DRADIUS=3.6228655021172979646)  # 7.2457310042345959292 / 2
+    set(radius --radius 3.6228655021172979646)  # 7.2457310042345959292 / 2
+    set(stdout "fixed radius")
   endif()
+  probecal_fit_sphere_test(fit_sphere_nist_${case}_fit CODE 0
+    ARGS fit-sphere ${nist}/${name}.csv ${radius}
+         --json ${fit}/${case}.fit.out.json
+    STDOUT "${stdout}")
+  set_tests_properties(cli.fit_sphere_nist_${case}_fit PROPERTIES
+    FIXTURES_SETUP nist_${case})
   add_test(NAME cli.fit_sphere_nist_${case}
-    COMMAND ${CMAKE_COMMAND} "-DPROGRAM=$<TARGET_FILE:probecal_cli>"
-            -DNIST_DIR=${nist} -DNAME=${name} -DOUT=${fit} ${defs}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_nist_sphere.cmake)
+    COMMAND check_nist_fit ${nist}/${name}.csv ${nist}/${name}.fit.json
+            ${fit}/${case}.fit.out.json)
   set_tests_properties(cli.fit_sphere_nist_${case} PROPERTIES LABELS cli
-    FIXTURES_REQUIRED fit_sphere_dir
-    SKIP_REGULAR_EXPRESSION "not found in .*: skipping")
+    FIXTURES_REQUIRED nist_${case})
 endforeach()
 
 # Bad inputs: exit 2, the message names the file (file:line:column for bad

@@ -6,8 +6,6 @@ probecal_add_gtest(NAME cramer_rao_test SOURCES cramer_rao_test.cc
   LABELS sim LIBS probecal::probecal)
 probecal_add_gtest(NAME monte_carlo_test SOURCES monte_carlo_test.cc
   LABELS sim LIBS probecal::probecal)
-# Numerical robustness (issue 8): far spheres, radii, deflections, order.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness_test.cc)
-  probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
-    LABELS sim LIBS probecal::probecal)
-endif()
+# Numerical robustness: far spheres, radii, deflections, order.
+probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
+  LABELS sim LIBS probecal::probecal)

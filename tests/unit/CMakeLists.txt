@@ -29,6 +29,16 @@ set_tests_properties(c_api_test PROPERTIES LABELS unit)
 # Library: sphere fit and simulator.
 probecal_add_gtest(NAME sphere_fit_test SOURCES sphere_fit_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME sphere_fit_moments_test SOURCES sphere_fit_moments_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME sphere_fit_algebraic_test SOURCES sphere_fit_algebraic_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME sphere_fit_geometric_test SOURCES sphere_fit_geometric_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME sphere_fit_fixed_radius_test SOURCES sphere_fit_fixed_radius_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME sphere_fit_refine_test SOURCES sphere_fit_refine_test.cc
+  LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME simulate_test SOURCES simulate_test.cc
   LABELS unit LIBS probecal::probecal)
 
