@@ -185,7 +185,9 @@ TEST_P(NistSphereTest, MatchesReferenceToTheLastBits) {
   EXPECT_LE(radius_error, tol);
 }
 
-INSTANTIATE_TEST_SUITE_P(Reference, NistSphereTest,
+// Named after tests/data/nist-sphere, so that `ctest -R nist` selects these
+// with the CLI's NIST cases.
+INSTANTIATE_TEST_SUITE_P(nist_sphere, NistSphereTest,
                          ::testing::Values("sph5", "sph11", "sph14"));
 
 // Reaching the iteration limit: kNumericalError, converged == false, and the
