@@ -157,7 +157,8 @@ std::vector<std::string> Numbers(const std::string& json,
 Fixed ParseOrFail(const std::string& text, const std::string& where) {
   Fixed value = 0;
   if (!ToFixed(text, &value)) {
-    throw Failure{where + ": not a decimal number: '" + text + "'"};
+    throw Failure{where + ": not a decimal number below 1e13: '" + text +
+                  "'"};
   }
   return value;
 }
