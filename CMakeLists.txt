@@ -76,6 +76,11 @@ add_library(probecal
   src/calibration/progressive.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
+  src/io/calibration_json_reader.cc
+  src/io/strict_json.cc
+  src/io/json_schema_reader.cc
+  src/io/core_calibration.cc
+  src/io/c_header_export.cc
   src/io/matrix_text.cc
   src/optimizers/simplex_ga.cc
 )

@@ -14,7 +14,9 @@
 #include <string_view>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/io/c_header_export.h"
 #include "probecal/io/calibration_json.h"
+#include "probecal/io/core_calibration.h"
 #include "probecal/status.h"
 
 namespace {

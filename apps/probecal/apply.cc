@@ -14,6 +14,7 @@
 #include "probecal/calibration/calibration.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/calibration_json.h"
+#include "probecal/io/core_calibration.h"
 #include "probecal/io/csv.h"
 
 namespace probecal::cli {

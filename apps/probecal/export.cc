@@ -10,6 +10,7 @@
 #include "exit_codes.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/io/atomic_file.h"
+#include "probecal/io/c_header_export.h"
 #include "probecal/io/calibration_json.h"
 
 namespace probecal::cli {

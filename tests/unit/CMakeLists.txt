@@ -46,12 +46,25 @@ probecal_add_gtest(NAME progressive_test SOURCES progressive_test.cc
   LABELS unit LIBS probecal::probecal)
 target_include_directories(progressive_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
-# Files: calibration JSON and the SVG report.
+# Files: calibration JSON, the core's struct, the C header export and the SVG
+# report.
+probecal_add_gtest(NAME strict_json_test SOURCES strict_json_test.cc
+  LABELS unit LIBS probecal::probecal nlohmann_json::nlohmann_json)
+target_include_directories(strict_json_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+probecal_add_gtest(NAME json_schema_reader_test
+  SOURCES json_schema_reader_test.cc
+  LABELS unit LIBS probecal::probecal nlohmann_json::nlohmann_json)
+target_include_directories(json_schema_reader_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME calibration_json_test SOURCES calibration_json_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME core_calibration_test SOURCES core_calibration_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME c_header_export_test SOURCES c_header_export_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME svg_report_test SOURCES svg_report_test.cc
   LABELS unit LIBS probecal::probecal)
 
-# Interrupted atomic writes (issue 8).
+# Writing files whole or not at all, also under interruption.
 probecal_add_gtest(NAME atomic_file_test SOURCES atomic_file_test.cc
   LABELS unit LIBS probecal::probecal)

@@ -1,119 +1,30 @@
-// The calibration JSON reader against its writer, and the C header export.
+// The calibration JSON (io/calibration_json.h): the reader against its
+// writer, and what the reader rejects.
 #include "probecal/io/calibration_json.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
-#include <unistd.h>
 
-#include <cctype>
 #include <cmath>
-#include <cstdint>
-#include <cstdlib>
-#include <cstring>
 #include <functional>
 #include <limits>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
-#include <vector>
 
-#include "probecal/core/c_api.h"
 #include "probecal/core/probe_model.h"
-#include "probecal/io/atomic_file.h"
 #include "probecal/io/csv.h"
+#include "support/calibration_example.h"
+#include "support/temp_file.h"
 
 namespace probecal {
 namespace {
 
 using nlohmann::json;
+using test::Example;
+using test::Same;
+using test::TempFile;
 
 constexpr char kSource[] = "cal.json";
-
-// A calibration with every field set to a value that is awkward to print:
-// thirds, tiny and huge magnitudes, a subnormal, a negative zero.
-CalibrationResult Example(core::ModelType model, int num_orientations) {
-  CalibrationResult r;
-  r.model = model;
-  switch (model) {
-    case core::ModelType::kPaper5:
-      r.model_parameters = {0.99, 0.02, 0.05, 1.0 / 3.0, 0.03};
-      break;
-    case core::ModelType::kRigid:
-      r.model_parameters = {0.99, 0.01, -0.02, 0.03};
-      break;
-    case core::ModelType::kLinear:
-      r.model_parameters = {1.01,      -0.02, 0.05,   0.021, 0.99,
-                            1.0 / 3.0, 0.06,  -0.034, 1.002};
-      break;
-  }
-  EXPECT_EQ(core::MatrixFromParameters(model, r.model_parameters.data(),
-                                       &r.machine_from_probe),
-            core::CoreStatus::kOk);
-  EXPECT_EQ(core::UnitAxes<double>(r.machine_from_probe, &r.unit_axes),
-            core::CoreStatus::kOk);
-  r.sphere_radius = 12.700000000000001;
-  r.tip_radius = 1.0 / 3.0;
-  r.sphere_center = Eigen::Vector3d(312.5 + 1e-7, -148.25, -402.75);
-  r.offsets.assign(1, Eigen::Vector3d::Zero());
-  r.offsets_sd.assign(1, Eigen::Vector3d::Zero());
-  for (int k = 1; k < num_orientations; ++k) {
-    r.offsets.emplace_back(0.1 * k, -0.0, 1.0 / (k + 2));
-    r.offsets_sd.emplace_back(1e-300 * k, 5e-324, 2e-6);
-  }
-  r.residuals.count = 1234;
-  r.residuals.rms = 1.4726175493753638e-4;
-  r.residuals.max_abs = std::numeric_limits<double>::max();
-  r.residuals.form = 1e-17;
-  r.tip_radius_sd = 1.4299421303062207e-05;
-  r.sphere_center_sd = Eigen::Vector3d(1e-5, 2e-5, 3e-5);
-  r.matrix_sd = Eigen::Matrix3d::Constant(1.0 / 7.0);
-  r.matrix_sd(2, 1) = 6e-4;
-  r.unit_axes_sd = Eigen::Matrix3d::Constant(2.0 / 7.0);
-  r.residual_sigma = 0.1;
-  r.max_deflection = 0.3089037879787977;
-  r.num_unknowns = 13;
-  r.rank = 12;
-  r.condition_number = 7.477879641129431e5;
-  r.determined = false;
-  r.undetermined = {{"matrix[0][1]", "sd 2 um > 1 um"},
-                    {"tip_radius", "\"quoted\", \xC2\xB5m, tab\there"}};
-  r.outliers = {3, 1233};
-  r.summary.solver = "simplex-ga";
-  r.summary.progressive = "spread";
-  StageSummary stage;
-  stage.points = 64;
-  stage.iterations = 7;
-  stage.evaluations = 1000;
-  stage.seconds = 0.125;
-  stage.cost = 1e-12;
-  r.summary.stages = {stage, stage};
-  r.summary.stages[1].points = 1234;
-  r.summary.stages[1].iterations = -1;
-  r.summary.start = StartKind::kClosedForm;
-  r.summary.termination = TerminationType::kNoConvergence;
-  r.summary.message = "line one\nline two";
-  r.summary.iterations = 42;
-  r.summary.evaluations = -1;
-  r.summary.seconds = 0.011412988;
-  r.summary.initial_cost = 6.766602425274239e-06;
-  r.summary.final_cost = 6.766039633791631e-06;
-  return r;
-}
-
-// Bit-for-bit equality of doubles (distinguishes -0 from 0).
-bool Same(double a, double b) {
-  return std::memcmp(&a, &b, sizeof(double)) == 0;
-}
-
-template <typename Derived>
-bool Same(const Eigen::MatrixBase<Derived>& a,
-          const Eigen::MatrixBase<Derived>& b) {
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    if (!Same(a.derived().data()[i], b.derived().data()[i])) return false;
-  }
-  return true;
-}
 
 void ExpectSameCalibration(const CalibrationResult& a,
                            const CalibrationResult& b) {
@@ -196,25 +107,6 @@ INSTANTIATE_TEST_SUITE_P(Models, RoundTripTest,
                          ::testing::Values(core::ModelType::kPaper5,
                                            core::ModelType::kRigid,
                                            core::ModelType::kLinear));
-
-// A fresh file path, removed at the end of the test.
-class TempFile {
- public:
-  TempFile() {
-    std::string pattern = ::testing::TempDir() + "calibration_json_XXXXXX";
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    const int fd = ::mkstemp(buffer.data());
-    EXPECT_GE(fd, 0);
-    if (fd >= 0) ::close(fd);
-    path_ = buffer.data();
-  }
-  ~TempFile() { std::remove(path_.c_str()); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 TEST(CalibrationJsonTest, RoundTripThroughAFile) {
   const CalibrationResult written = Example(core::ModelType::kLinear, 1);
@@ -497,214 +389,6 @@ TEST(CalibrationJsonTest, MissingFileNamesThePath) {
 TEST(CalibrationJsonTest, NullOutputIsAnError) {
   EXPECT_EQ(ParseCalibrationJson("{}", kSource, nullptr).code(),
             StatusCode::kInvalidArgument);
-}
-
-// --- The core's struct -----------------------------------------------------
-
-TEST(ToProbeCalibrationTest, CopiesMatrixRadiusAndOffsets) {
-  const CalibrationResult r = Example(core::ModelType::kRigid, 3);
-  auto calibration = std::make_unique<FullProbeCalibration>();
-  ASSERT_TRUE(ToProbeCalibration(r, calibration.get()).ok());
-  EXPECT_TRUE(Same(Eigen::Matrix3d(calibration->machine_from_probe),
-                   r.machine_from_probe));
-  EXPECT_TRUE(Same(calibration->tip_radius, r.tip_radius));
-  EXPECT_EQ(calibration->num_orientations, 3);
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_TRUE(
-        Same(Eigen::Vector3d(calibration->offset_in_machine[k]), r.offsets[k]));
-  }
-  // The tip centre through the core, as probecal apply computes it.
-  Eigen::Vector3d tip;
-  const Eigen::Vector3d s(1, 2, 3), p(0.1, -0.2, 0.05);
-  ASSERT_EQ(calibration->TipCentre(s, p, 2, &tip), core::CoreStatus::kOk);
-  const Eigen::Vector3d expected = s + r.machine_from_probe * p + r.offsets[2];
-  EXPECT_LT((tip - expected).norm(), 1e-12);
-  EXPECT_EQ(calibration->TipCentre(s, p, 3, &tip),
-            core::CoreStatus::kBadOrientation);
-}
-
-TEST(ToProbeCalibrationTest, RejectsUnusableCalibrations) {
-  auto calibration = std::make_unique<FullProbeCalibration>();
-  CalibrationResult r = Example(core::ModelType::kLinear, 2);
-  r.offsets[0].x() = 1e-3;
-  EXPECT_FALSE(ToProbeCalibration(r, calibration.get()).ok());
-  r = Example(core::ModelType::kLinear, 2);
-  r.tip_radius = 0.0;
-  EXPECT_FALSE(ToProbeCalibration(r, calibration.get()).ok());
-  r = Example(core::ModelType::kLinear, 2);
-  r.offsets.clear();
-  EXPECT_FALSE(ToProbeCalibration(r, calibration.get()).ok());
-  r = Example(core::ModelType::kLinear, 2);
-  r.offsets.resize(kMaxCalibrationOrientations + 1, Eigen::Vector3d::Zero());
-  const Status status = ToProbeCalibration(r, calibration.get());
-  EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("1025 head orientations"), std::string::npos)
-      << status.message();
-}
-
-// --- The C header ----------------------------------------------------------
-
-CalibrationResult Simple() {
-  CalibrationResult r;
-  r.model = core::ModelType::kLinear;
-  r.model_parameters = {0, -1, 0, 1, 0, 0, 0, 0, 1};
-  r.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  r.tip_radius = 2.5;
-  r.sphere_radius = 12.5;
-  r.offsets = {Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, -0.25, 2)};
-  r.residuals.count = 4;
-  r.residuals.rms = 1e-4;
-  r.determined = true;
-  r.summary.solver = "ceres";
-  r.summary.termination = TerminationType::kConvergence;
-  return r;
-}
-
-TEST(CHeaderTest, ExactText) {
-  std::string text;
-  const Status status = CalibrationToCHeader(
-      Simple(), "/some/where/rot90.json", "build/include/probe_cal.h", &text);
-  ASSERT_TRUE(status.ok()) << status.message();
-  EXPECT_EQ(text,
-            "/* probe_cal.h: a probe calibration as constants for the "
-            "probecal C API\n"
-            " * (probecal/core/c_api.h), written by `probecal export "
-            "--format c-header`.\n"
-            " * Do not edit: export the calibration file again instead.\n"
-            " *\n"
-            " *   source        rot90.json\n"
-            " *   model         linear\n"
-            " *   determined    yes\n"
-            " *   sphere radius 12.5 mm\n"
-            " *   residuals     4 points, rms 0.0001 mm\n"
-            " *   solver        ceres, CONVERGENCE\n"
-            " *   orientations  2\n"
-            " *\n"
-            " * tip = scale + A deflection + offset[orientation] (mm), with\n"
-            " * probecal_tip_centre() and probecal_surface_point(); link\n"
-            " * probecal::core_c.\n"
-            " */\n"
-            "#ifndef PROBECAL_PROBE_CAL_H_\n"
-            "#define PROBECAL_PROBE_CAL_H_\n"
-            "\n"
-            "#include \"probecal/core/c_api.h\"\n"
-            "\n"
-            "static const probecal_calibration PROBECAL_CALIBRATION = {\n"
-            "    /* machine_from_probe A, row-major */\n"
-            "    {0, -1, 0,\n"
-            "     1, 0, 0,\n"
-            "     0, 0, 1},\n"
-            "    /* tip_radius, mm */\n"
-            "    2.5,\n"
-            "    /* num_orientations */\n"
-            "    2,\n"
-            "    /* offset_in_machine[orientation], mm; [0] is the "
-            "reference */\n"
-            "    {{0, 0, 0},\n"
-            "     {0.10000000000000001, -0.25, 2}}};\n"
-            "\n"
-            "#endif /* PROBECAL_PROBE_CAL_H_ */\n");
-}
-
-// The header's numbers have 17 significant digits: they read back exactly.
-TEST(CHeaderTest, NumbersReadBackBitForBit) {
-  const CalibrationResult r = Example(core::ModelType::kPaper5, 3);
-  std::string text;
-  ASSERT_TRUE(CalibrationToCHeader(r, "cal.json", "probe_cal.h", &text).ok());
-  const std::size_t begin = text.find("PROBECAL_CALIBRATION = {");
-  ASSERT_NE(begin, std::string::npos);
-  std::vector<double> values;
-  const char* p = text.c_str() + begin;
-  while (*p != '\0') {
-    if (*p == '/' && p[1] == '*') {  // Skip comments.
-      p = std::strstr(p, "*/");
-      if (p == nullptr) break;
-      p += 2;
-      continue;
-    }
-    if (std::isdigit(static_cast<unsigned char>(*p)) || *p == '-') {
-      char* end = nullptr;
-      values.push_back(std::strtod(p, &end));
-      p = end;
-      continue;
-    }
-    ++p;
-  }
-  // 9 matrix entries, the radius, the count, 3 offsets.
-  ASSERT_EQ(values.size(), 9u + 1u + 1u + 9u);
-  for (int i = 0; i < 9; ++i) {
-    EXPECT_TRUE(Same(values[i], r.machine_from_probe(i / 3, i % 3))) << i;
-  }
-  EXPECT_TRUE(Same(values[9], r.tip_radius));
-  EXPECT_EQ(values[10], 3.0);
-  for (int k = 0; k < 3; ++k) {
-    for (int j = 0; j < 3; ++j) {
-      EXPECT_TRUE(Same(values[11 + 3 * k + j], r.offsets[k](j)));
-    }
-  }
-}
-
-TEST(CHeaderTest, AtMostTheCApisOrientations) {
-  CalibrationResult r = Simple();
-  r.offsets.resize(PROBECAL_C_MAX_ORIENTATIONS, Eigen::Vector3d(1, 2, 3));
-  r.offsets[0].setZero();
-  std::string text;
-  EXPECT_TRUE(CalibrationToCHeader(r, "cal.json", "probe_cal.h", &text).ok());
-  r.offsets.emplace_back(4, 5, 6);
-  text = "unchanged";
-  const Status status =
-      CalibrationToCHeader(r, "cal.json", "probe_cal.h", &text);
-  ASSERT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("17 head orientations; the C API "
-                                  "(probecal/core/c_api.h) holds at most "
-                                  "PROBECAL_C_MAX_ORIENTATIONS = 16"),
-            std::string::npos)
-      << status.message();
-  EXPECT_EQ(text, "unchanged");
-}
-
-TEST(CHeaderTest, UndeterminedAndUnsafeNamesInTheComment) {
-  CalibrationResult r = Simple();
-  r.determined = false;
-  r.undetermined = {{"tip_radius", ""}, {"matrix*/[0][1]", ""}};
-  std::string text;
-  ASSERT_TRUE(
-      CalibrationToCHeader(r, "dir/na*me\n.json", "9 lives.h", &text).ok());
-  EXPECT_NE(text.find(" *   source        na*me?.json\n"), std::string::npos)
-      << text;
-  EXPECT_NE(text.find("determined    NO (not determined by the data: "
-                      "tip_radius, matrix* /[0][1])"),
-            std::string::npos)
-      << text;
-  // One comment close in the provenance block, none before it.
-  const std::size_t close = text.find("*/");
-  EXPECT_EQ(close, text.find(" */\n#ifndef") + 1);
-  EXPECT_NE(text.find("#ifndef PROBECAL_9_LIVES_H_\n"), std::string::npos);
-}
-
-TEST(CHeaderTest, SameCalibrationSameBytes) {
-  std::string a, b;
-  ASSERT_TRUE(
-      CalibrationToCHeader(Example(core::ModelType::kRigid, 2), "a", "x.h", &a)
-          .ok());
-  ASSERT_TRUE(
-      CalibrationToCHeader(Example(core::ModelType::kRigid, 2), "a", "x.h", &b)
-          .ok());
-  EXPECT_EQ(a, b);
-}
-
-TEST(CHeaderTest, WriteIsWholeOrNothing) {
-  CalibrationResult r = Simple();
-  r.tip_radius = -1.0;
-  TempFile file;
-  ASSERT_TRUE(WriteFileAtomically(file.path(), "before").ok());
-  EXPECT_FALSE(WriteCalibrationCHeader(file.path(), r, "cal.json").ok());
-  std::string content;
-  ASSERT_TRUE(ReadFile(file.path(), &content).ok());
-  EXPECT_EQ(content, "before");
-  ASSERT_TRUE(WriteCalibrationCHeader(file.path(), Simple(), "cal.json").ok());
-  ASSERT_TRUE(ReadFile(file.path(), &content).ok());
-  EXPECT_NE(content.find("PROBECAL_CALIBRATION"), std::string::npos);
 }
 
 }  // namespace

@@ -24,6 +24,9 @@
 // unit columns (relative tolerance 1e-9, as core::FormTolerance). Statistics
 // (residuals, std_dev, identifiability, solver times and costs) may be null,
 // which the writer writes for a non-finite value; they read as NaN.
+//
+// The calibration as the core's apply struct: io/core_calibration.h; as a C
+// header: io/c_header_export.h.
 #ifndef PROBECAL_IO_CALIBRATION_JSON_H_
 #define PROBECAL_IO_CALIBRATION_JSON_H_
 
@@ -31,8 +34,6 @@
 #include <string_view>
 
 #include "probecal/calibration/calibration.h"
-#include "probecal/core/apply.h"
-#include "probecal/dataset.h"
 #include "probecal/status.h"
 
 namespace probecal {
@@ -53,43 +54,6 @@ Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
 
 // Reads a calibration written by WriteCalibrationJson.
 Status ReadCalibrationJson(const std::string& path, CalibrationResult* result);
-
-// --- The calibration as the firmware-safe core holds it --------------------
-
-// Head orientations a calibration can hold (the dataset's ids 0..1023).
-inline constexpr int kMaxCalibrationOrientations = kMaxOrientationId + 1;
-// 24 KiB: allocate it, do not put it on a small stack.
-using FullProbeCalibration =
-    core::ProbeCalibration<double, kMaxCalibrationOrientations>;
-
-// Fills the core's apply struct (probecal apply uses it with
-// ProbeCalibration::TipCentre / SurfacePoint). Rejects a result that holds
-// no usable calibration: non-finite values, a tip radius not positive, no
-// offsets, more than kMaxCalibrationOrientations, offsets[0] not zero.
-Status ToProbeCalibration(const CalibrationResult& result,
-                          FullProbeCalibration* calibration);
-
-// The calibration as constants for the firmware C API (core/c_api.h): a C
-// header defining
-//
-//   static const probecal_calibration PROBECAL_CALIBRATION = {...};
-//
-// with the matrix row-major, doubles with 17 significant digits (they read
-// back bit for bit), an include guard made from `header_name`'s file name
-// and a comment naming the source file (its file name only, so that the
-// output does not depend on where it was made), the model, the determined
-// flag and the undetermined quantities; no date, so the same calibration
-// gives the same bytes. Rejects what ToProbeCalibration rejects and more
-// orientations than PROBECAL_C_MAX_ORIENTATIONS.
-Status CalibrationToCHeader(const CalibrationResult& result,
-                            std::string_view source_name,
-                            std::string_view header_name, std::string* text);
-
-// Writes CalibrationToCHeader(result, source_name, path) to `path`, whole or
-// not at all.
-Status WriteCalibrationCHeader(const std::string& path,
-                               const CalibrationResult& result,
-                               std::string_view source_name);
 
 }  // namespace probecal
 

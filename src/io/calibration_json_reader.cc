@@ -1,0 +1,401 @@
+// Reading the calibration JSON (io/calibration_json.h): strict parsing, then
+// every key checked against the schema the writer (calibration_json.cc)
+// produces, and the calibration proper checked for consistency.
+#include "probecal/io/calibration_json.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <exception>
+#include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "io/json_schema_reader.h"
+#include "io/strict_json.h"
+#include "probecal/core/probe_model.h"
+#include "probecal/io/atomic_file.h"
+#include "probecal/io/core_calibration.h"
+
+namespace probecal {
+namespace {
+
+using internal::Describe;
+using internal::Index;
+using internal::Join;
+using internal::Nullable;
+using internal::Quoted;
+using nlohmann::json;
+
+constexpr char kFormat[] = "probecal-calibration";
+constexpr int kVersion = 1;
+// Relative tolerance of the consistency checks (matrix against the model's
+// parameters, axes against the matrix): core::FormTolerance for double.
+constexpr double kConsistencyTolerance = 1e-9;
+
+bool NearlyEqual(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const double scale =
+      std::max(1.0, std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+  return (a - b).cwiseAbs().maxCoeff() <= kConsistencyTolerance * scale;
+}
+
+std::string MatrixText(const Eigen::Matrix3d& m) {
+  std::string text = "[";
+  for (int r = 0; r < 3; ++r) {
+    text += r ? ", [" : "[";
+    for (int c = 0; c < 3; ++c) {
+      text += (c ? ", " : "") + json(m(r, c)).dump();
+    }
+    text += "]";
+  }
+  return text + "]";
+}
+
+template <typename Enum, std::size_t N>
+bool ParseName(const std::string& name, const Enum (&values)[N],
+               const char* (*name_of)(Enum), Enum* out, std::string* expected) {
+  const Enum* found =
+      std::find_if(std::begin(values), std::end(values),
+                   [&](Enum value) { return name == name_of(value); });
+  if (found != std::end(values)) {
+    *out = *found;
+    return true;
+  }
+  for (const Enum value : values) {
+    *expected += (expected->empty() ? "" : ", ") + std::string(name_of(value));
+  }
+  return false;
+}
+
+bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
+                         CalibrationResult* out) {
+  // The calibration proper.
+  std::string model;
+  if (!r.String(doc["model"], "model", &model)) return false;
+  if (!ParseModelType(model, &out->model)) {
+    return r.Fail("model", "unknown model " + Quoted(model) +
+                               "; expected paper5, rigid or linear");
+  }
+  if (!r.Positive(doc["sphere_radius"], "sphere_radius", &out->sphere_radius) ||
+      !r.Positive(doc["tip_radius"], "tip_radius", &out->tip_radius) ||
+      !r.Vector(doc["sphere_center"], "sphere_center", Nullable::kNo,
+                &out->sphere_center) ||
+      !r.Matrix(doc["matrix"], "matrix", Nullable::kNo,
+                &out->machine_from_probe) ||
+      !r.Axes(doc["axes"], "axes", Nullable::kNo, &out->unit_axes) ||
+      !r.Vectors(doc["offsets"], "offsets", Nullable::kNo, &out->offsets)) {
+    return false;
+  }
+  if (out->offsets.empty()) {
+    return r.Fail("offsets",
+                  "expected at least the reference orientation's "
+                  "offset [0, 0, 0], got an empty array");
+  }
+  if (out->offsets.size() >
+      static_cast<std::size_t>(kMaxCalibrationOrientations)) {
+    return r.Fail("offsets", "holds " + std::to_string(out->offsets.size()) +
+                                 " orientations; at most " +
+                                 std::to_string(kMaxCalibrationOrientations) +
+                                 " (ids 0 to " +
+                                 std::to_string(kMaxOrientationId) + ")");
+  }
+  if (out->offsets[0] != Eigen::Vector3d::Zero()) {
+    return r.Fail("offsets[0]",
+                  "the reference orientation's offset must be [0, 0, 0] "
+                  "(method.md M4), got " +
+                      doc["offsets"][0].dump());
+  }
+  const json& params = doc["model_parameters"];
+  if (!r.Array(params, "model_parameters")) return false;
+  const int num_params = core::NumParameters(out->model);
+  if (params.size() != static_cast<std::size_t>(num_params)) {
+    return r.Fail("model_parameters",
+                  "the " + model + " model has " + std::to_string(num_params) +
+                      " parameters, got " + Describe(params));
+  }
+  out->model_parameters.resize(num_params);
+  for (int i = 0; i < num_params; ++i) {
+    if (!r.Number(params[i], Index("model_parameters", i), Nullable::kNo,
+                  &out->model_parameters[i])) {
+      return false;
+    }
+  }
+  Eigen::Matrix3d from_params;
+  if (core::MatrixFromParameters(out->model, out->model_parameters.data(),
+                                 &from_params) != core::CoreStatus::kOk) {
+    return r.Fail("model_parameters",
+                  "not a valid " + model + " frame (singular parameters)");
+  }
+  if (!NearlyEqual(from_params, out->machine_from_probe)) {
+    return r.Fail("matrix", "does not match the " + model +
+                                " model's parameters, which give " +
+                                MatrixText(from_params));
+  }
+  Eigen::Matrix3d axes;
+  if (core::UnitAxes<double>(out->machine_from_probe, &axes) !=
+          core::CoreStatus::kOk ||
+      !NearlyEqual(axes, out->unit_axes)) {
+    return r.Fail("axes", "are not the unit columns of the matrix");
+  }
+
+  // Residuals.
+  const json& res = doc["residuals"];
+  if (!r.Object(res, "residuals", {"count", "rms", "max_abs", "form"}) ||
+      !r.Integer<std::size_t>(res["count"], "residuals.count", 0,
+                              &out->residuals.count) ||
+      !r.Number(res["rms"], "residuals.rms", Nullable::kYes,
+                &out->residuals.rms) ||
+      !r.Number(res["max_abs"], "residuals.max_abs", Nullable::kYes,
+                &out->residuals.max_abs) ||
+      !r.Number(res["form"], "residuals.form", Nullable::kYes,
+                &out->residuals.form)) {
+    return false;
+  }
+
+  // Standard deviations.
+  const json& sd = doc["std_dev"];
+  if (!r.Object(sd, "std_dev",
+                {"tip_radius", "sphere_center", "matrix", "axes", "offsets"}) ||
+      !r.Number(sd["tip_radius"], "std_dev.tip_radius", Nullable::kYes,
+                &out->tip_radius_sd) ||
+      !r.Vector(sd["sphere_center"], "std_dev.sphere_center", Nullable::kYes,
+                &out->sphere_center_sd) ||
+      !r.Matrix(sd["matrix"], "std_dev.matrix", Nullable::kYes,
+                &out->matrix_sd) ||
+      !r.Axes(sd["axes"], "std_dev.axes", Nullable::kYes, &out->unit_axes_sd) ||
+      !r.Vectors(sd["offsets"], "std_dev.offsets", Nullable::kYes,
+                 &out->offsets_sd)) {
+    return false;
+  }
+  if (out->offsets_sd.size() != out->offsets.size()) {
+    return r.Fail("std_dev.offsets",
+                  "expected one per orientation (" +
+                      std::to_string(out->offsets.size()) + "), got " +
+                      std::to_string(out->offsets_sd.size()));
+  }
+
+  // Identifiability.
+  const json& id = doc["identifiability"];
+  if (!r.Object(id, "identifiability",
+                {"unknowns", "rank", "condition_number", "residual_sigma",
+                 "max_deflection"}) ||
+      !r.Integer<int>(id["unknowns"], "identifiability.unknowns", 0,
+                      &out->num_unknowns) ||
+      !r.Integer<int>(id["rank"], "identifiability.rank", 0, &out->rank) ||
+      !r.Number(id["condition_number"], "identifiability.condition_number",
+                Nullable::kYes, &out->condition_number) ||
+      !r.Number(id["residual_sigma"], "identifiability.residual_sigma",
+                Nullable::kYes, &out->residual_sigma) ||
+      !r.Number(id["max_deflection"], "identifiability.max_deflection",
+                Nullable::kYes, &out->max_deflection)) {
+    return false;
+  }
+  if (out->rank > out->num_unknowns) {
+    return r.Fail("identifiability.rank",
+                  "rank " + std::to_string(out->rank) + " exceeds the " +
+                      std::to_string(out->num_unknowns) + " unknowns");
+  }
+
+  // What the data determine.
+  if (!r.Bool(doc["determined"], "determined", &out->determined)) return false;
+  const json& und = doc["undetermined"];
+  const json& reasons = doc["undetermined_reasons"];
+  if (!r.Array(und, "undetermined") ||
+      !r.Array(reasons, "undetermined_reasons")) {
+    return false;
+  }
+  if (reasons.size() != und.size()) {
+    return r.Fail("undetermined_reasons",
+                  "expected one per undetermined quantity (" +
+                      std::to_string(und.size()) + "), got " +
+                      Describe(reasons));
+  }
+  out->undetermined.resize(und.size());
+  for (std::size_t i = 0; i < und.size(); ++i) {
+    Undetermined& u = out->undetermined[i];
+    const std::string path = Index("undetermined_reasons", i);
+    std::string quantity;
+    if (!r.String(und[i], Index("undetermined", i), &u.quantity) ||
+        !r.Object(reasons[i], path, {"quantity", "reason"}) ||
+        !r.String(reasons[i]["quantity"], Join(path, "quantity"), &quantity) ||
+        !r.String(reasons[i]["reason"], Join(path, "reason"), &u.reason)) {
+      return false;
+    }
+    if (quantity != u.quantity) {
+      return r.Fail(Join(path, "quantity"),
+                    Quoted(quantity) + " differs from undetermined[" +
+                        std::to_string(i) + "] " + Quoted(u.quantity));
+    }
+  }
+  const json& outliers = doc["outliers"];
+  if (!r.Array(outliers, "outliers")) return false;
+  out->outliers.resize(outliers.size());
+  for (std::size_t i = 0; i < outliers.size(); ++i) {
+    if (!r.Integer<std::size_t>(outliers[i], Index("outliers", i), 0,
+                                &out->outliers[i])) {
+      return false;
+    }
+    if (out->outliers[i] >= out->residuals.count) {
+      return r.Fail(Index("outliers", i),
+                    "point index " + std::to_string(out->outliers[i]) +
+                        " is not below residuals.count " +
+                        std::to_string(out->residuals.count));
+    }
+  }
+
+  // The solver.
+  const json& sv = doc["solver"];
+  SolverSummary& s = out->summary;
+  std::string start, termination;
+  if (!r.Object(sv, "solver",
+                {"name", "progressive", "stages", "start", "iterations",
+                 "evaluations", "seconds", "termination", "message",
+                 "initial_cost", "final_cost"}) ||
+      !r.String(sv["name"], "solver.name", &s.solver) ||
+      !r.String(sv["progressive"], "solver.progressive", &s.progressive) ||
+      !r.String(sv["start"], "solver.start", &start) ||
+      !r.Integer<int>(sv["iterations"], "solver.iterations",
+                      std::numeric_limits<int>::min(), &s.iterations) ||
+      !r.Integer<int>(sv["evaluations"], "solver.evaluations",
+                      std::numeric_limits<int>::min(), &s.evaluations) ||
+      !r.Number(sv["seconds"], "solver.seconds", Nullable::kYes, &s.seconds) ||
+      !r.String(sv["termination"], "solver.termination", &termination) ||
+      !r.String(sv["message"], "solver.message", &s.message) ||
+      !r.Number(sv["initial_cost"], "solver.initial_cost", Nullable::kYes,
+                &s.initial_cost) ||
+      !r.Number(sv["final_cost"], "solver.final_cost", Nullable::kYes,
+                &s.final_cost)) {
+    return false;
+  }
+  std::string expected;
+  static constexpr StartKind kStarts[] = {
+      StartKind::kIdentity, StartKind::kUser, StartKind::kClosedForm};
+  if (!ParseName(start, kStarts, &StartKindName, &s.start, &expected)) {
+    return r.Fail("solver.start",
+                  "unknown start " + Quoted(start) + "; expected " + expected);
+  }
+  expected.clear();
+  static constexpr TerminationType kTerminations[] = {
+      TerminationType::kConvergence, TerminationType::kNoConvergence,
+      TerminationType::kFailure};
+  if (!ParseName(termination, kTerminations, &TerminationTypeName,
+                 &s.termination, &expected)) {
+    return r.Fail("solver.termination", "unknown termination " +
+                                            Quoted(termination) +
+                                            "; expected " + expected);
+  }
+  const json& stages = sv["stages"];
+  if (!r.Array(stages, "solver.stages")) return false;
+  s.stages.resize(stages.size());
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const std::string path = Index("solver.stages", i);
+    const json& st = stages[i];
+    StageSummary& stage = s.stages[i];
+    if (!r.Object(st, path,
+                  {"points", "iterations", "evaluations", "seconds", "cost"}) ||
+        !r.Integer<std::size_t>(st["points"], Join(path, "points"), 0,
+                                &stage.points) ||
+        !r.Integer<int>(st["iterations"], Join(path, "iterations"),
+                        std::numeric_limits<int>::min(), &stage.iterations) ||
+        !r.Integer<int>(st["evaluations"], Join(path, "evaluations"),
+                        std::numeric_limits<int>::min(), &stage.evaluations) ||
+        !r.Number(st["seconds"], Join(path, "seconds"), Nullable::kYes,
+                  &stage.seconds) ||
+        !r.Number(st["cost"], Join(path, "cost"), Nullable::kYes,
+                  &stage.cost)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+Status ParseDocument(std::string_view text, std::string_view source,
+                     CalibrationResult* result) {
+  json doc;
+  internal::StrictJsonError error;
+  if (!internal::ParseStrictJson(text, &doc, &error)) {
+    if (!error.duplicate_key.empty()) {
+      return Status::ParseError(std::string(source) + ": key '" +
+                                error.duplicate_key +
+                                "' appears twice; a calibration file holds "
+                                "each key once");
+    }
+    return Status::ParseError(std::string(source) + ":" + error.line_column +
+                              ": not valid JSON: " + error.message);
+  }
+  internal::JsonSchemaReader r(source);
+  if (!doc.is_object()) {
+    r.FailDocument("expected a JSON object (a probecal calibration), got " +
+                   Describe(doc));
+    return r.status();
+  }
+  // The format marker first: a file of another kind is named as such rather
+  // than reported for its first missing key.
+  if (!doc.contains("format")) {
+    r.FailDocument(
+        "missing key 'format': not a probecal calibration file (expected "
+        "\"format\": \"" +
+        std::string(kFormat) + "\", as `probecal calibrate --json` writes)");
+    return r.status();
+  }
+  std::string format;
+  if (!r.String(doc["format"], "format", &format)) return r.status();
+  if (format != kFormat) {
+    r.Fail("format", "expected '" + std::string(kFormat) + "', got " +
+                         Quoted(format) +
+                         (format == "probecal-truth"
+                              ? " (a simulation truth file, not a calibration)"
+                              : ""));
+    return r.status();
+  }
+  int version = 0;
+  if (!r.Object(
+          doc, "",
+          {"format", "version", "model", "sphere_radius", "tip_radius",
+           "sphere_center", "matrix", "axes", "offsets", "model_parameters",
+           "residuals", "std_dev", "identifiability", "determined",
+           "undetermined", "undetermined_reasons", "outliers", "solver"}) ||
+      !r.Integer<int>(doc["version"], "version", 0, &version)) {
+    return r.status();
+  }
+  if (version != kVersion) {
+    r.Fail("version", "version " + std::to_string(version) +
+                          " is not supported; this probecal reads version " +
+                          std::to_string(kVersion));
+    return r.status();
+  }
+  CalibrationResult out;
+  if (!ReadCalibrationBody(doc, r, &out)) return r.status();
+  *result = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
+                            CalibrationResult* result) {
+  if (result == nullptr) {
+    return Status::InvalidArgument("ParseCalibrationJson: result is null");
+  }
+  // nlohmann reports through the SAX builder and the reader checks types
+  // before every access; this is the boundary's guard all the same.
+  try {
+    return ParseDocument(text, source_name, result);
+  } catch (const std::exception& e) {
+    return Status::ParseError(std::string(source_name) + ": " + e.what());
+  }
+}
+
+Status ReadCalibrationJson(const std::string& path, CalibrationResult* result) {
+  if (result == nullptr) {
+    return Status::InvalidArgument("ReadCalibrationJson: result is null");
+  }
+  std::string text;
+  const Status status = ReadFile(path, &text);
+  if (!status.ok()) return status;
+  return ParseCalibrationJson(text, path, result);
+}
+
+}  // namespace probecal

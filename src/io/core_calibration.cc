@@ -1,0 +1,61 @@
+#include "probecal/io/core_calibration.h"
+
+#include <cmath>
+#include <cstddef>
+
+namespace probecal {
+namespace internal {
+
+Status CheckApplicable(const CalibrationResult& r, int max_orientations,
+                       const std::string& capacity_note) {
+  if (!r.machine_from_probe.allFinite()) {
+    return Status::InvalidArgument("the calibration matrix is not finite");
+  }
+  if (!std::isfinite(r.tip_radius) || !(r.tip_radius > 0.0)) {
+    return Status::InvalidArgument(
+        "the calibration's tip radius is not a positive number");
+  }
+  if (r.offsets.empty()) {
+    return Status::InvalidArgument(
+        "the calibration has no orientation (offsets is empty)");
+  }
+  if (r.offsets.size() > static_cast<std::size_t>(max_orientations)) {
+    return Status::InvalidArgument("the calibration has " +
+                                   std::to_string(r.offsets.size()) +
+                                   " head orientations; " + capacity_note +
+                                   " " + std::to_string(max_orientations));
+  }
+  for (std::size_t k = 0; k < r.offsets.size(); ++k) {
+    if (!r.offsets[k].allFinite()) {
+      return Status::InvalidArgument("the offset of orientation " +
+                                     std::to_string(k) + " is not finite");
+    }
+  }
+  if (r.offsets[0] != Eigen::Vector3d::Zero()) {
+    return Status::InvalidArgument(
+        "the reference orientation's offset (offsets[0]) is not zero");
+  }
+  return Status::Ok();
+}
+
+}  // namespace internal
+
+Status ToProbeCalibration(const CalibrationResult& result,
+                          FullProbeCalibration* calibration) {
+  if (calibration == nullptr) {
+    return Status::InvalidArgument("ToProbeCalibration: calibration is null");
+  }
+  const Status status = internal::CheckApplicable(
+      result, kMaxCalibrationOrientations, "a calibration holds at most");
+  if (!status.ok()) return status;
+  calibration->SetIdentity();
+  calibration->machine_from_probe = result.machine_from_probe;
+  calibration->tip_radius = result.tip_radius;
+  calibration->num_orientations = static_cast<int>(result.offsets.size());
+  for (std::size_t k = 0; k < result.offsets.size(); ++k) {
+    calibration->offset_in_machine[k] = result.offsets[k];
+  }
+  return Status::Ok();
+}
+
+}  // namespace probecal

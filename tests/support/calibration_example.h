@@ -1,0 +1,104 @@
+// Calibrations for the tests of the calibration's file forms (JSON, the
+// core's struct, the C header), and bit-for-bit comparison of doubles.
+#ifndef PROBECAL_TESTS_SUPPORT_CALIBRATION_EXAMPLE_H_
+#define PROBECAL_TESTS_SUPPORT_CALIBRATION_EXAMPLE_H_
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cstring>
+#include <limits>
+
+#include "probecal/calibration/calibration.h"
+#include "probecal/core/probe_model.h"
+
+namespace probecal::test {
+
+// A calibration with every field set to a value that is awkward to print:
+// thirds, tiny and huge magnitudes, a subnormal, a negative zero.
+inline CalibrationResult Example(core::ModelType model, int num_orientations) {
+  CalibrationResult r;
+  r.model = model;
+  switch (model) {
+    case core::ModelType::kPaper5:
+      r.model_parameters = {0.99, 0.02, 0.05, 1.0 / 3.0, 0.03};
+      break;
+    case core::ModelType::kRigid:
+      r.model_parameters = {0.99, 0.01, -0.02, 0.03};
+      break;
+    case core::ModelType::kLinear:
+      r.model_parameters = {1.01,      -0.02, 0.05,   0.021, 0.99,
+                            1.0 / 3.0, 0.06,  -0.034, 1.002};
+      break;
+  }
+  EXPECT_EQ(core::MatrixFromParameters(model, r.model_parameters.data(),
+                                       &r.machine_from_probe),
+            core::CoreStatus::kOk);
+  EXPECT_EQ(core::UnitAxes<double>(r.machine_from_probe, &r.unit_axes),
+            core::CoreStatus::kOk);
+  r.sphere_radius = 12.700000000000001;
+  r.tip_radius = 1.0 / 3.0;
+  r.sphere_center = Eigen::Vector3d(312.5 + 1e-7, -148.25, -402.75);
+  r.offsets.assign(1, Eigen::Vector3d::Zero());
+  r.offsets_sd.assign(1, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    r.offsets.emplace_back(0.1 * k, -0.0, 1.0 / (k + 2));
+    r.offsets_sd.emplace_back(1e-300 * k, 5e-324, 2e-6);
+  }
+  r.residuals.count = 1234;
+  r.residuals.rms = 1.4726175493753638e-4;
+  r.residuals.max_abs = std::numeric_limits<double>::max();
+  r.residuals.form = 1e-17;
+  r.tip_radius_sd = 1.4299421303062207e-05;
+  r.sphere_center_sd = Eigen::Vector3d(1e-5, 2e-5, 3e-5);
+  r.matrix_sd = Eigen::Matrix3d::Constant(1.0 / 7.0);
+  r.matrix_sd(2, 1) = 6e-4;
+  r.unit_axes_sd = Eigen::Matrix3d::Constant(2.0 / 7.0);
+  r.residual_sigma = 0.1;
+  r.max_deflection = 0.3089037879787977;
+  r.num_unknowns = 13;
+  r.rank = 12;
+  r.condition_number = 7.477879641129431e5;
+  r.determined = false;
+  r.undetermined = {{"matrix[0][1]", "sd 2 um > 1 um"},
+                    {"tip_radius", "\"quoted\", \xC2\xB5m, tab\there"}};
+  r.outliers = {3, 1233};
+  r.summary.solver = "simplex-ga";
+  r.summary.progressive = "spread";
+  StageSummary stage;
+  stage.points = 64;
+  stage.iterations = 7;
+  stage.evaluations = 1000;
+  stage.seconds = 0.125;
+  stage.cost = 1e-12;
+  r.summary.stages = {stage, stage};
+  r.summary.stages[1].points = 1234;
+  r.summary.stages[1].iterations = -1;
+  r.summary.start = StartKind::kClosedForm;
+  r.summary.termination = TerminationType::kNoConvergence;
+  r.summary.message = "line one\nline two";
+  r.summary.iterations = 42;
+  r.summary.evaluations = -1;
+  r.summary.seconds = 0.011412988;
+  r.summary.initial_cost = 6.766602425274239e-06;
+  r.summary.final_cost = 6.766039633791631e-06;
+  return r;
+}
+
+// Bit-for-bit equality of doubles (distinguishes -0 from 0).
+inline bool Same(double a, double b) {
+  return std::memcmp(&a, &b, sizeof(double)) == 0;
+}
+
+template <typename Derived>
+inline bool Same(const Eigen::MatrixBase<Derived>& a,
+                 const Eigen::MatrixBase<Derived>& b) {
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (!Same(a.derived().data()[i], b.derived().data()[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace probecal::test
+
+#endif  // PROBECAL_TESTS_SUPPORT_CALIBRATION_EXAMPLE_H_
