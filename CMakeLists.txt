@@ -67,6 +67,10 @@ add_library(probecal
   src/simulation/simulate.cc
   src/simulation/design_study.cc
   src/io/truth_json.cc
+  src/io/svg_writer.cc
+  src/io/svg_plot.cc
+  src/io/svg_report_header.cc
+  src/io/svg_residual_plots.cc
   src/io/svg_report.cc
   src/calibration/calibrate.cc
   src/calibration/names.cc

@@ -38,6 +38,8 @@ probecal_add_gtest(NAME sphere_residual_test SOURCES sphere_residual_test.cc
 target_include_directories(sphere_residual_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME calibrate_test SOURCES calibrate_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME evaluate_test SOURCES evaluate_test.cc
+  LABELS unit LIBS probecal::probecal)
 
 # Optimizers.
 probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc
@@ -62,6 +64,13 @@ probecal_add_gtest(NAME core_calibration_test SOURCES core_calibration_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME c_header_export_test SOURCES c_header_export_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME xml_checker_test SOURCES xml_checker_test.cc
+  LABELS unit)
+foreach(svg_unit svg_writer svg_plot svg_report_header svg_residual_plots)
+  probecal_add_gtest(NAME ${svg_unit}_test SOURCES ${svg_unit}_test.cc
+    LABELS unit LIBS probecal::probecal)
+  target_include_directories(${svg_unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endforeach()
 probecal_add_gtest(NAME svg_report_test SOURCES svg_report_test.cc
   LABELS unit LIBS probecal::probecal)
 

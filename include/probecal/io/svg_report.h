@@ -7,13 +7,13 @@
 //  - a header with the calibration (model, radii, sphere centre, matrix A,
 //    unit axes, head offsets) beside its standard deviations, the residual
 //    statistics and identifiability; every quantity the data do not determine
-//    is drawn in red and listed with its reason (physics.md P4);
+//    is drawn in red and listed with its reason (docs/physics.md P4);
 //  - the residual e_i (um) versus the angle along each group, one trace per
 //    group (circle), outliers ringed in red;
 //  - a histogram of the residuals with the normal density of the same mean
 //    and standard deviation, outliers as red ticks under the axis.
 //
-// The residual is method.md M3's:
+// The residual is that of docs/method.md M3:
 //
 //   e_i = | s_i + A p_i + offset[k_i] - c | - (R + r).
 //

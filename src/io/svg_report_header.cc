@@ -1,0 +1,303 @@
+#include "io/svg_report_header.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "io/svg_report_style.h"
+#include "probecal/core/probe_model.h"
+
+namespace probecal::internal {
+namespace {
+
+// A number for the header: `fmt` if finite, else "n/a".
+std::string Num(const char* fmt, double v) {
+  return std::isfinite(v) ? StringPrintf(fmt, v) : std::string("n/a");
+}
+
+struct HeaderLayout {
+  double label = kReportMargin;
+  double value[3] = {262.0, 357.0, 452.0};  // right edges
+  double sd[3] = {560.0, 628.0, 696.0};     // right edges
+  double stat_label = 740.0;
+  double stat_value = 846.0;
+};
+
+// One row of the calibration table: a label, up to three values with a unit,
+// and their standard deviations with theirs; red marks undetermined cells.
+struct Row {
+  std::string label;
+  int count = 0;  // values used, 0..3
+  std::string value[3];
+  std::string unit;
+  std::string sd[3];
+  std::string sd_unit;
+  bool red[3] = {false, false, false};
+};
+
+void DrawRow(Svg* svg, const HeaderLayout& l, double y, const Row& row) {
+  const bool any_red = row.red[0] || row.red[1] || row.red[2];
+  svg->Text(l.label, y, row.label,
+            any_red ? StringPrintf(R"(fill="%s" font-weight="bold")", kRed)
+                    : StringPrintf("fill=\"%s\"", kGrey));
+  for (int j = 0; j < row.count; ++j) {
+    const std::string colour =
+        row.red[j] ? StringPrintf(R"( fill="%s" font-weight="bold")", kRed)
+                   : "";
+    svg->Text(l.value[j], y, row.value[j],
+              std::string(kMono) + " text-anchor=\"end\"" + colour);
+    if (!row.sd[j].empty()) {
+      svg->Text(
+          l.sd[j], y, row.sd[j],
+          std::string(kMono) + " text-anchor=\"end\"" +
+              (row.red[j] ? colour : StringPrintf(" fill=\"%s\"", kGrey)));
+    }
+  }
+  // Units beside the last value and the last sd of the row.
+  if (!row.unit.empty() && row.count > 0) {
+    svg->Text(l.value[row.count - 1] + 6, y, row.unit,
+              StringPrintf("fill=\"%s\"", kGrey));
+  }
+  if (!row.sd_unit.empty() && row.count > 0) {
+    svg->Text(l.sd[row.count - 1] + 6, y, row.sd_unit,
+              StringPrintf("fill=\"%s\"", kGrey));
+  }
+}
+
+}  // namespace
+
+double DrawReportHeader(Svg* svg, const Dataset& dataset,
+                        const CalibrationResult& r, std::size_t num_groups,
+                        std::string_view title, double y) {
+  const HeaderLayout l;
+  std::set<std::string> undetermined;
+  for (const Undetermined& u : r.undetermined) undetermined.insert(u.quantity);
+  auto is_red = [&](const std::string& name) {
+    return undetermined.count(name) > 0;
+  };
+
+  // Heading and the verdict.
+  svg->Text(kReportMargin, y + 22, "Probe calibration report",
+            R"(font-size="22" font-weight="bold")");
+  {
+    const bool ok = r.determined && r.undetermined.empty();
+    const std::string verdict =
+        ok ? std::string("DETERMINED")
+           : StringPrintf("NOT DETERMINED: %zu quantit%s",
+                          r.undetermined.size(),
+                          r.undetermined.size() == 1 ? "y" : "ies");
+    const double w = 20.0 + 9.6 * static_cast<double>(verdict.size());
+    svg->Rect(kReportWidth - kReportMargin - w, y + 4, w, 26,
+              StringPrintf(R"(rx="4" fill="%s")", ok ? kGreen : kRed));
+    svg->Text(kReportWidth - kReportMargin - w / 2, y + 22, verdict,
+              "fill=\"#ffffff\" font-size=\"14\" font-weight=\"bold\" "
+              "text-anchor=\"middle\"");
+  }
+  y += 44;
+  if (!title.empty()) {
+    svg->Text(kReportMargin, y, title,
+              StringPrintf(R"(fill="%s" font-size="13")", kGrey));
+    y += 20;
+  }
+  y += 8;
+
+  // Column heads.
+  const double top = y;
+  svg->Raw("<g font-size=\"12\">\n");
+  const char* axis_names[3] = {"x", "y", "z"};
+  for (int j = 0; j < 3; ++j) {
+    svg->Text(l.value[j], y, axis_names[j],
+              StringPrintf(R"(fill="%s" text-anchor="end" font-style="italic")",
+                           kGrey));
+    svg->Text(l.sd[j], y, std::string("sd ") + axis_names[j],
+              StringPrintf(R"(fill="%s" text-anchor="end" font-style="italic")",
+                           kGrey));
+  }
+  y += kReportLine;
+
+  std::vector<Row> rows;
+  {
+    Row row;
+    row.label = "model";
+    row.count = 1;
+    row.value[0] = core::ModelName(r.model);
+    rows.push_back(row);
+  }
+  {
+    Row row;
+    row.label = "sphere radius R";
+    row.count = 1;
+    row.value[0] = Num("%.6f", r.sphere_radius);
+    row.unit = "mm (given)";
+    rows.push_back(row);
+  }
+  {
+    Row row;
+    row.label = "tip radius r";
+    row.count = 1;
+    row.value[0] = Num("%.6f", r.tip_radius);
+    row.unit = "mm";
+    row.sd[0] = Num("%.3f", r.tip_radius_sd * 1e3);
+    row.sd_unit = "\xC2\xB5m";  // µm
+    row.red[0] = is_red("tip_radius");
+    rows.push_back(row);
+  }
+  {
+    Row row;
+    row.label = "sphere centre c";
+    row.count = 3;
+    for (int j = 0; j < 3; ++j) {
+      row.value[j] = Num("%.6f", r.sphere_center(j));
+      row.sd[j] = Num("%.3f", r.sphere_center_sd(j) * 1e3);
+      row.red[j] = is_red("sphere_center[" + std::to_string(j) + "]");
+    }
+    row.unit = "mm";
+    row.sd_unit = "\xC2\xB5m";
+    rows.push_back(row);
+  }
+  for (int i = 0; i < 3; ++i) {
+    Row row;
+    row.label = i == 0 ? "matrix A (rows)" : "";
+    row.count = 3;
+    for (int j = 0; j < 3; ++j) {
+      row.value[j] = Num("%.8f", r.machine_from_probe(i, j));
+      row.sd[j] = Num("%.1e", r.matrix_sd(i, j));
+      row.red[j] = is_red(StringPrintf("matrix[%d][%d]", i, j));
+    }
+    rows.push_back(row);
+  }
+  const char* axis_labels[3] = {"axis X", "axis Y", "axis Z"};
+  for (int a = 0; a < 3; ++a) {
+    Row row;
+    row.label = axis_labels[a];
+    row.count = 3;
+    for (int i = 0; i < 3; ++i) {
+      row.value[i] = Num("%.8f", r.unit_axes(i, a));
+      row.sd[i] = Num("%.1e", r.unit_axes_sd(i, a));
+      row.red[i] = is_red(StringPrintf("axes.%s[%d]", axis_names[a], i));
+    }
+    rows.push_back(row);
+  }
+  constexpr std::size_t kMaxOffsets = 12;
+  const std::size_t num_offsets =
+      r.offsets.size() > 1 ? r.offsets.size() - 1 : 0;
+  for (std::size_t k = 1; k < r.offsets.size() && k <= kMaxOffsets; ++k) {
+    Row row;
+    row.label = StringPrintf("offset %zu", k);
+    row.count = 3;
+    for (int j = 0; j < 3; ++j) {
+      row.value[j] = Num("%.6f", r.offsets[k](j));
+      row.sd[j] = k < r.offsets_sd.size()
+                      ? Num("%.3f", r.offsets_sd[k](j) * 1e3)
+                      : std::string("n/a");
+      row.red[j] = is_red(StringPrintf("offsets[%zu][%d]", k, j));
+    }
+    row.unit = "mm";
+    row.sd_unit = "\xC2\xB5m";
+    rows.push_back(row);
+  }
+  for (const Row& row : rows) {
+    DrawRow(svg, l, y, row);
+    y += kReportLine;
+  }
+  if (num_offsets > kMaxOffsets) {
+    svg->Text(l.label, y,
+              StringPrintf("... and %zu more head offsets (see the JSON)",
+                           num_offsets - kMaxOffsets),
+              StringPrintf("fill=\"%s\"", kGrey));
+    y += kReportLine;
+  }
+  const double left_bottom = y;
+
+  // Statistics on the right.
+  y = top;
+  svg->Text(l.stat_label, y, "residuals and identifiability",
+            StringPrintf(R"(fill="%s" font-style="italic")", kGrey));
+  y += kReportLine;
+  const bool have_residuals = !r.point_residuals.empty();
+  auto stat = [&](const std::string& label, const std::string& value,
+                  const char* colour = nullptr) {
+    svg->Text(l.stat_label, y, label, StringPrintf("fill=\"%s\"", kGrey));
+    svg->Text(
+        l.stat_value, y, value,
+        std::string(kMono) +
+            (colour ? StringPrintf(R"( fill="%s" font-weight="bold")", colour)
+                    : std::string()));
+    y += kReportLine;
+  };
+  stat("points", StringPrintf("%zu in %zu group%s", dataset.size(), num_groups,
+                              num_groups == 1 ? "" : "s"));
+  const char* um = " \xC2\xB5m";
+  if (have_residuals) {
+    stat("rms", Num("%.4f", r.residuals.rms * 1e3) + um);
+    stat("max |e|", Num("%.4f", r.residuals.max_abs * 1e3) + um);
+    stat("form", Num("%.4f", r.residuals.form * 1e3) + um);
+  }
+  stat("residual \xCF\x83", Num("%.4f", r.residual_sigma * 1e3) + um);
+  stat("outliers", StringPrintf("%zu", r.outliers.size()),
+       r.outliers.empty() ? nullptr : kRed);
+  stat("rank", StringPrintf("%d of %d unknowns", r.rank, r.num_unknowns),
+       r.rank < r.num_unknowns ? kRed : nullptr);
+  stat("condition", Num("%.3g", r.condition_number));
+  stat("max |p|", Num("%.4f", r.max_deflection) + " mm");
+  stat("determined", r.determined ? "yes" : "NO", r.determined ? kGreen : kRed);
+  y = std::max(y, left_bottom);
+  svg->Text(l.label, y, "solver  " + r.summary.BriefReport(),
+            StringPrintf(R"(fill="%s" font-size="11")", kGrey));
+  y += kReportLine;
+  svg->Raw("</g>\n");
+
+  // The undetermined quantities, loud (docs/physics.md P4).
+  if (!r.undetermined.empty()) {
+    constexpr std::size_t kMaxListed = 40;
+    const std::size_t listed = std::min(r.undetermined.size(), kMaxListed);
+    const std::size_t columns = listed > 4 ? 2 : 1;
+    const std::size_t per_column = (listed + columns - 1) / columns;
+    const double line = 15.0;
+    const double height = 34.0 + line * static_cast<double>(per_column) +
+                          (r.undetermined.size() > listed ? line : 0.0);
+    y += 6;
+    svg->Rect(kReportMargin, y, kReportWidth - 2 * kReportMargin, height,
+              StringPrintf(R"(rx="4" fill="#fdecea" stroke="%s")", kRed));
+    svg->Text(
+        kReportMargin + 10, y + 20,
+        StringPrintf("%zu quantit%s NOT DETERMINED by these data: do not use "
+                     "%s (physics.md P4)",
+                     r.undetermined.size(),
+                     r.undetermined.size() == 1 ? "y is" : "ies are",
+                     r.undetermined.size() == 1 ? "it" : "them"),
+        StringPrintf(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
+    const double column_width =
+        (kReportWidth - 2 * kReportMargin - 20) / columns;
+    for (std::size_t i = 0; i < listed; ++i) {
+      const std::size_t column = i / per_column;
+      const double x =
+          kReportMargin + 10 + column_width * static_cast<double>(column);
+      const double yy = y + 20 + line * static_cast<double>(i % per_column + 1);
+      const Undetermined& u = r.undetermined[i];
+      svg->Text(
+          x, yy, u.quantity,
+          StringPrintf(R"(%s fill="%s" font-size="11" font-weight="bold")",
+                       kMono, kRed));
+      std::string reason = u.reason;
+      const std::size_t max_chars = columns == 2 ? 62 : 130;
+      if (reason.size() > max_chars)
+        reason = reason.substr(0, max_chars - 3) + "...";
+      svg->Text(x + 100, yy, reason,
+                StringPrintf(R"(fill="%s" font-size="11")", kRed));
+    }
+    if (r.undetermined.size() > listed) {
+      svg->Text(
+          kReportMargin + 10,
+          y + 20 + line * static_cast<double>(per_column + 1),
+          StringPrintf("... and %zu more", r.undetermined.size() - listed),
+          StringPrintf(R"(fill="%s" font-size="11")", kRed));
+    }
+    y += height;
+  }
+  return y + 10;
+}
+
+}  // namespace probecal::internal

@@ -1,0 +1,107 @@
+// The SVG report's header (src/io/svg_report_header.h): the calibration
+// table, the statistics, the verdict, and every undetermined quantity in red.
+#include "io/svg_report_header.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "io/svg_report_style.h"
+#include "io/svg_writer.h"
+#include "support/small_scan.h"
+#include "support/xml_checker.h"
+
+namespace probecal::internal {
+namespace {
+
+using test::AnyContains;
+using test::Attribute;
+using test::CalibrateOrFail;
+using test::Element;
+using test::Simulated;
+using test::TextsFilled;
+
+// The header of `r` as a document of its own.
+std::vector<Element> Header(const Dataset& data, const CalibrationResult& r,
+                            double* bottom = nullptr) {
+  Svg svg;
+  const double y = DrawReportHeader(&svg, data, r, 20, "scan.csv", 10.0);
+  if (bottom != nullptr) *bottom = y;
+  return test::ParseXmlOrFail("<svg>" + svg.str() + "</svg>");
+}
+
+TEST(DrawReportHeaderTest, DeterminedHasNoRed) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  const CalibrationResult result = CalibrateOrFail(data);
+  ASSERT_TRUE(result.determined);
+  double bottom = 0.0;
+  const std::vector<Element> elements = Header(data, result, &bottom);
+  EXPECT_GT(bottom, 10.0);
+  EXPECT_EQ(TextsFilled(elements, kRed), std::vector<std::string>{});
+  bool verdict = false, title = false, points = false;
+  for (const Element& e : elements) {
+    verdict |= e.text == "DETERMINED";
+    title |= e.text == "scan.csv";
+    points |= e.text == "480 in 20 groups";
+  }
+  EXPECT_TRUE(verdict);
+  EXPECT_TRUE(title);
+  EXPECT_TRUE(points);
+}
+
+TEST(DrawReportHeaderTest, UndeterminedQuantitiesInRed) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  CalibrationResult result = CalibrateOrFail(data);
+  result.determined = false;
+  result.undetermined.push_back({"matrix[0][1]", "sd 4.27 um exceeds 1 um"});
+  result.undetermined.push_back({"tip_radius", "rank-deficient direction"});
+  result.undetermined.push_back({"offsets[1][2]", "sd 2 um exceeds 1 um"});
+  const std::vector<Element> elements = Header(data, result);
+  const std::vector<std::string> red = TextsFilled(elements, kRed);
+  char buffer[64];
+  // The quantities' values in the table...
+  std::snprintf(buffer, sizeof buffer, "%.8f", result.machine_from_probe(0, 1));
+  EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
+  std::snprintf(buffer, sizeof buffer, "%.6f", result.tip_radius);
+  EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
+  std::snprintf(buffer, sizeof buffer, "%.6f", result.offsets[1](2));
+  EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
+  // ...and not a determined one beside them.
+  std::snprintf(buffer, sizeof buffer, "%.8f", result.machine_from_probe(0, 0));
+  EXPECT_FALSE(AnyContains(red, buffer)) << buffer;
+  // The list with the reasons, and "determined NO".
+  for (const char* s :
+       {"matrix[0][1]", "tip_radius", "offsets[1][2]",
+        "rank-deficient direction", "NOT DETERMINED by these", "NO"}) {
+    EXPECT_TRUE(AnyContains(red, s)) << s;
+  }
+  // The verdict: white on a red badge.
+  bool badge = false, verdict = false;
+  for (const Element& e : elements) {
+    badge |= e.name == "rect" && Attribute(e, "fill") == kRed;
+    verdict |= e.text == "NOT DETERMINED: 3 quantities";
+  }
+  EXPECT_TRUE(badge);
+  EXPECT_TRUE(verdict);
+}
+
+TEST(DrawReportHeaderTest, AtMostTwelveOffsetsListed) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  CalibrationResult result = CalibrateOrFail(data);
+  result.offsets.resize(15, Eigen::Vector3d(1, 2, 3));
+  const std::vector<Element> elements = Header(data, result);
+  bool twelve = false, thirteen = false, more = false;
+  for (const Element& e : elements) {
+    twelve |= e.text == "offset 12";
+    thirteen |= e.text == "offset 13";
+    more |= e.text == "... and 2 more head offsets (see the JSON)";
+  }
+  EXPECT_TRUE(twelve);
+  EXPECT_FALSE(thirteen);
+  EXPECT_TRUE(more);
+}
+
+}  // namespace
+}  // namespace probecal::internal
