@@ -27,6 +27,20 @@ function(probecal_compare_test name fixture file expected)
     FIXTURES_REQUIRED ${fixture})
 endfunction()
 
+# probecal_calibration_variant(<name> <fixture.json> <edit>...): the test
+# cli.variant_<name> (fixture variant_<name>) writes ${variants}/<name>.json,
+# the fixture with the edits of write_calibration_variant.cmake.
+set(variants ${out}/calibration_variants)
+function(probecal_calibration_variant name fixture)
+  string(REPLACE ";" "~" edits "${ARGN}")
+  add_test(NAME cli.variant_${name}
+    COMMAND ${CMAKE_COMMAND} -DIN=${fixture} -DOUT=${variants}/${name}.json
+            "-DEDITS=${edits}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/write_calibration_variant.cmake)
+  set_tests_properties(cli.variant_${name} PROPERTIES LABELS cli
+    FIXTURES_SETUP variant_${name})
+endfunction()
+
 probecal_cli_test(NAME apply_help CODE 0 ARGS apply --help
   STDOUT "CAL.json.*DATA.csv.*--surface.*--min-deflection.*Examples:")
 
@@ -62,12 +76,36 @@ probecal_cli_test(NAME apply_min_deflection CODE 0
   STDOUT "first,9[.]5,20[.]375,30,11[.]5,18[.]875,30.*kept verbatim\",2,-2[.]25,2,,,"
   STDERR "2 of 4 points .* below 0.5 mm")
 
-# Seventeen orientations: more than the C API holds, fine for apply; CRLF in,
-# LF out.
+# Seventeen orientations: more than the C API holds, fine for apply (and
+# refused by export, export_tests.cmake). rot90_cal.json with A = I and the
+# offsets k (k, -k, k/2), k = 0..16.
+set(offsets "[0.0, 0.0, 0.0]")
+set(offsets_sd "[0.0, 0.0, 0.0]")
+foreach(k RANGE 1 16)
+  math(EXPR half "${k} / 2")
+  math(EXPR odd "${k} % 2")
+  if(odd)
+    set(half "${half}.5")
+  else()
+    set(half "${half}.0")
+  endif()
+  string(APPEND offsets ", [${k}.0, -${k}.0, ${half}]")
+  string(APPEND offsets_sd ", [2e-05, 2e-05, 2e-05]")
+endforeach()
+probecal_calibration_variant(seventeen_orientations_cal
+  ${apply_in}/rot90_cal.json
+  "SET|matrix|[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]"
+  "SET|model_parameters|[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]"
+  "SET|axes|{\"x\": [1.0, 0.0, 0.0], \"y\": [0.0, 1.0, 0.0], \"z\": [0.0, 0.0, 1.0]}"
+  "SET|offsets|[${offsets}]"
+  "SET|std_dev|offsets|[${offsets_sd}]")
+# CRLF in, LF out.
 probecal_cli_test(NAME apply_seventeen_orientations CODE 0
-  ARGS apply ${CMAKE_CURRENT_SOURCE_DIR}/export/seventeen_orientations_cal.json
+  ARGS apply ${variants}/seventeen_orientations_cal.json
        ${apply_in}/seventeen_orientations.csv -o -
   STDOUT "^sx,sy,sz,px,py,pz,orientation,x,y,z\n1,2,3,0[.]5,0,0,16,17[.]5,-14,11\n1,2,3,0[.]5,0,0,0,1[.]5,2,3\n$")
+set_property(TEST cli.apply_seventeen_orientations APPEND PROPERTY
+  FIXTURES_REQUIRED variant_seventeen_orientations_cal)
 
 # The sample calibration on its own scan: rows verbatim, tip centres on the
 # calibrated sphere to the calibration's residuals, surface points one tip
@@ -102,24 +140,33 @@ probecal_apply_test(NAME apply_calibration_is_a_directory CODE 2
 probecal_apply_test(NAME apply_calibration_not_json CODE 2
   ARGS apply ${data}/sample.csv ${apply_in}/tiny.csv -o ${apply_out}/never.csv
   STDERR "sample.csv:1:1: not valid JSON" NO_FILE ${apply_out}/never.csv)
-# Each bad_*.json is rot90_cal.json with one defect.
+# Each bad calibration is rot90_cal.json with one defect, the edit beside
+# the message it gives.
 foreach(case
-    "syntax|bad_syntax.json:31:2: not valid JSON: syntax error while parsing value - unexpected end of input"
-    "missing_key|bad_missing_key.json: missing key 'tip_radius'"
-    "matrix_shape|bad_matrix_shape.json: key 'matrix': expected 3 rows of 3 numbers, got an array of 2 elements"
-    "null_value|bad_null_value.json: key 'sphere_center.1.': expected a finite number, got null"
-    "unknown_model|bad_unknown_model.json: key 'model': unknown model 'quadratic'"
-    "offset0|bad_offset0.json: key 'offsets.0.': the reference orientation's offset must be .0, 0, 0."
-    "format|bad_format.json: key 'format': expected 'probecal-calibration', got 'probecal-truth'"
-    "tip_radius|bad_tip_radius.json: key 'tip_radius': must be positive")
+    "syntax|TRUNCATE|411|bad_syntax.json:31:2: not valid JSON: syntax error while parsing value - unexpected end of input"
+    "missing_key|REMOVE|tip_radius|bad_missing_key.json: missing key 'tip_radius'"
+    "matrix_shape|REMOVE|matrix|2|bad_matrix_shape.json: key 'matrix': expected 3 rows of 3 numbers, got an array of 2 elements"
+    "null_value|SET|sphere_center|1|null|bad_null_value.json: key 'sphere_center.1.': expected a finite number, got null"
+    "unknown_model|SET|model|\"quadratic\"|bad_unknown_model.json: key 'model': unknown model 'quadratic'"
+    "offset0|SET|offsets|0|2|0.001|bad_offset0.json: key 'offsets.0.': the reference orientation's offset must be .0, 0, 0."
+    "format|SET|format|\"probecal-truth\"|bad_format.json: key 'format': expected 'probecal-calibration', got 'probecal-truth'"
+    "tip_radius|SET|tip_radius|-2.5|bad_tip_radius.json: key 'tip_radius': must be positive")
+  # name|edit...|message: the message is after the last '|'.
   string(FIND "${case}" "|" bar)
   string(SUBSTRING "${case}" 0 ${bar} name)
-  math(EXPR bar "${bar} + 1")
-  string(SUBSTRING "${case}" ${bar} -1 message)
+  string(FIND "${case}" "|" last REVERSE)
+  math(EXPR edit_begin "${bar} + 1")
+  math(EXPR edit_length "${last} - ${bar} - 1")
+  math(EXPR last "${last} + 1")
+  string(SUBSTRING "${case}" ${edit_begin} ${edit_length} edit)
+  string(SUBSTRING "${case}" ${last} -1 message)
+  probecal_calibration_variant(bad_${name} ${apply_in}/rot90_cal.json "${edit}")
   probecal_apply_test(NAME apply_bad_calibration_${name} CODE 2
-    ARGS apply ${apply_in}/bad_${name}.json ${apply_in}/tiny.csv
+    ARGS apply ${variants}/bad_${name}.json ${apply_in}/tiny.csv
          -o ${apply_out}/never.csv
     STDERR "${message}" NO_FILE ${apply_out}/never.csv)
+  set_property(TEST cli.apply_bad_calibration_${name} APPEND PROPERTY
+    FIXTURES_REQUIRED variant_bad_${name})
 endforeach()
 probecal_apply_test(NAME apply_orientation_not_in_calibration CODE 2
   ARGS apply ${apply_in}/rot90_cal.json ${apply_in}/orientation_not_in_cal.csv

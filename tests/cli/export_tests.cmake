@@ -1,6 +1,6 @@
 # --- export ------------------------------------------------------------------
-# Included by tests/cli/CMakeLists.txt after apply_tests.cmake (whose helpers
-# and fixtures it uses). Inputs are in export/; outputs go to ${out}/export,
+# Included by tests/cli/CMakeLists.txt after apply_tests.cmake (whose helpers,
+# fixtures and calibration variants it uses). Inputs are in export/; outputs go to ${out}/export,
 # emptied first.
 set(export_in ${CMAKE_CURRENT_SOURCE_DIR}/export)
 set(export_out ${out}/export)
@@ -62,10 +62,12 @@ set_property(TEST cli.export_c_sample APPEND PROPERTY
 
 # Bad input: exit 2, a message naming the problem, no output file.
 probecal_export_test(NAME export_too_many_orientations CODE 2
-  ARGS export ${export_in}/seventeen_orientations_cal.json --format c-header
+  ARGS export ${variants}/seventeen_orientations_cal.json --format c-header
        -o ${export_out}/never.h
   STDERR "the calibration has 17 head orientations; the C API [(]probecal/core/c_api.h[)] holds at most PROBECAL_C_MAX_ORIENTATIONS = 16"
   NO_FILE ${export_out}/never.h)
+set_property(TEST cli.export_too_many_orientations APPEND PROPERTY
+  FIXTURES_REQUIRED variant_seventeen_orientations_cal)
 probecal_export_test(NAME export_unknown_format CODE 2
   ARGS export ${apply_in}/rot90_cal.json --format json -o ${export_out}/never.h
   STDERR "--format: json not in [{]c-header[}]" NO_FILE ${export_out}/never.h)
@@ -87,10 +89,12 @@ probecal_export_test(NAME export_calibration_not_json CODE 2
   ARGS export ${data}/sample.csv --format c-header -o ${export_out}/never.h
   STDERR "sample.csv:1:1: not valid JSON" NO_FILE ${export_out}/never.h)
 probecal_export_test(NAME export_bad_calibration CODE 2
-  ARGS export ${apply_in}/bad_matrix_shape.json --format c-header
+  ARGS export ${variants}/bad_matrix_shape.json --format c-header
        -o ${export_out}/never.h
   STDERR "bad_matrix_shape.json: key 'matrix': expected 3 rows of 3 numbers"
   NO_FILE ${export_out}/never.h)
+set_property(TEST cli.export_bad_calibration APPEND PROPERTY
+  FIXTURES_REQUIRED variant_bad_matrix_shape)
 probecal_export_test(NAME export_output_unwritable CODE 2
   ARGS export ${apply_in}/rot90_cal.json --format c-header
        -o ${export_out}/no_such_dir/probe_cal.h

@@ -1,7 +1,7 @@
-// WriteFileAtomically under interruption (io/atomic_file.h): a child process
-// writes through the PROBECAL_TEST_STOP_MID_WRITE hook, the parent inspects
-// the directory at each stop and kills it. (Ordinary behaviour: missing
-// directory, failed rename, modes, is in csv_test.cc.)
+// Writing files whole or not at all (io/atomic_file.h): failures leave no
+// trace, modes are kept; and under interruption, where a child process
+// writes through the PROBECAL_TEST_STOP_MID_WRITE hook and the parent
+// inspects the directory at each stop and kills it. ReadFile too.
 #include "probecal/io/atomic_file.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <set>
 #include <string>
 
@@ -59,6 +60,81 @@ class AtomicFileTest : public ::testing::Test {
 
   std::string dir_;
 };
+
+using WriteFileAtomicallyTest = AtomicFileTest;
+using ReadFileTest = AtomicFileTest;
+
+TEST_F(WriteFileAtomicallyTest, MissingDirectoryLeavesNothing) {
+  const std::string path = Path("missing/out.csv");
+  const Status status = WriteFileAtomically(path, "content");
+  EXPECT_EQ(status.code(), StatusCode::kIoError);
+  EXPECT_NE(status.message().find(Path("missing")), std::string::npos)
+      << status.message();
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(Entries().empty());
+}
+
+// The rename fails after the temporary was written: it must be removed.
+TEST_F(WriteFileAtomicallyTest, FailedRenameRemovesTheTemporary) {
+  const std::string path = Path("target");
+  ASSERT_TRUE(fs::create_directory(path));
+  ASSERT_TRUE(fs::create_directory(path + "/occupied"));  // Not empty.
+  const Status status = WriteFileAtomically(path, "content");
+  EXPECT_EQ(status.code(), StatusCode::kIoError);
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  EXPECT_EQ(Entries(), (std::set<std::string>{"target"}));
+  EXPECT_TRUE(fs::is_directory(path + "/occupied"));
+}
+
+TEST_F(WriteFileAtomicallyTest, ReplacesAnExistingFileKeepingItsMode) {
+  const std::string path = Path("data.csv");
+  ASSERT_TRUE(
+      WriteFileAtomically(path, "old content, longer than the new").ok());
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  ASSERT_TRUE(WriteFileAtomically(path, "new").ok());
+  std::string content;
+  ASSERT_TRUE(ReadFile(path, &content).ok());
+  EXPECT_EQ(content, "new");
+  struct stat st;
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+  EXPECT_EQ(Entries(), (std::set<std::string>{"data.csv"}));
+}
+
+TEST_F(WriteFileAtomicallyTest, NewFileIsReadableByOthers) {
+  const std::string path = Path("new.csv");
+  ASSERT_TRUE(WriteFileAtomically(path, "").ok());
+  struct stat st;
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);  // Not mkstemp's 0600.
+  EXPECT_EQ(st.st_size, 0);
+}
+
+TEST_F(WriteFileAtomicallyTest, NotAFilePath) {
+  EXPECT_EQ(WriteFileAtomically(Path(""), "x").code(), StatusCode::kIoError);
+  EXPECT_EQ(WriteFileAtomically("", "x").code(), StatusCode::kIoError);
+  EXPECT_TRUE(Entries().empty());
+}
+
+TEST_F(ReadFileTest, ReadsBinaryContentWhole) {
+  const std::string path = Path("blob");
+  std::string blob(300000, '\0');
+  std::mt19937_64 rng(7);
+  for (char& c : blob) c = static_cast<char>(rng());
+  ASSERT_TRUE(WriteFileAtomically(path, blob).ok());
+  std::string content = "previous";
+  ASSERT_TRUE(ReadFile(path, &content).ok());
+  EXPECT_EQ(content, blob);
+}
+
+TEST_F(ReadFileTest, MissingFileLeavesContentAlone) {
+  std::string content = "previous";
+  const Status status = ReadFile("/nonexistent/probecal/file", &content);
+  EXPECT_EQ(status.code(), StatusCode::kIoError);
+  EXPECT_NE(status.message().find("/nonexistent/probecal/file"),
+            std::string::npos);
+  EXPECT_EQ(content, "previous");
+}
 
 // The child's next state change: true if it stopped.
 bool Stopped(pid_t pid, int* status) {

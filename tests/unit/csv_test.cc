@@ -1,7 +1,6 @@
 #include "probecal/io/csv.h"
 
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 #include <time.h>
 
 #include <algorithm>
@@ -490,90 +489,13 @@ TEST(WriteDatasetCsvTest, RefusesWhatCouldNotBeReadBack) {
   EXPECT_TRUE(dir.Entries().empty());
 }
 
-// --- The atomic writer. -----------------------------------------------------
-
-TEST(WriteFileAtomicallyTest, MissingDirectoryLeavesNothing) {
+TEST(WriteDatasetCsvTest, MissingDirectoryLeavesNothing) {
   TempDir dir;
   const std::string path = dir.path() + "/missing/out.csv";
-  const Status status = WriteFileAtomically(path, "content");
-  EXPECT_EQ(status.code(), StatusCode::kIoError);
-  EXPECT_NE(status.message().find(dir.path() + "/missing"), std::string::npos)
-      << status.message();
-  EXPECT_FALSE(fs::exists(path));
-  EXPECT_TRUE(dir.Entries().empty());
-
   Dataset dataset;
   dataset.Add({1, 2, 3}, {0, 0, 0});
   EXPECT_EQ(WriteDatasetCsv(path, dataset).code(), StatusCode::kIoError);
   EXPECT_TRUE(dir.Entries().empty());
-}
-
-// The rename fails after the temporary was written: it must be removed.
-TEST(WriteFileAtomicallyTest, FailedRenameRemovesTheTemporary) {
-  TempDir dir;
-  const std::string path = dir.path() + "/target";
-  ASSERT_TRUE(fs::create_directory(path));
-  ASSERT_TRUE(fs::create_directory(path + "/occupied"));  // Not empty.
-  const Status status = WriteFileAtomically(path, "content");
-  EXPECT_EQ(status.code(), StatusCode::kIoError);
-  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
-  EXPECT_EQ(dir.Entries(), (std::set<std::string>{"target"}));
-  EXPECT_TRUE(fs::is_directory(path + "/occupied"));
-}
-
-TEST(WriteFileAtomicallyTest, ReplacesAnExistingFileKeepingItsMode) {
-  TempDir dir;
-  const std::string path = dir.path() + "/data.csv";
-  ASSERT_TRUE(
-      WriteFileAtomically(path, "old content, longer than the new").ok());
-  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
-  ASSERT_TRUE(WriteFileAtomically(path, "new").ok());
-  std::string content;
-  ASSERT_TRUE(ReadFile(path, &content).ok());
-  EXPECT_EQ(content, "new");
-  struct stat st;
-  ASSERT_EQ(::stat(path.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 0777, 0640u);
-  EXPECT_EQ(dir.Entries(), (std::set<std::string>{"data.csv"}));
-}
-
-TEST(WriteFileAtomicallyTest, NewFileIsReadableByOthers) {
-  TempDir dir;
-  const std::string path = dir.path() + "/new.csv";
-  ASSERT_TRUE(WriteFileAtomically(path, "").ok());
-  struct stat st;
-  ASSERT_EQ(::stat(path.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 0777, 0644u);  // Not mkstemp's 0600.
-  EXPECT_EQ(st.st_size, 0);
-}
-
-TEST(WriteFileAtomicallyTest, NotAFilePath) {
-  TempDir dir;
-  EXPECT_EQ(WriteFileAtomically(dir.path() + "/", "x").code(),
-            StatusCode::kIoError);
-  EXPECT_EQ(WriteFileAtomically("", "x").code(), StatusCode::kIoError);
-  EXPECT_TRUE(dir.Entries().empty());
-}
-
-TEST(ReadFileTest, ReadsBinaryContentWhole) {
-  TempDir dir;
-  const std::string path = dir.path() + "/blob";
-  std::string blob(300000, '\0');
-  std::mt19937_64 rng(7);
-  for (char& c : blob) c = static_cast<char>(rng());
-  ASSERT_TRUE(WriteFileAtomically(path, blob).ok());
-  std::string content = "previous";
-  ASSERT_TRUE(ReadFile(path, &content).ok());
-  EXPECT_EQ(content, blob);
-}
-
-TEST(ReadFileTest, MissingFileLeavesContentAlone) {
-  std::string content = "previous";
-  const Status status = ReadFile("/nonexistent/probecal/file", &content);
-  EXPECT_EQ(status.code(), StatusCode::kIoError);
-  EXPECT_NE(status.message().find("/nonexistent/probecal/file"),
-            std::string::npos);
-  EXPECT_EQ(content, "previous");
 }
 
 // --- A large file (speed is measured in bench/, not here). ------------------
