@@ -73,6 +73,10 @@ add_library(probecal
   src/simulation/simulate.cc
   src/simulation/design_study.cc
   src/io/truth_json.cc
+  src/io/svg_writer.cc
+  src/io/svg_plot.cc
+  src/io/svg_report_header.cc
+  src/io/svg_residual_plots.cc
   src/io/svg_report.cc
   src/calibration/calibrate.cc
   src/calibration/names.cc
@@ -82,6 +86,11 @@ add_library(probecal
   src/calibration/progressive.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
+  src/io/calibration_json_reader.cc
+  src/io/strict_json.cc
+  src/io/json_schema_reader.cc
+  src/io/core_calibration.cc
+  src/io/c_header_export.cc
   src/io/matrix_text.cc
   src/optimizers/simplex_ga.cc
 )
