@@ -1,6 +1,6 @@
-// The benchmark suite of issue 7: one case for every row of the issue's
-// target table, plus the progressive driver against the full solve and a
-// measured lower bound. Built by the `bench` preset, never run by ctest:
+// The benchmark suite: one case for every row of the target table of
+// docs/performance.md, plus the progressive driver against the full solve and
+// a measured lower bound. Built by the `bench` preset, never run by ctest:
 //
 //   cmake --preset bench && cmake --build --preset bench
 //   build/bench/bench/probecal_bench            # everything
@@ -61,7 +61,7 @@ constexpr double kSphereRadius = 25.0;
 
 // --- Data sets (generated once per size, seeded) ---------------------------
 
-// The paper's data set (method.md M8): three great circles of 128 points,
+// The paper's data set (docs/method.md M8): three great circles of 128 points,
 // radial 0.05 mm deflection, positioning errors of experiment 3 (2 um path
 // and 2 um touch: the data stay exactly consistent with the model).
 const Dataset& PaperData() {
@@ -80,7 +80,8 @@ const Dataset& PaperData() {
 // 384 points the linear model can solve: the paper's truth and errors, three
 // great circles of 64 points at two depths (0.05, 0.3 mm) with 20% friction.
 // Radial single-depth data leave linear's gain along the deflection
-// undetermined (physics.md P1), so the paper's own plan is not solvable by it.
+// undetermined (docs/physics.md P1), so the paper's own plan is not solvable
+// by it.
 const Dataset& PaperLinearData() {
   static const Dataset data = [] {
     sim::ScanPlan plan = sim::PaperPlan();
@@ -98,10 +99,11 @@ const Dataset& PaperLinearData() {
   return data;
 }
 
-// The realistic plan of the issue: 3 great + 2 latitude (30, 60 deg) circles,
-// depths 0.05 and 0.3 mm, 20% friction, 0.5 um scale noise; the paper's frame
-// with 1% gain, the sphere off the origin. 10 points per points_per_circle
-// step, so `points` = 10 * round(n / 10) exactly (no stem blocking).
+// The realistic plan of the targets: 3 great + 2 latitude (30, 60 deg)
+// circles, depths 0.05 and 0.3 mm, 20% friction, 0.5 um scale noise; the
+// paper's frame with 1% gain, the sphere off the origin. 10 points per
+// points_per_circle step, so `points` = 10 * round(n / 10) exactly (no stem
+// blocking).
 sim::Truth RealisticTruth() {
   sim::Truth truth = sim::PaperTruth();
   truth.machine_from_probe *= 1.01;
@@ -218,7 +220,7 @@ BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({100000, 1})
 BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({1000000, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
     ->Repetitions(3)->DisplayAggregatesOnly();
-// Both cores (`probecal calibrate --threads 2`; the issue's reference set-up
+// Both cores (`probecal calibrate --threads 2`; the targets' reference set-up
 // evaluates residuals on 2 threads): Ceres' residual and Jacobian evaluation
 // and the covariance pass run in parallel.
 BENCHMARK(BM_Linear)->ArgNames({"n", "threads"})->Args({10000, 2})
@@ -367,7 +369,7 @@ void BM_Paper384_HybridSimplexGa(benchmark::State& state) {
 BENCHMARK(BM_Paper384_HybridSimplexGa)->Unit(benchmark::kMillisecond)
     ->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 
-// --- Row 7: apply, tip centre and surface point, float and double ----------
+// --- Row 7: apply, tip center and surface point, float and double ----------
 
 template <typename T>
 struct ApplyData {
@@ -423,7 +425,7 @@ void BM_Apply(benchmark::State& state) {
                                           min_deflection, &d.out[i]);
       } else {
         status =
-            calibration.TipCentre(d.scale[i], d.deflection[i], 1, &d.out[i]);
+            calibration.TipCenter(d.scale[i], d.deflection[i], 1, &d.out[i]);
       }
       failures += status != core::CoreStatus::kOk;
     }
@@ -448,7 +450,7 @@ PROBECAL_APPLY_BENCH(double, false);
 PROBECAL_APPLY_BENCH(float, true);
 PROBECAL_APPLY_BENCH(double, true);
 
-// The batched core calls (TipCentres, SurfacePoints) over the same arrays:
+// The batched core calls (TipCenters, SurfacePoints) over the same arrays:
 // one orientation check and one status per call.
 template <typename T, bool kSurface>
 void BM_ApplyBatch(benchmark::State& state) {
@@ -467,7 +469,7 @@ void BM_ApplyBatch(benchmark::State& state) {
                                          d.deflection[0].data(), count, 1,
                                          min_deflection, d.out[0].data());
     } else {
-      status = calibration.TipCentres(d.scale[0].data(),
+      status = calibration.TipCenters(d.scale[0].data(),
                                       d.deflection[0].data(), count, 1,
                                       d.out[0].data());
     }
@@ -524,7 +526,7 @@ BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, float)->ArgName("n")->Arg(1000000)
 BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, double)->ArgName("n")->Arg(1000000)
     ->Arg(4096)->UseRealTime()->Repetitions(5)->DisplayAggregatesOnly();
 
-// Analysis, not a target row: the same tip-centre arithmetic (x = s + A p +
+// Analysis, not a target row: the same tip-center arithmetic (x = s + A p +
 // offset) as a bare loop over the arrays, without the core's per-point
 // orientation check, finiteness check and status: what the checks cost.
 template <typename T>
@@ -704,12 +706,12 @@ BENCHMARK(BM_Progressive10k)->ArgName("order")->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5)
     ->DisplayAggregatesOnly();
 
-// --- The lower bound of the issue, measured here ---------------------------
+// --- The lower bound of the targets, measured here -------------------------
 
 // One Gauss-Newton iteration of the 13-parameter linear problem (residual,
 // Jacobian, normal equations J^T J and J^T e, then the 13x13 solve) written
-// as a blocked Eigen loop, single-threaded: the issue's "about 50 ns a
-// point". A calibration needs about 10 such iterations.
+// as a blocked Eigen loop, single-threaded: the work a point needs at least.
+// A calibration needs about 10 such iterations.
 void BM_BoundGaussNewtonIteration(benchmark::State& state) {
   const Dataset& data = RealisticData(state.range(0));
   const std::size_t n = data.size();

@@ -144,7 +144,7 @@ int RunApply(const ApplyOptions& o) {
         result = core::CoreStatus::kOk;  // The tip centres were written.
       }
     } else {
-      result = core_calibration->TipCentres(s, p, count, k, tip, &report);
+      result = core_calibration->TipCenters(s, p, count, k, tip, &report);
     }
     if (result == core::CoreStatus::kBadOrientation) {
       return Fail(rows.Location(begin, rows.orientation_column) +

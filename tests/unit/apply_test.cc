@@ -1,5 +1,8 @@
-// Applying a calibration (method.md M1, M4): tip centre and surface point in
-// float and double against hand-computed values.
+// Applying a calibration (docs/method.md M1, M4): tip center and surface
+// point in float and double against hand-computed values, per point and
+// batched. The batched loops and their SSE2 kernels (internal/apply_loops.h,
+// internal/apply_sse2.h) are internal and tested here, through the batched
+// forms.
 #include "probecal/core/apply.h"
 
 #include <gtest/gtest.h>
@@ -39,18 +42,18 @@ class ApplyTest : public ::testing::Test {
 using Scalars = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(ApplyTest, Scalars);
 
-TYPED_TEST(ApplyTest, TipCentreHandComputed) {
+TYPED_TEST(ApplyTest, TipCenterHandComputed) {
   using T = TypeParam;
   const Vector3<T> s(T(100), T(200), T(300));
   const Vector3<T> p(T(0.03), T(0.04), T(0.05));
   // A p = (-0.04, 0.03, 0.10).
   Vector3<T> tip;
-  ASSERT_EQ(this->cal_.TipCentre(s, p, 0, &tip), CoreStatus::kOk);
+  ASSERT_EQ(this->cal_.TipCenter(s, p, 0, &tip), CoreStatus::kOk);
   const T tol = RoundingTolAt(T(300));
   EXPECT_NEAR(tip(0), T(99.96), tol);
   EXPECT_NEAR(tip(1), T(200.03), tol);
   EXPECT_NEAR(tip(2), T(300.10), tol);
-  ASSERT_EQ(this->cal_.TipCentre(s, p, 1, &tip), CoreStatus::kOk);
+  ASSERT_EQ(this->cal_.TipCenter(s, p, 1, &tip), CoreStatus::kOk);
   EXPECT_NEAR(tip(0), T(109.96), tol);
   EXPECT_NEAR(tip(1), T(220.03), tol);
   EXPECT_NEAR(tip(2), T(330.10), tol);
@@ -94,10 +97,10 @@ TYPED_TEST(ApplyTest, BadOrientationAndNonFinite) {
   const Vector3<T> s(T(1), T(2), T(3));
   const Vector3<T> p(T(0.05), T(0), T(0));
   Vector3<T> tip;
-  EXPECT_EQ(this->cal_.TipCentre(s, p, 2, &tip), CoreStatus::kBadOrientation);
-  EXPECT_EQ(this->cal_.TipCentre(s, p, -1, &tip), CoreStatus::kBadOrientation);
+  EXPECT_EQ(this->cal_.TipCenter(s, p, 2, &tip), CoreStatus::kBadOrientation);
+  EXPECT_EQ(this->cal_.TipCenter(s, p, -1, &tip), CoreStatus::kBadOrientation);
   const Vector3<T> bad(std::numeric_limits<T>::quiet_NaN(), T(0), T(0));
-  EXPECT_EQ(this->cal_.TipCentre(bad, p, 0, &tip), CoreStatus::kNonFinite);
+  EXPECT_EQ(this->cal_.TipCenter(bad, p, 0, &tip), CoreStatus::kNonFinite);
   Vector3<T> surface;
   EXPECT_EQ(this->cal_.SurfacePoint(s, bad, 0, T(0), &surface),
             CoreStatus::kNonFinite);
@@ -141,7 +144,7 @@ TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
     std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
     std::vector<unsigned char> defined(n, 7);
     BatchReport report;
-    ASSERT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(),
+    ASSERT_EQ(this->cal_.TipCenters(r.scale[0].data(), r.deflection[0].data(),
                                     n, k, tips[0].data(), &report),
               CoreStatus::kOk);
     EXPECT_EQ(report.first_non_finite, -1);
@@ -153,7 +156,7 @@ TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
     int undefined = 0, first_undefined = -1;
     for (int i = 0; i < n; ++i) {
       Vector3<T> tip, surface, tip2;
-      ASSERT_EQ(this->cal_.TipCentre(r.scale[i], r.deflection[i], k, &tip),
+      ASSERT_EQ(this->cal_.TipCenter(r.scale[i], r.deflection[i], k, &tip),
                 CoreStatus::kOk);
       EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
       EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
@@ -177,11 +180,11 @@ TYPED_TEST(ApplyTest, BatchEqualsPerPointBitForBit) {
   }
 }
 
-TYPED_TEST(ApplyTest, PerPointSurfaceEqualsTheEigenExpressionsBitForBit) {
-  // SurfacePoint has its own SSE2 form for float and double (apply.h,
-  // Sse2Point): it must give the bits of the Eigen expressions of the
-  // header comment, tip and surface, for a matrix with no zero entries (so
-  // that the summation order shows), with and without the offset.
+TYPED_TEST(ApplyTest, PerPointAndBatchEqualTheEigenExpressionsBitForBit) {
+  // Per point and batched (SSE2 kernels for float and double where they are
+  // built), tip and surface must have the bits of the Eigen expressions of
+  // the header comment, for a matrix with no zero entries (so that the
+  // summation order shows), with and without the offset.
   using T = TypeParam;
   ProbeCalibration<T> cal;
   cal.SetIdentity();
@@ -191,17 +194,28 @@ TYPED_TEST(ApplyTest, PerPointSurfaceEqualsTheEigenExpressionsBitForBit) {
   cal.num_orientations = 2;
   cal.offset_in_machine[1] = StoredVector3<T>(T(10.25), T(-20.5), T(30.125));
   const Readings<T> r(1003);
+  const int n = r.size();
   const T min_deflection = T(kDefaultMinDeflection);
   const Matrix3<T> a = cal.machine_from_probe;
   for (int k = 0; k < 2; ++k) {
+    std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
+    ASSERT_EQ(cal.TipCenters(r.scale[0].data(), r.deflection[0].data(), n, k,
+                             tips[0].data()),
+              CoreStatus::kOk);
+    ASSERT_EQ(cal.SurfacePoints(r.scale[0].data(), r.deflection[0].data(), n,
+                                k, min_deflection, surfaces[0].data(),
+                                surface_tips[0].data()),
+              CoreStatus::kUndefinedDirection);
     int undefined = 0;
-    for (int i = 0; i < r.size(); ++i) {
+    for (int i = 0; i < n; ++i) {
       const Vector3<T> d = a * r.deflection[i];
       Vector3<T> tip = r.scale[i] + d;
       if (k > 0) tip += cal.offset_in_machine[k];
       Vector3<T> expected;
       const CoreStatus expected_status =
           SurfaceFromTip(tip, d, cal.tip_radius, min_deflection, &expected);
+      EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
+      EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
       Vector3<T> surface, surface_tip;
       const CoreStatus status =
           cal.SurfacePoint(r.scale[i], r.deflection[i], k, min_deflection,
@@ -210,7 +224,9 @@ TYPED_TEST(ApplyTest, PerPointSurfaceEqualsTheEigenExpressionsBitForBit) {
       EXPECT_TRUE(SameBits(tip, surface_tip.data())) << i;
       if (status == CoreStatus::kOk) {
         EXPECT_TRUE(SameBits(expected, surface.data())) << i;
+        EXPECT_TRUE(SameBits(expected, surfaces[i].data())) << i;
       } else {
+        EXPECT_TRUE(surfaces[i].array().isNaN().all()) << i;
         ++undefined;
       }
     }
@@ -263,16 +279,16 @@ TYPED_TEST(ApplyTest, ZeroDeflectionHasNoDirectionWithDenormalsAreZero) {
 }
 #endif
 
-TYPED_TEST(ApplyTest, BatchInPlaceTipCentres) {
+TYPED_TEST(ApplyTest, BatchInPlaceTipCenters) {
   using T = TypeParam;
   const Readings<T> r(40);
   std::vector<Vector3<T>> in_place = r.scale;
-  ASSERT_EQ(this->cal_.TipCentres(in_place[0].data(), r.deflection[0].data(),
+  ASSERT_EQ(this->cal_.TipCenters(in_place[0].data(), r.deflection[0].data(),
                                   r.size(), 1, in_place[0].data()),
             CoreStatus::kOk);
   for (int i = 0; i < r.size(); ++i) {
     Vector3<T> tip;
-    ASSERT_EQ(this->cal_.TipCentre(r.scale[i], r.deflection[i], 1, &tip),
+    ASSERT_EQ(this->cal_.TipCenter(r.scale[i], r.deflection[i], 1, &tip),
               CoreStatus::kOk);
     EXPECT_TRUE(SameBits(tip, in_place[i].data())) << i;
   }
@@ -287,7 +303,7 @@ TYPED_TEST(ApplyTest, BatchReportsTheFirstNonFiniteReading) {
   const int n = r.size();
   std::vector<Vector3<T>> tips(n), surfaces(n);
   BatchReport report;
-  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), n,
+  EXPECT_EQ(this->cal_.TipCenters(r.scale[0].data(), r.deflection[0].data(), n,
                                   1, tips[0].data(), &report),
             CoreStatus::kNonFinite);
   EXPECT_EQ(report.first_non_finite, 37);
@@ -306,11 +322,11 @@ TYPED_TEST(ApplyTest, BatchReportsTheFirstNonFiniteReading) {
     EXPECT_TRUE(SameBits(surface, surfaces[i].data())) << i;
   }
   // Without a report the status still says so.
-  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), n,
+  EXPECT_EQ(this->cal_.TipCenters(r.scale[0].data(), r.deflection[0].data(), n,
                                   0, tips[0].data()),
             CoreStatus::kNonFinite);
   // One non-finite reading in a batch of one, in the tip loop's tail.
-  EXPECT_EQ(this->cal_.TipCentres(r.scale[41].data(), r.deflection[41].data(),
+  EXPECT_EQ(this->cal_.TipCenters(r.scale[41].data(), r.deflection[41].data(),
                                   1, 0, tips[0].data(), &report),
             CoreStatus::kNonFinite);
   EXPECT_EQ(report.first_non_finite, 0);
@@ -322,7 +338,7 @@ TYPED_TEST(ApplyTest, BatchBadArguments) {
   std::vector<Vector3<T>> out(3, Vector3<T>::Constant(T(-1)));
   BatchReport report;
   report.num_undefined = 9;
-  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), 3,
+  EXPECT_EQ(this->cal_.TipCenters(r.scale[0].data(), r.deflection[0].data(), 3,
                                   2, out[0].data(), &report),
             CoreStatus::kBadOrientation);
   EXPECT_EQ(report.num_undefined, 0) << "the report is reset";
@@ -330,16 +346,16 @@ TYPED_TEST(ApplyTest, BatchBadArguments) {
                                      3, -1, T(0), out[0].data()),
             CoreStatus::kBadOrientation);
   EXPECT_EQ(out[0], Vector3<T>::Constant(T(-1))) << "nothing written";
-  EXPECT_EQ(this->cal_.TipCentres(r.scale[0].data(), r.deflection[0].data(), -1,
+  EXPECT_EQ(this->cal_.TipCenters(r.scale[0].data(), r.deflection[0].data(), -1,
                                   0, out[0].data()),
             CoreStatus::kInvalidArgument);
-  EXPECT_EQ(this->cal_.TipCentres(nullptr, r.deflection[0].data(), 3, 0,
+  EXPECT_EQ(this->cal_.TipCenters(nullptr, r.deflection[0].data(), 3, 0,
                                   out[0].data()),
             CoreStatus::kInvalidArgument);
   EXPECT_EQ(this->cal_.SurfacePoints(r.scale[0].data(), r.deflection[0].data(),
                                      3, 0, T(0), nullptr),
             CoreStatus::kInvalidArgument);
-  EXPECT_EQ(this->cal_.TipCentres(nullptr, nullptr, 0, 0, nullptr),
+  EXPECT_EQ(this->cal_.TipCenters(nullptr, nullptr, 0, 0, nullptr),
             CoreStatus::kOk);
   EXPECT_EQ(this->cal_.SurfacePoints(nullptr, nullptr, 0, 0, T(0), nullptr),
             CoreStatus::kOk);

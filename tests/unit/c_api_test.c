@@ -1,4 +1,4 @@
-/* The C API from C (compiled as C11): tip centre and surface point against
+/* The C API from C (compiled as C11): tip center and surface point against
  * hand-computed values, statuses for bad calls. A plain program: exit 0 on
  * success. Tolerance: rounding of O(300 mm) coordinates, 64 ulps. */
 #include "probecal/core/c_api.h"
@@ -36,7 +36,7 @@ int main(void) {
   const double s[3] = {100, 200, 300};
   const double p[3] = {0.03, 0.04, 0.05};
   double tip[3];
-  CHECK(probecal_tip_centre(&cal, s, p, 1, tip) == PROBECAL_OK);
+  CHECK(probecal_tip_center(&cal, s, p, 1, tip) == PROBECAL_OK);
   CHECK(near(tip[0], 109.96, tol));
   CHECK(near(tip[1], 220.03, tol));
   CHECK(near(tip[2], 330.10, tol));
@@ -53,14 +53,14 @@ int main(void) {
   const double tiny[3] = {1e-5, 0, 0};
   CHECK(probecal_surface_point(&cal, s2, tiny, 0, 1e-3, surface, NULL) ==
         PROBECAL_UNDEFINED_DIRECTION);
-  CHECK(probecal_tip_centre(&cal, s, p, 2, tip) == PROBECAL_BAD_ORIENTATION);
-  CHECK(probecal_tip_centre(NULL, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
-  CHECK(probecal_tip_centre(&cal, s, p, 0, NULL) == PROBECAL_INVALID_ARGUMENT);
+  CHECK(probecal_tip_center(&cal, s, p, 2, tip) == PROBECAL_BAD_ORIENTATION);
+  CHECK(probecal_tip_center(NULL, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
+  CHECK(probecal_tip_center(&cal, s, p, 0, NULL) == PROBECAL_INVALID_ARGUMENT);
   cal.num_orientations = PROBECAL_C_MAX_ORIENTATIONS + 1;
-  CHECK(probecal_tip_centre(&cal, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
+  CHECK(probecal_tip_center(&cal, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
   cal.num_orientations = 2;
   const double nan_s[3] = {NAN, 0, 0};
-  CHECK(probecal_tip_centre(&cal, nan_s, p, 0, tip) == PROBECAL_NON_FINITE);
+  CHECK(probecal_tip_center(&cal, nan_s, p, 0, tip) == PROBECAL_NON_FINITE);
 
   /* Batched: bit for bit the per-reading results; statuses once. */
   {
@@ -70,11 +70,11 @@ int main(void) {
     double btip[4][3], bsurf[4][3], one[3], one_tip[3];
     unsigned char defined[4];
     int first = 99, i;
-    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], 4, 1, btip[0], &first) ==
+    CHECK(probecal_tip_centers(&cal, bs[0], bp[0], 4, 1, btip[0], &first) ==
           PROBECAL_OK);
     CHECK(first == -1);
     for (i = 0; i < 4; ++i) {
-      CHECK(probecal_tip_centre(&cal, bs[i], bp[i], 1, one) == PROBECAL_OK);
+      CHECK(probecal_tip_center(&cal, bs[i], bp[i], 1, one) == PROBECAL_OK);
       CHECK(memcmp(one, btip[i], sizeof one) == 0);
     }
     CHECK(probecal_surface_points(&cal, bs[0], bp[0], 4, 0, 1e-3, bsurf[0],
@@ -100,15 +100,15 @@ int main(void) {
       CHECK(probecal_surface_points(&cal, bad[0], bp[0], 4, 0, 1e-3, bsurf[0],
                                     NULL, NULL, &first) == PROBECAL_NON_FINITE);
       CHECK(first == 3);
-      CHECK(probecal_tip_centres(&cal, bad[0], bp[0], 4, 0, btip[0], &first) ==
+      CHECK(probecal_tip_centers(&cal, bad[0], bp[0], 4, 0, btip[0], &first) ==
             PROBECAL_NON_FINITE);
       CHECK(first == 3);
     }
-    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], 4, 2, btip[0], &first) ==
+    CHECK(probecal_tip_centers(&cal, bs[0], bp[0], 4, 2, btip[0], &first) ==
           PROBECAL_BAD_ORIENTATION);
-    CHECK(probecal_tip_centres(&cal, NULL, bp[0], 4, 0, btip[0], NULL) ==
+    CHECK(probecal_tip_centers(&cal, NULL, bp[0], 4, 0, btip[0], NULL) ==
           PROBECAL_INVALID_ARGUMENT);
-    CHECK(probecal_tip_centres(&cal, bs[0], bp[0], -1, 0, btip[0], NULL) ==
+    CHECK(probecal_tip_centers(&cal, bs[0], bp[0], -1, 0, btip[0], NULL) ==
           PROBECAL_INVALID_ARGUMENT);
     CHECK(probecal_surface_points(NULL, bs[0], bp[0], 4, 0, 1e-3, bsurf[0],
                                   NULL, NULL,
@@ -127,14 +127,14 @@ int main(void) {
   CHECK(probecal_surface_point_f(&calf, sf, pf, 0, 1e-3f, surf_f, tip_f) ==
         PROBECAL_OK);
   CHECK(fabsf(surf_f[1] - (0.05f - 2.0f)) <= 64 * FLT_EPSILON * 25);
-  CHECK(probecal_tip_centre_f(&calf, sf, pf, 0, tip_f) == PROBECAL_OK);
+  CHECK(probecal_tip_center_f(&calf, sf, pf, 0, tip_f) == PROBECAL_OK);
   {
     float batch_surf[3], batch_tip[3];
     int first = 99;
     CHECK(probecal_surface_points_f(&calf, sf, pf, 1, 0, 1e-3f, batch_surf,
                                     batch_tip, NULL, &first) == PROBECAL_OK);
     CHECK(first == -1 && memcmp(batch_surf, surf_f, sizeof surf_f) == 0);
-    CHECK(probecal_tip_centres_f(&calf, sf, pf, 1, 0, batch_tip, NULL) ==
+    CHECK(probecal_tip_centers_f(&calf, sf, pf, 1, 0, batch_tip, NULL) ==
           PROBECAL_OK);
     CHECK(memcmp(batch_tip, tip_f, sizeof tip_f) == 0);
   }

@@ -516,10 +516,10 @@ TEST(ToProbeCalibrationTest, CopiesMatrixRadiusAndOffsets) {
   // The tip centre through the core, as probecal apply computes it.
   Eigen::Vector3d tip;
   const Eigen::Vector3d s(1, 2, 3), p(0.1, -0.2, 0.05);
-  ASSERT_EQ(calibration->TipCentre(s, p, 2, &tip), core::CoreStatus::kOk);
+  ASSERT_EQ(calibration->TipCenter(s, p, 2, &tip), core::CoreStatus::kOk);
   const Eigen::Vector3d expected = s + r.machine_from_probe * p + r.offsets[2];
   EXPECT_LT((tip - expected).norm(), 1e-12);
-  EXPECT_EQ(calibration->TipCentre(s, p, 3, &tip),
+  EXPECT_EQ(calibration->TipCenter(s, p, 3, &tip),
             core::CoreStatus::kBadOrientation);
 }
 

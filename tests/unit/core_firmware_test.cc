@@ -82,7 +82,7 @@ static T ApplyAllModels() {
     const pc::Vector3<T> s(T(i), T(-i), T(0.5) * T(i));
     const pc::Vector3<T> p(T(0.05), T(0.01) * T(i % 7), T(-0.02));
     pc::Vector3<T> tip, surface;
-    CHECK(cal.TipCentre(s, p, i % 3, &tip) == pc::CoreStatus::kOk);
+    CHECK(cal.TipCenter(s, p, i % 3, &tip) == pc::CoreStatus::kOk);
     CHECK(cal.SurfacePoint(s, p, i % 3, T(1e-3), &surface, &tip) ==
           pc::CoreStatus::kOk);
     sum += surface.sum() + tip.sum();
@@ -102,7 +102,7 @@ static T ApplyAllModels() {
     deflection[i][2] = T(-0.02);
   }
   pc::BatchReport report;
-  CHECK(cal.TipCentres(scale[0], deflection[0], kCount, 2, tips[0], &report) ==
+  CHECK(cal.TipCenters(scale[0], deflection[0], kCount, 2, tips[0], &report) ==
         pc::CoreStatus::kOk);
   CHECK(cal.SurfacePoints(scale[0], deflection[0], kCount, 1, T(1e-3),
                           surfaces[0], tips[0], defined,
@@ -139,7 +139,7 @@ int main() {
                                 tip2[0], defined2, &first_invalid) ==
         PROBECAL_UNDEFINED_DIRECTION);
   CHECK(first_invalid == 1 && defined2[0] == 1 && defined2[1] == 0);
-  CHECK(probecal_tip_centres(&cal, s2[0], p2[0], 2, 0, tip2[0], nullptr) ==
+  CHECK(probecal_tip_centers(&cal, s2[0], p2[0], 2, 0, tip2[0], nullptr) ==
         PROBECAL_OK);
   const long new_calls = g_new_calls - new_before;
   Eigen::internal::set_is_malloc_allowed(true);

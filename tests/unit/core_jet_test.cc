@@ -1,8 +1,8 @@
-// The core's templates instantiated for Ceres' Jet (style.md "Tests"): every
-// model and apply path compiles for Jets, and the derivatives autodiff gets
-// through them match central differences. Tolerance: central differences
-// with step h have truncation error O(h^2 * |f'''|) ~ 1e-10 here and rounding
-// O(eps / h) ~ 1e-10, so 1e-8 separates a wrong derivative from noise.
+// The core's templates instantiated for Ceres' Jet: every model and apply
+// path compiles for Jets, and the derivatives autodiff gets through them
+// match central differences. Tolerance: central differences with step h have
+// truncation error O(h^2 * |f'''|) ~ 1e-10 here and rounding O(eps / h) ~
+// 1e-10, so 1e-8 separates a wrong derivative from noise.
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
@@ -82,13 +82,13 @@ TEST(CoreJet, InverseAndApplyCompileForJets) {
     EXPECT_EQ(batch_surface(i).v, surface(i).v);
     EXPECT_EQ(batch_tip(i).a, tip(i).a);
   }
-  ASSERT_EQ(cal.TipCentres(s.data(), p.data(), 1, 0, batch_tip.data()),
+  ASSERT_EQ(cal.TipCenters(s.data(), p.data(), 1, 0, batch_tip.data()),
             CoreStatus::kOk);
   EXPECT_EQ(batch_tip(2).a, tip(2).a);
   const Vector3<Jet> bad(Jet(std::numeric_limits<double>::quiet_NaN()), Jet(0),
                          Jet(0));
   EXPECT_EQ(
-      cal.TipCentres(bad.data(), p.data(), 1, 0, batch_tip.data(), &report),
+      cal.TipCenters(bad.data(), p.data(), 1, 0, batch_tip.data(), &report),
       CoreStatus::kNonFinite);
   EXPECT_EQ(report.first_non_finite, 0);
 }

@@ -1,5 +1,5 @@
-// Probe models (method.md M2): hand-computed matrices, orthonormality, round
-// trips, the paper5 singularity, float and double through the same code.
+// Probe models (docs/method.md M2): hand-computed matrices, orthonormality,
+// round trips, the paper5 singularity, float and double through the same code.
 #include "probecal/core/probe_model.h"
 
 #include <gtest/gtest.h>
@@ -35,8 +35,8 @@ TYPED_TEST(ProbeModelTest, Paper5HandComputed) {
 
 TYPED_TEST(ProbeModelTest, Paper5UnitInputsGiveOrthonormalAxes) {
   using T = TypeParam;
-  // The paper's true axes (method.md M8), renormalised to unit length so the
-  // orthonormality check is exact up to rounding.
+  // The paper's true axes (docs/method.md M8), renormalised to unit length so
+  // the orthonormality check is exact up to rounding.
   Vector3<T> x(T(0.998062), T(0.019898), T(0.058962));
   x.normalize();
   Vector3<T> y(T(-0.017928), T(0.999269), T(-0.033759));

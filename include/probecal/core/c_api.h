@@ -45,19 +45,19 @@ typedef struct probecal_calibration_f {
 } probecal_calibration_f;
 /* NOLINTEND(modernize-use-using) */
 
-/* Tip centre in machine coordinates. */
-int probecal_tip_centre(const probecal_calibration* calibration,
+/* Tip center in machine coordinates. */
+int probecal_tip_center(const probecal_calibration* calibration,
                         const double scale_in_machine[3],
                         const double deflection_in_probe[3], int orientation,
                         double tip_in_machine[3]);
-int probecal_tip_centre_f(const probecal_calibration_f* calibration,
+int probecal_tip_center_f(const probecal_calibration_f* calibration,
                           const float scale_in_machine[3],
                           const float deflection_in_probe[3], int orientation,
                           float tip_in_machine[3]);
 
 /* Surface contact point; tip_in_machine may be NULL. Returns
  * PROBECAL_UNDEFINED_DIRECTION when |A deflection| < min_deflection (mm); the
- * tip centre is still written then. */
+ * tip center is still written then. */
 int probecal_surface_point(const probecal_calibration* calibration,
                            const double scale_in_machine[3],
                            const double deflection_in_probe[3], int orientation,
@@ -86,15 +86,15 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
  *                                 surface outputs are NaN and defined[i] = 0;
  *   PROBECAL_OK                   *first_invalid = -1.
  * first_invalid, defined and (surface points) tip_in_machine may be NULL.
- * probecal_tip_centres may write in place (tip_in_machine equal to an input);
+ * probecal_tip_centers may write in place (tip_in_machine equal to an input);
  * the surface outputs must not overlap the inputs. Each reading's results
  * are bit for bit those of the per-reading functions above. */
-int probecal_tip_centres(const probecal_calibration* calibration,
+int probecal_tip_centers(const probecal_calibration* calibration,
                          const double* scale_in_machine,
                          const double* deflection_in_probe, int count,
                          int orientation, double* tip_in_machine,
                          int* first_invalid);
-int probecal_tip_centres_f(const probecal_calibration_f* calibration,
+int probecal_tip_centers_f(const probecal_calibration_f* calibration,
                            const float* scale_in_machine,
                            const float* deflection_in_probe, int count,
                            int orientation, float* tip_in_machine,

@@ -13,7 +13,7 @@
 
 namespace probecal {
 namespace core {
-namespace c_api_internal {
+namespace internal {
 
 static_assert(PROBECAL_C_MAX_ORIENTATIONS == kDefaultMaxOrientations,
               "C and C++ orientation capacities agree");
@@ -42,7 +42,7 @@ inline int Unpack(const Calibration* calibration, int orientation,
 }
 
 template <typename T, typename Calibration>
-inline int TipCentres(const Calibration* calibration, const T* scale,
+inline int TipCenters(const Calibration* calibration, const T* scale,
                       const T* deflection, int count, int orientation,
                       T* tip_out, int* first_invalid) {
   if (first_invalid != nullptr) *first_invalid = -1;
@@ -52,7 +52,7 @@ inline int TipCentres(const Calibration* calibration, const T* scale,
   if (status != 0) return status;
   BatchReport report;
   const CoreStatus result =
-      TipCentresInMachine<T>(a, orientation > 0 ? &offset : nullptr, scale,
+      TipCentersInMachine<T>(a, orientation > 0 ? &offset : nullptr, scale,
                              deflection, count, tip_out, &report);
   if (first_invalid != nullptr) *first_invalid = report.first_non_finite;
   return static_cast<int>(result);
@@ -84,11 +84,11 @@ inline int SurfacePoints(const Calibration* calibration, const T* scale,
 // when valid (the surface point also when the direction is undefined: then
 // the tip alone).
 template <typename T, typename Calibration>
-inline int TipCentre(const Calibration* calibration, const T* scale,
+inline int TipCenter(const Calibration* calibration, const T* scale,
                      const T* deflection, int orientation, T* tip_out) {
   if (tip_out == nullptr) return static_cast<int>(CoreStatus::kInvalidArgument);
   Vector3<T> tip;
-  const int status = TipCentres(calibration, scale, deflection, 1, orientation,
+  const int status = TipCenters(calibration, scale, deflection, 1, orientation,
                                 tip.data(), nullptr);
   if (status == 0) Eigen::Map<Vector3<T>>{tip_out} = tip;
   return status;
@@ -113,7 +113,7 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
   return status;
 }
 
-}  // namespace c_api_internal
+}  // namespace internal
 }  // namespace core
 }  // namespace probecal
 
@@ -122,20 +122,20 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
 // NOLINTBEGIN(misc-definitions-in-headers)
 extern "C" {
 
-int probecal_tip_centre(const probecal_calibration* calibration,
+int probecal_tip_center(const probecal_calibration* calibration,
                         const double scale_in_machine[3],
                         const double deflection_in_probe[3], int orientation,
                         double tip_in_machine[3]) {
-  return probecal::core::c_api_internal::TipCentre(
+  return probecal::core::internal::TipCenter(
       calibration, scale_in_machine, deflection_in_probe, orientation,
       tip_in_machine);
 }
 
-int probecal_tip_centre_f(const probecal_calibration_f* calibration,
+int probecal_tip_center_f(const probecal_calibration_f* calibration,
                           const float scale_in_machine[3],
                           const float deflection_in_probe[3], int orientation,
                           float tip_in_machine[3]) {
-  return probecal::core::c_api_internal::TipCentre(
+  return probecal::core::internal::TipCenter(
       calibration, scale_in_machine, deflection_in_probe, orientation,
       tip_in_machine);
 }
@@ -145,7 +145,7 @@ int probecal_surface_point(const probecal_calibration* calibration,
                            const double deflection_in_probe[3], int orientation,
                            double min_deflection, double surface_in_machine[3],
                            double tip_in_machine[3]) {
-  return probecal::core::c_api_internal::SurfacePoint(
+  return probecal::core::internal::SurfacePoint(
       calibration, scale_in_machine, deflection_in_probe, orientation,
       min_deflection, surface_in_machine, tip_in_machine);
 }
@@ -156,27 +156,27 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
                              int orientation, float min_deflection,
                              float surface_in_machine[3],
                              float tip_in_machine[3]) {
-  return probecal::core::c_api_internal::SurfacePoint(
+  return probecal::core::internal::SurfacePoint(
       calibration, scale_in_machine, deflection_in_probe, orientation,
       min_deflection, surface_in_machine, tip_in_machine);
 }
 
-int probecal_tip_centres(const probecal_calibration* calibration,
+int probecal_tip_centers(const probecal_calibration* calibration,
                          const double* scale_in_machine,
                          const double* deflection_in_probe, int count,
                          int orientation, double* tip_in_machine,
                          int* first_invalid) {
-  return probecal::core::c_api_internal::TipCentres(
+  return probecal::core::internal::TipCenters(
       calibration, scale_in_machine, deflection_in_probe, count, orientation,
       tip_in_machine, first_invalid);
 }
 
-int probecal_tip_centres_f(const probecal_calibration_f* calibration,
+int probecal_tip_centers_f(const probecal_calibration_f* calibration,
                            const float* scale_in_machine,
                            const float* deflection_in_probe, int count,
                            int orientation, float* tip_in_machine,
                            int* first_invalid) {
-  return probecal::core::c_api_internal::TipCentres(
+  return probecal::core::internal::TipCenters(
       calibration, scale_in_machine, deflection_in_probe, count, orientation,
       tip_in_machine, first_invalid);
 }
@@ -187,7 +187,7 @@ int probecal_surface_points(const probecal_calibration* calibration,
                             int orientation, double min_deflection,
                             double* surface_in_machine, double* tip_in_machine,
                             unsigned char* defined, int* first_invalid) {
-  return probecal::core::c_api_internal::SurfacePoints(
+  return probecal::core::internal::SurfacePoints(
       calibration, scale_in_machine, deflection_in_probe, count, orientation,
       min_deflection, surface_in_machine, tip_in_machine, defined,
       first_invalid);
@@ -199,7 +199,7 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
                               int orientation, float min_deflection,
                               float* surface_in_machine, float* tip_in_machine,
                               unsigned char* defined, int* first_invalid) {
-  return probecal::core::c_api_internal::SurfacePoints(
+  return probecal::core::internal::SurfacePoints(
       calibration, scale_in_machine, deflection_in_probe, count, orientation,
       min_deflection, surface_in_machine, tip_in_machine, defined,
       first_invalid);

@@ -1,9 +1,9 @@
-// Probe models: the transform builder of method.md M1-M2.
+// Probe models: the transform builder of docs/method.md M1-M2.
 //
 // A model maps its parameter vector to machine_from_probe (the matrix A, whose
 // columns are the probe axes in machine coordinates). Three models:
 //
-//   Paper5Model  the paper's frame (method.md M2): X = (Xi, Xj, Xk) free,
+//   Paper5Model  the paper's frame (docs/method.md M2): X = (Xi, Xj, Xk) free,
 //                Y = (Yi, Yj, Yk) with Yi = -(Xj Yj + Xk Yk) / Xi so X.Y = 0,
 //                Z = X x Y. A rotation plus two gains; singular at Xi = 0.
 //   RigidModel   a pure rotation from a quaternion (w, x, y, z), Ceres'
@@ -76,7 +76,8 @@ struct Paper5Model {
   // Below |Xi| / |X| = 1e-3 (the probe X axis within 0.06 degrees of
   // perpendicular to machine X) Yi amplifies rounding and parameter steps by
   // more than 1e3: the frame cannot represent such a probe smoothly, so it is
-  // reported singular (method.md M2; use RigidModel or LinearModel there).
+  // reported singular (docs/method.md M2; use RigidModel or LinearModel
+  // there).
   static constexpr double kMinRelativeXi = 1e-3;
 
   // params = (Xi, Xj, Xk, Yj, Yk).
@@ -319,7 +320,7 @@ inline CoreStatus ParametersFromMatrix(ModelType type,
 }
 
 // The probe's unit axes: the columns of A normalised (results are reported as
-// unit vectors, method.md M2). kSingular if a column has zero length.
+// unit vectors, docs/method.md M2). kSingular if a column has zero length.
 template <typename T>
 inline CoreStatus UnitAxes(const Matrix3<T>& machine_from_probe,
                            Matrix3<T>* axes_in_machine) noexcept {

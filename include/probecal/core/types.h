@@ -1,11 +1,12 @@
-// Fixed-size Eigen types and the status code of the firmware-safe core.
+// Fixed-size Eigen types and the outcome types (status code, batch report)
+// of the firmware-safe core.
 //
 // Frame convention (stated once, used everywhere; COLMAP style):
 //   tip_in_machine = scale_in_machine + machine_from_probe *
 //   deflection_in_probe
 //                    + offset_in_machine[orientation]
-// `machine_from_probe` is the 3x3 matrix A of method.md M1: its columns are the
-// probe's X, Y, Z axes in machine coordinates. Units are mm.
+// `machine_from_probe` is the 3x3 matrix A of docs/method.md M1: its columns
+// are the probe's X, Y, Z axes in machine coordinates. Units are mm.
 #ifndef PROBECAL_CORE_TYPES_H_
 #define PROBECAL_CORE_TYPES_H_
 
@@ -29,7 +30,8 @@ using StoredMatrix3 = Eigen::Matrix<T, 3, 3, Eigen::DontAlign>;
 enum class CoreStatus : int {
   kOk = 0,
   // The parameters are at (or too near) a singularity of the model, e.g.
-  // paper5 with Xi ~ 0 (method.md M2), a zero quaternion, a zero-length axis.
+  // paper5 with Xi ~ 0 (docs/method.md M2), a zero quaternion, a zero-length
+  // axis.
   kSingular = 1,
   // The matrix is not of the model's form (e.g. not a rotation for `rigid`).
   kNotRepresentable = 2,
@@ -62,6 +64,14 @@ inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
   }
   return "unknown status";
 }
+
+// What a batched apply call (TipCenters, SurfacePoints in
+// probecal/core/apply.h) found, beyond its status.
+struct BatchReport {
+  int first_non_finite = -1;  // lowest index whose result is not finite
+  int num_undefined = 0;      // finite readings without a contact direction
+  int first_undefined = -1;   // the lowest of those
+};
 
 // isfinite for double, float and Ceres Jets (found by argument-dependent
 // lookup for Jets) without naming Ceres here.

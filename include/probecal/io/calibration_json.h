@@ -63,7 +63,7 @@ using FullProbeCalibration =
     core::ProbeCalibration<double, kMaxCalibrationOrientations>;
 
 // Fills the core's apply struct (probecal apply uses it with
-// ProbeCalibration::TipCentre / SurfacePoint). Rejects a result that holds
+// ProbeCalibration::TipCenter / SurfacePoint). Rejects a result that holds
 // no usable calibration: non-finite values, a tip radius not positive, no
 // offsets, more than kMaxCalibrationOrientations, offsets[0] not zero.
 Status ToProbeCalibration(const CalibrationResult& result,

@@ -59,10 +59,10 @@ int main(int argc, char** argv) {
   }
   if (!ParseDouble(argv[8], &min_deflection)) return 2;
 
-  status = probecal_tip_centre(&PROBECAL_CALIBRATION, scale, deflection,
+  status = probecal_tip_center(&PROBECAL_CALIBRATION, scale, deflection,
                                orientation, tip);
   if (status != PROBECAL_OK) {
-    printf("probecal_tip_centre: %s\n", probecal_status_string(status));
+    printf("probecal_tip_center: %s\n", probecal_status_string(status));
     return 1;
   }
   ok = Compare("tip    ", tip, tip_apply);
