@@ -63,7 +63,7 @@ TYPED_TEST(ApplyTest, SurfacePointOppositeTheDeflection) {
   using T = TypeParam;
   const Vector3<T> s(T(0), T(0), T(25));
   // Deflection along probe +X -> machine +Y (A's first column), 0.05 mm:
-  // the contact lies r = 2 mm along machine -Y from the tip centre.
+  // the contact lies r = 2 mm along machine -Y from the tip center.
   const Vector3<T> p(T(0.05), T(0), T(0));
   Vector3<T> surface, tip;
   ASSERT_EQ(this->cal_.SurfacePoint(s, p, 0, T(kDefaultMinDeflection), &surface,
