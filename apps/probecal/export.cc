@@ -44,7 +44,7 @@ std::function<int()> SetupExport(CLI::App& app) {
       "  probecal export cal.json --format c-header -o probe_cal.h\n"
       "The header defines `static const probecal_calibration "
       "PROBECAL_CALIBRATION` (17 significant digits: the doubles read back "
-      "exactly) for probecal_tip_centre() and probecal_surface_point(); it "
+      "exactly) for probecal_tip_center() and probecal_surface_point(); it "
       "holds no date, so the same calibration gives the same bytes.\n"
       "Exit codes: 0 exported, 2 bad usage, bad input or a calibration the C "
       "API cannot hold (more than PROBECAL_C_MAX_ORIENTATIONS "

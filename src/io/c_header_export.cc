@@ -108,7 +108,7 @@ Status CalibrationToCHeader(const CalibrationResult& r,
        TerminationTypeName(r.summary.termination) + "\n";
   h += " *   orientations  " + std::to_string(n) + "\n *\n";
   h += " * tip = scale + A deflection + offset[orientation] (mm), with\n";
-  h += " * probecal_tip_centre() and probecal_surface_point(); link\n";
+  h += " * probecal_tip_center() and probecal_surface_point(); link\n";
   h += " * probecal::core_c.\n */\n";
   h += "#ifndef " + guard + "\n#define " + guard + "\n\n";
   h += "#include \"probecal/core/c_api.h\"\n\n";

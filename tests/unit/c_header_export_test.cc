@@ -60,7 +60,7 @@ TEST(CHeaderExportTest, ExactText) {
             " *   orientations  2\n"
             " *\n"
             " * tip = scale + A deflection + offset[orientation] (mm), with\n"
-            " * probecal_tip_centre() and probecal_surface_point(); link\n"
+            " * probecal_tip_center() and probecal_surface_point(); link\n"
             " * probecal::core_c.\n"
             " */\n"
             "#ifndef PROBECAL_PROBE_CAL_H_\n"

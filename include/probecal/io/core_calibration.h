@@ -1,6 +1,6 @@
 // A calibration as the firmware-safe core holds it: CalibrationResult
 // converted to core::ProbeCalibration, the struct `probecal apply` computes
-// with (ProbeCalibration::TipCentre / SurfacePoint). The C header export
+// with (ProbeCalibration::TipCenter / SurfacePoint). The C header export
 // (io/c_header_export.h) checks a calibration the same way.
 #ifndef PROBECAL_IO_CORE_CALIBRATION_H_
 #define PROBECAL_IO_CORE_CALIBRATION_H_

@@ -11,7 +11,7 @@
  *   orientations  2
  *
  * tip = scale + A deflection + offset[orientation] (mm), with
- * probecal_tip_centre() and probecal_surface_point(); link
+ * probecal_tip_center() and probecal_surface_point(); link
  * probecal::core_c.
  */
 #ifndef PROBECAL_ROT90_H_
