@@ -60,7 +60,11 @@ target_compile_options(probecal_core_c PRIVATE
 # --- probecal::probecal: datasets, I/O and (later) calibration -------------
 add_library(probecal
   src/status.cc
+  src/io/csv_lines.cc
   src/io/csv.cc
+  src/io/csv_writer.cc
+  src/io/applied_csv.cc
+  src/io/points_csv.cc
   src/io/atomic_file.cc
   src/dataset.cc
   src/sphere_fit.cc

@@ -10,7 +10,7 @@ set(probecal_fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=all
 get_target_property(probecal_sources probecal SOURCES)
 set(reader_sources ${probecal_sources})
 list(FILTER reader_sources INCLUDE REGEX
-  "^src/(status|dataset|calibration/names|io/(atomic_file|csv|calibration_json))\\.cc$")
+  "^src/(status|dataset|calibration/names|io/(atomic_file|csv[a-z_]*|points_csv|applied_csv|calibration_json[a-z_]*))\\.cc$")
 list(TRANSFORM reader_sources PREPEND ${PROJECT_SOURCE_DIR}/)
 add_library(probecal_fuzz_readers STATIC ${reader_sources})
 target_include_directories(probecal_fuzz_readers

@@ -12,6 +12,7 @@
 #include "exit_codes.h"
 #include "max_points_option.h"
 #include "probecal/calibration/calibration.h"
+#include "probecal/io/applied_csv.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/calibration_json.h"
 #include "probecal/io/csv.h"

@@ -1,4 +1,11 @@
+probecal_add_gtest(NAME csv_lines_test SOURCES csv_lines_test.cc
+  LABELS unit LIBS probecal::probecal)
+target_include_directories(csv_lines_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME csv_test SOURCES csv_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME points_csv_test SOURCES points_csv_test.cc
+  LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME applied_csv_test SOURCES applied_csv_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME dataset_test SOURCES dataset_test.cc
   LABELS unit LIBS probecal::probecal)

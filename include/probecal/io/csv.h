@@ -19,7 +19,6 @@
 #ifndef PROBECAL_IO_CSV_H_
 #define PROBECAL_IO_CSV_H_
 
-#include <Eigen/Core>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -92,9 +91,9 @@ Status WriteDatasetCsv(const std::string& path, const Dataset& dataset);
 // not know is kept as text instead of rejected (a name differing from a known
 // one only in case is still an error), and a file may hold no data rows.
 // Every row keeps its text verbatim (less a CR before LF) and its line
-// number, so that a tool can append columns and keep everything else.
-// Comment and blank lines are dropped. Fields are split at every comma: no
-// quoting, as in the dataset format.
+// number, so that a tool can append columns and keep everything else
+// (probecal/io/applied_csv.h). Comment and blank lines are dropped. Fields
+// are split at every comma: no quoting, as in the dataset format.
 struct DatasetRows {
   Dataset dataset;
   std::string source;                // As in messages.
@@ -123,8 +122,7 @@ Status ReadDatasetCsvRowsStream(const CsvChunkReader& read,
                                 std::string_view source_name, DatasetRows* rows,
                                 const CsvReadLimits& limits = CsvReadLimits());
 
-// --- Other CSV files
-// -----------------------------------------------------------
+// --- Other CSV files ---------------------------------------------------------
 
 // Checks the limits on a CSV file of this kind (a header line, then a row a
 // line; blank lines and `#` lines ignored) without holding it in memory: for
@@ -132,26 +130,6 @@ Status ReadDatasetCsvRowsStream(const CsvChunkReader& read,
 // header nor the rows are parsed.
 Status CheckCsvFileLimits(const std::string& path,
                           const CsvReadLimits& limits = CsvReadLimits());
-
-// What probecal apply computed for each row of a DatasetRows.
-struct AppliedColumns {
-  std::vector<Eigen::Vector3d> tip_in_machine;  // x, y, z
-  bool with_surface = false;                    // qx, qy, qz columns
-  std::vector<Eigen::Vector3d> surface_in_machine;
-  std::vector<char> surface_defined;  // 0: the row's q fields are left empty
-};
-
-// The rows as read followed by x,y,z (and qx,qy,qz): the header line
-// verbatim plus the new names, each row's text verbatim plus its values in
-// the shortest form that reads back to the same bits; LF line endings.
-// Rejects input columns named like an output column (the names would be
-// ambiguous), sizes that disagree and non-finite values.
-Status FormatAppliedCsv(const DatasetRows& rows, const AppliedColumns& applied,
-                        std::string* csv);
-
-// Writes FormatAppliedCsv(rows, applied) to `path`, whole or not at all.
-Status WriteAppliedCsv(const std::string& path, const DatasetRows& rows,
-                       const AppliedColumns& applied);
 
 }  // namespace probecal
 
