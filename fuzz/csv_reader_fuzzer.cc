@@ -1,12 +1,17 @@
-// libFuzzer target: the dataset CSV reader (include/probecal/io/csv.h), in
+// libFuzzer target: the CSV readers over the one line reader
+// (src/io/csv_lines.h): the dataset reader (include/probecal/io/csv.h) in
 // both of its modes (Dataset, and DatasetRows as probecal apply reads), from
-// memory and streamed in small pieces, which must agree byte for byte.
+// memory and streamed in small pieces, which must agree byte for byte, and
+// the points reader (include/probecal/io/points_csv.h).
 //
 // Besides the sanitizers, it traps on: a streamed read that differs from the
 // whole-text parse, an accepted file whose dataset does not round-trip
-// through FormatDatasetCsv, a DatasetRows whose arrays disagree, and an
-// accepted file with more rows than the limit.
+// through FormatDatasetCsv, a DatasetRows whose arrays disagree, an accepted
+// file with more rows than the limit, an error without its location, and
+// accepted points that are not finite or do not read back.
+#include <Eigen/Core>
 #include <algorithm>
+#include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -14,9 +19,12 @@
 #include <cstring>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "probecal/dataset.h"
+#include "probecal/io/applied_csv.h"
 #include "probecal/io/csv.h"
+#include "probecal/io/points_csv.h"
 #include "probecal/status.h"
 
 namespace {
@@ -130,6 +138,41 @@ void FuzzRows(std::string_view text, const CsvReadLimits& limits,
         "FormatAppliedCsv output reads back different rows");
 }
 
+bool SameBits(const std::vector<Eigen::Vector3d>& a,
+              const std::vector<Eigen::Vector3d>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(),
+                                   a.size() * sizeof(Eigen::Vector3d)) == 0);
+}
+
+void FuzzPoints(std::string_view text) {
+  std::vector<Eigen::Vector3d> points;
+  const Status parsed = probecal::ParsePointsCsv(text, "fuzz.csv", &points);
+  if (!parsed.ok()) {
+    Check(points.empty(), "a failed points parse touched its output");
+    Check(parsed.message().rfind("fuzz.csv:", 0) == 0,
+          "a points error without its location");
+    return;
+  }
+  Check(!points.empty(), "accepted points file without points");
+  // Written in the shortest form, they read back to the same bits.
+  std::string csv = "x,y,z\n";
+  for (const Eigen::Vector3d& p : points) {
+    Check(p.allFinite(), "accepted a non-finite point");
+    char buffer[3 * 26];
+    char* out = buffer;
+    for (int j = 0; j < 3; ++j) {
+      out = std::to_chars(out, buffer + sizeof(buffer), p(j)).ptr;
+      *out++ = j < 2 ? ',' : '\n';
+    }
+    csv.append(buffer, out);
+  }
+  std::vector<Eigen::Vector3d> again;
+  Check(probecal::ParsePointsCsv(csv, "again.csv", &again).ok(),
+        "written points do not parse");
+  Check(SameBits(points, again), "points do not round-trip");
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
@@ -142,5 +185,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
   FuzzDataset(text, small, seed + 1);
   FuzzRows(text, CsvReadLimits(), seed + 2);
   FuzzRows(text, small, seed + 3);
+  FuzzPoints(text);
   return 0;
 }

@@ -84,11 +84,11 @@ Status DatasetParser::ParseHeader() {
                           "empty column name in the header; expected one of " +
                               std::string(kAllColumns));
     }
-    const int slot =
-        internal::FindCsvName(kSlotNames, name, internal::NameCase::kExact);
+    using internal::NameCase;
+    const int slot = internal::FindCsvName(kSlotNames, name, NameCase::kExact);
     const bool known_but_for_case =
         slot < 0 && internal::FindCsvName(kSlotNames, name,
-                                          internal::NameCase::kIgnoreAsciiCase) >= 0;
+                                          NameCase::kIgnoreAsciiCase) >= 0;
     if (slot < 0 && rows_ != nullptr && !known_but_for_case) {
       // Kept as text; a name given twice would be ambiguous downstream.
       for (std::size_t c = 0; c < rows_->columns.size(); ++c) {
@@ -161,12 +161,8 @@ Status DatasetParser::ParseId(std::string_view field, int slot,
     return lines_.Error(field.data(), "empty field in column " + column +
                                           "; expected a non-negative integer");
   }
-  const char* first = field.data();
-  const char* const last = first + field.size();
-  if (*first == '+' && field.size() > 1 && first[1] != '-' && first[1] != '+') {
-    ++first;
-  }
-  const auto [ptr, ec] = std::from_chars(first, last, *value);
+  const char* const last = field.data() + field.size();
+  const auto [ptr, ec] = internal::FromCharsAfterPlus(field, value);
   const bool parsed = ec == std::errc() && ptr == last;
   const bool out_of_range = ec == std::errc::result_out_of_range && ptr == last;
   if ((parsed && *value < 0) || (out_of_range && field.front() == '-')) {
@@ -302,29 +298,20 @@ void DatasetParser::Reserve(std::size_t remaining) {
 
 Status DatasetParser::Feed(std::string_view window, bool at_end,
                            std::size_t remaining, std::size_t* consumed) {
-  lines_.StartWindow(window, at_end);
-  Status status;
-  while (lines_.NextContentLine(&status)) {
-    if (!status.ok()) return status;
-    if (lines_.at_header()) {
-      status = ParseHeader();
-    } else {
-      if (!reserved_) {
-        reserved_ = true;
-        Reserve(remaining);
-      }
-      status = ParseRow();
+  return lines_.ReadWindow(window, at_end, consumed, [this, remaining] {
+    if (lines_.at_header()) return ParseHeader();
+    if (!reserved_) {
+      reserved_ = true;
+      Reserve(remaining);
     }
-    if (!status.ok()) return status;
-  }
-  *consumed = lines_.EndWindow();
-  return Status::Ok();
+    return ParseRow();
+  });
 }
 
 Status DatasetParser::Finish() {
   if (lines_.header_line() == 0) {
-    return lines_.NoHeaderError(std::string("a header row naming the columns (") +
-                                kAllColumns + ")");
+    return lines_.NoHeaderError(
+        std::string("a header row naming the columns (") + kAllColumns + ")");
   }
   if (lines_.num_rows() == 0 && rows_ == nullptr) return lines_.NoRowsError();
   if (out_ != nullptr) std::swap(*out_, dataset_);
@@ -339,13 +326,9 @@ class RowCounter final : public internal::CsvWindowParser {
 
   Status Feed(std::string_view window, bool at_end, std::size_t /*remaining*/,
               std::size_t* consumed) override {
-    lines_.StartWindow(window, at_end);
-    Status status;
-    while (lines_.NextContentLine(&status)) {
-      if (!status.ok()) return status;
-    }
-    *consumed = lines_.EndWindow();
-    return Status::Ok();
+    return lines_.ReadWindow(window, at_end, consumed, [] {
+      return Status::Ok();  // The reader checks the limits.
+    });
   }
   Status Finish() override { return Status::Ok(); }  // The real reader says.
 

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -312,19 +311,13 @@ Status CsvLineReader::ParseDouble(std::string_view field,
     return Error(field.data(), "empty field in column " + std::string(column) +
                                    "; expected a number");
   }
-  const char* first = field.data();
-  const char* const last = first + field.size();
-  // from_chars takes no '+', but other writers emit one.
-  if (*first == '+' && field.size() > 1 && first[1] != '-' && first[1] != '+') {
-    ++first;
-  }
-  const auto [ptr, ec] = std::from_chars(first, last, *value);
+  const auto [ptr, ec] = FromCharsAfterPlus(field, value);
   if (ec == std::errc::result_out_of_range) {
     return Error(field.data(), "number " + QuoteCsvField(field) +
                                    " in column " + std::string(column) +
                                    " is out of the range of a double");
   }
-  if (ec != std::errc() || ptr != last) {
+  if (ec != std::errc() || ptr != field.data() + field.size()) {
     return Error(field.data(), "expected a number in column " +
                                    std::string(column) + ", got " +
                                    QuoteCsvField(field));

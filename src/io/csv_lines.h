@@ -12,6 +12,7 @@
 #define PROBECAL_SRC_IO_CSV_LINES_H_
 
 #include <array>
+#include <charconv>
 #include <cstddef>
 #include <limits>
 #include <string>
@@ -36,6 +37,18 @@ std::string_view CsvFieldAt(const char* begin, const char* end);
 // A field as it appears in messages: quoted, shortened if long (not inside a
 // UTF-8 sequence).
 std::string QuoteCsvField(std::string_view s);
+
+// std::from_chars on `field`, past a leading `+` (which from_chars does not
+// take but other writers emit) unless a sign follows it.
+template <typename T>
+std::from_chars_result FromCharsAfterPlus(std::string_view field, T* value) {
+  const char* first = field.data();
+  const char* const last = first + field.size();
+  if (field.size() > 1 && *first == '+' && first[1] != '-' && first[1] != '+') {
+    ++first;
+  }
+  return std::from_chars(first, last, *value);
+}
 
 // A column name that starts like a number: a data row where the header
 // should be.
@@ -99,6 +112,11 @@ class CsvLineReader {
   // The bytes of the window read so far (the rest is a line yet to end);
   // call after the last NextContentLine on the window.
   std::size_t EndWindow();
+  // The three above for a CsvWindowParser::Feed: `parse_line()` (returning a
+  // Status) on each content line of `window`, until one fails.
+  template <typename ParseLine>
+  Status ReadWindow(std::string_view window, bool at_end,
+                    std::size_t* consumed, ParseLine parse_line);
 
   // The current line (less a byte order mark and a CR before LF).
   std::string_view line() const { return line_; }
@@ -148,6 +166,20 @@ class CsvLineReader {
   std::size_t input_bytes_ = 0;  // Read in the windows before this one.
   char last_byte_ = '\0';        // Of those bytes.
 };
+
+template <typename ParseLine>
+Status CsvLineReader::ReadWindow(std::string_view window, bool at_end,
+                                 std::size_t* consumed, ParseLine parse_line) {
+  StartWindow(window, at_end);
+  Status status;
+  while (NextContentLine(&status)) {
+    if (!status.ok()) return status;
+    status = parse_line();
+    if (!status.ok()) return status;
+  }
+  *consumed = EndWindow();
+  return Status::Ok();
+}
 
 // --- Input -------------------------------------------------------------------
 

@@ -33,21 +33,13 @@ class PointsParser final : public internal::CsvWindowParser {
 
   Status Feed(std::string_view window, bool at_end, std::size_t /*remaining*/,
               std::size_t* consumed) override {
-    lines_.StartWindow(window, at_end);
-    Status status;
-    while (lines_.NextContentLine(&status)) {
-      if (!status.ok()) return status;
-      if (lines_.at_header()) {
-        status = ParseHeader();
-      } else {
-        Eigen::Vector3d p;
-        status = ParseRow(&p);
-        if (status.ok()) points_.push_back(p);
-      }
-      if (!status.ok()) return status;
-    }
-    *consumed = lines_.EndWindow();
-    return Status::Ok();
+    return lines_.ReadWindow(window, at_end, consumed, [this] {
+      if (lines_.at_header()) return ParseHeader();
+      Eigen::Vector3d p;
+      Status status = ParseRow(&p);
+      if (status.ok()) points_.push_back(p);
+      return status;
+    });
   }
 
   Status Finish() override {

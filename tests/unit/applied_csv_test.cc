@@ -1,17 +1,14 @@
 #include "probecal/io/applied_csv.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string>
-#include <system_error>
 #include <vector>
 
+#include "csv_test_support.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/csv.h"
 
@@ -136,12 +133,8 @@ TEST(FormatAppliedCsvTest, LengthsThatDisagreeAreRefused) {
 }
 
 TEST(WriteAppliedCsvTest, WritesWhatFormatGives) {
-  std::string pattern = ::testing::TempDir() + "probecal_applied_csv_XXXXXX";
-  std::vector<char> buffer(pattern.begin(), pattern.end());
-  buffer.push_back('\0');
-  const char* made = ::mkdtemp(buffer.data());
-  ASSERT_NE(made, nullptr) << std::strerror(errno);
-  const std::string dir = made;
+  const testing::TempDir temp;
+  const std::string& dir = temp.path();
   const DatasetRows rows = Rows(kInput);
   const std::string path = dir + "/out.csv";
   ASSERT_TRUE(WriteAppliedCsv(path, rows, Tips(rows)).ok());
@@ -155,8 +148,6 @@ TEST(WriteAppliedCsvTest, WritesWhatFormatGives) {
   bad.tip_in_machine.clear();
   EXPECT_FALSE(WriteAppliedCsv(dir + "/bad.csv", rows, bad).ok());
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.csv"));
-  std::error_code ignored;
-  std::filesystem::remove_all(dir, ignored);
 }
 
 }  // namespace

@@ -1,23 +1,22 @@
 #include "io/csv_lines.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cstddef>
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
+#include "csv_test_support.h"
 #include "probecal/io/atomic_file.h"
 
 namespace probecal::internal {
 namespace {
+
+using testing::Pieces;
 
 // Collects what a CsvLineReader yields: the content lines, "header" first,
 // or the error that stopped it.
@@ -50,17 +49,6 @@ class LineCollector final : public CsvWindowParser {
  private:
   CsvLineReader lines_;
 };
-
-// Delivers `text` in pieces of at most `piece` bytes.
-CsvChunkReader Pieces(std::string text, std::size_t piece) {
-  return [text = std::move(text), piece, pos = std::size_t{0}](
-             char* buffer, std::size_t capacity, std::size_t* size) mutable {
-    *size = std::min({piece, capacity, text.size() - pos});
-    std::memcpy(buffer, text.data() + pos, *size);
-    pos += *size;
-    return Status::Ok();
-  };
-}
 
 // What parsing `text` whole gives: the lines seen, or the error message.
 std::vector<std::string> Lines(const std::string& text,
@@ -311,7 +299,8 @@ TEST(CsvFieldsTest, Trim) {
 
 TEST(CsvFieldsTest, QuoteShortensLongFieldsOnCharacterBoundaries) {
   EXPECT_EQ(QuoteCsvField("abc"), "'abc'");
-  EXPECT_EQ(QuoteCsvField(std::string(40, 'a')), "'" + std::string(40, 'a') + "'");
+  EXPECT_EQ(QuoteCsvField(std::string(40, 'a')),
+            "'" + std::string(40, 'a') + "'");
   EXPECT_EQ(QuoteCsvField(std::string(41, 'a')),
             "'" + std::string(40, 'a') + "...'");
   // A two-byte character across the cut is left out whole.
@@ -373,25 +362,19 @@ TEST(StreamCsvTest, LongLinesAcrossBuffers) {
 }
 
 TEST(StreamCsvFileTest, ReadsAFileAndNamesItInErrors) {
-  std::string pattern = ::testing::TempDir() + "probecal_csv_lines_XXXXXX";
-  std::vector<char> buffer(pattern.begin(), pattern.end());
-  buffer.push_back('\0');
-  const char* made = ::mkdtemp(buffer.data());
-  ASSERT_NE(made, nullptr) << std::strerror(errno);
-  const std::string dir = made;
-  const std::string path = dir + "/f.csv";
+  const testing::TempDir dir;
+  const std::string path = dir.path() + "/f.csv";
   ASSERT_TRUE(WriteFileAtomically(path, "h\n1\n").ok());
   LineCollector collector;
   ASSERT_TRUE(StreamCsvFile(path, &collector).ok());
   EXPECT_EQ(collector.seen, (Seen{"1 header h", "2 row 1"}));
-  const Status missing = StreamCsvFile(dir + "/none.csv", &collector);
+  const Status missing = StreamCsvFile(dir.path() + "/none.csv", &collector);
   EXPECT_EQ(missing.code(), StatusCode::kIoError);
-  EXPECT_EQ(missing.message(),
-            "cannot open '" + dir + "/none.csv': No such file or directory");
-  const Status directory = StreamCsvFile(dir, &collector);
-  EXPECT_EQ(directory.message(), "cannot read '" + dir + "': is a directory");
-  std::error_code ignored;
-  std::filesystem::remove_all(dir, ignored);
+  EXPECT_EQ(missing.message(), "cannot open '" + dir.path() +
+                                   "/none.csv': No such file or directory");
+  const Status directory = StreamCsvFile(dir.path(), &collector);
+  EXPECT_EQ(directory.message(),
+            "cannot read '" + dir.path() + "': is a directory");
 }
 
 }  // namespace

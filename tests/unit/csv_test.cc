@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,10 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "csv_test_support.h"
 #include "probecal/io/atomic_file.h"
 
 namespace probecal {
 namespace {
+
+using testing::Pieces;
+using testing::TempDir;
 
 namespace fs = std::filesystem;
 
@@ -38,45 +41,6 @@ bool SameContent(const Dataset& a, const Dataset& b) {
   return a.scale_in_machine == b.scale_in_machine &&
          a.deflection_in_probe == b.deflection_in_probe && a.group == b.group &&
          a.orientation == b.orientation;
-}
-
-// A fresh directory, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = ::testing::TempDir() + "probecal_csv_test_XXXXXX";
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    const char* made = ::mkdtemp(buffer.data());
-    EXPECT_NE(made, nullptr) << std::strerror(errno);
-    path_ = made ? made : "";
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    if (!path_.empty()) fs::remove_all(path_, ignored);
-  }
-  const std::string& path() const { return path_; }
-  std::set<std::string> Entries() const {
-    std::set<std::string> names;
-    for (const auto& entry : fs::directory_iterator(path_)) {
-      names.insert(entry.path().filename().string());
-    }
-    return names;
-  }
-
- private:
-  std::string path_;
-};
-
-// Delivers `text` in pieces of at most `piece` bytes.
-CsvChunkReader Pieces(std::string text, std::size_t piece) {
-  return [text = std::move(text), piece, pos = std::size_t{0}](
-             char* buffer, std::size_t capacity, std::size_t* size) mutable {
-    *size = std::min({piece, capacity, text.size() - pos});
-    std::memcpy(buffer, text.data() + pos, *size);
-    pos += *size;
-    return Status::Ok();
-  };
 }
 
 // --- Bad input: each case names where the error is and what it says. ------

@@ -1,16 +1,12 @@
 #include "probecal/io/points_csv.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
 #include <ostream>
 #include <string>
-#include <system_error>
 #include <vector>
 
+#include "csv_test_support.h"
 #include "probecal/io/atomic_file.h"
 
 namespace probecal {
@@ -143,12 +139,8 @@ TEST(ParsePointsCsvTest, NullOutputIsInvalidArgument) {
 }
 
 TEST(ReadPointsCsvTest, ReadsAFileAndNamesItInErrors) {
-  std::string pattern = ::testing::TempDir() + "probecal_points_csv_XXXXXX";
-  std::vector<char> buffer(pattern.begin(), pattern.end());
-  buffer.push_back('\0');
-  const char* made = ::mkdtemp(buffer.data());
-  ASSERT_NE(made, nullptr) << std::strerror(errno);
-  const std::string dir = made;
+  const testing::TempDir temp;
+  const std::string& dir = temp.path();
   const std::string path = dir + "/p.csv";
   ASSERT_TRUE(WriteFileAtomically(path, "x,y,z\n1,2,3\n4,5,6").ok());
   Points points;
@@ -162,8 +154,6 @@ TEST(ReadPointsCsvTest, ReadsAFileAndNamesItInErrors) {
   EXPECT_EQ(ReadPointsCsv(dir + "/none.csv", &points).code(),
             StatusCode::kIoError);
   EXPECT_EQ(points, (Points{{1, 2, 3}, {4, 5, 6}}));
-  std::error_code ignored;
-  std::filesystem::remove_all(dir, ignored);
 }
 
 }  // namespace
