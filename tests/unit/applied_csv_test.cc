@@ -23,7 +23,7 @@ DatasetRows Rows(const std::string& text) {
   return rows;
 }
 
-// Tip centres (i, -i, 0.1) for each row.
+// Tip centers (i, -i, 0.1) for each row.
 AppliedColumns Tips(const DatasetRows& rows) {
   AppliedColumns applied;
   for (std::size_t i = 0; i < rows.size(); ++i) {
