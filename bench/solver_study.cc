@@ -1,7 +1,7 @@
 // Measures the paper's two claims (issue: hybrid solver and progressive
 // driver): the progressive driver makes calibration much faster with no loss
-// of accuracy (method.md M6), and the hybrid solver is robust to poor start
-// values (method.md M7). Prints markdown tables for docs/solvers.md.
+// of accuracy (docs/method.md M6), and the hybrid solver is robust to poor start
+// values (docs/method.md M7). Prints markdown tables for docs/solvers.md.
 //
 //   cmake --preset bench && cmake --build --preset bench
 //   build/bench/bench/solver_study [--quick]

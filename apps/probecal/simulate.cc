@@ -205,7 +205,7 @@ std::function<int()> SetupSimulate(CLI::App& app) {
                   "Also write the truth (sphere, matrix, axes, tip, offsets) "
                   "and every plan and error setting, with the seed, as JSON");
   sub->add_option("--experiment", o->experiment,
-                  "The paper's data set 1..4 (method.md M8): 1 no error, 2 "
+                  "The paper's data set 1..4 (docs/method.md M8): 1 no error, 2 "
                   "+2 um machine error, 3 +2 um probe error, 4 +2 um sphere "
                   "(form) error; 384 points on three great circles. Excludes "
                   "the truth, plan and error options below")
@@ -221,7 +221,7 @@ std::function<int()> SetupSimulate(CLI::App& app) {
       ->check(SeedText())
       ->default_str("1");
 
-  const std::string truth_group = "Truth (default: the paper's, method.md M8)";
+  const std::string truth_group = "Truth (default: the paper's, docs/method.md M8)";
   sub->add_option("--sphere-radius", o->sphere_radius,
                   "Reference sphere radius R, mm")
       ->check(Positive())
@@ -241,7 +241,7 @@ std::function<int()> SetupSimulate(CLI::App& app) {
       ->default_str("the paper's axes")
       ->group(truth_group);
   sub->add_option("--offsets", o->offsets,
-                  "Extra head orientations (method.md M4): one machine-frame "
+                  "Extra head orientations (docs/method.md M4): one machine-frame "
                   "offset x,y,z per orientation, ';' between them, mm; "
                   "orientation 0 has offset 0")
       ->default_str("none")

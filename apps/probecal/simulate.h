@@ -15,7 +15,7 @@ namespace probecal::cli {
 
 // The command line as given: numbers already converted (and range-checked
 // by CLI11), lists as their text (parsed by RunSimulate, whose messages name
-// the option). An unset optional keeps the paper's setting (method.md M8).
+// the option). An unset optional keeps the paper's setting (docs/method.md M8).
 struct SimulateOptions {
   std::optional<int> experiment;  // 1..4: the paper's data sets
   bool noise = false;             // the measurement-noise reading (P3)

@@ -2,8 +2,8 @@
 //
 // Each point pairs the machine's scale reading (where the undeflected tip
 // centre is, machine frame) with the probe's deflection reading (probe frame),
-// method.md M1, and tags it with the scan-path segment (`group`, e.g. one
-// circle, method.md M5/M6) and the head orientation (method.md M4; 0 is the
+// docs/method.md M1, and tags it with the scan-path segment (`group`, e.g. one
+// circle, docs/method.md M5/M6) and the head orientation (docs/method.md M4; 0 is the
 // reference orientation). Units are mm.
 //
 // Stored as a structure of arrays: 56 bytes a point, contiguous per quantity,

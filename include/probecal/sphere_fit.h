@@ -6,7 +6,7 @@
 //
 // over the centre c and, for the free fit, the radius rho. It is the fit that
 // ISO 10360-6 and the NIST Algorithm Testing System define as the reference,
-// and the residual of method.md M3 with the probe frame fixed. It is solved by
+// and the residual of docs/method.md M3 with the probe frame fixed. It is solved by
 // Levenberg-Marquardt (Gauss-Newton while steps are accepted), started from
 // the algebraic fit, on fixed-size 4x4 (3x3 for a fixed radius) normal
 // equations built in one pass over the points per iteration; a whole fit is

@@ -104,7 +104,7 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   if (out->offsets[0] != Eigen::Vector3d::Zero()) {
     return r.Fail("offsets[0]",
                   "the reference orientation's offset must be [0, 0, 0] "
-                  "(method.md M4), got " +
+                  "(docs/method.md M4), got " +
                       doc["offsets"][0].dump());
   }
   const json& params = doc["model_parameters"];

@@ -101,7 +101,7 @@ std::string CalibrationReportSvg(const Dataset& dataset,
   y += 14;
   body.Text(kReportMargin, y,
             "Standard deviations are 1 sigma; red: not determined by these "
-            "data (physics.md P4). Written by probecal.",
+            "data (docs/physics.md P4). Written by probecal.",
             StringPrintf(R"(fill="%s" font-size="10")", kGrey));
   y += 16;
 

@@ -264,7 +264,7 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     svg->Text(
         kReportMargin + 10, y + 20,
         StringPrintf("%zu quantit%s NOT DETERMINED by these data: do not use "
-                     "%s (physics.md P4)",
+                     "%s (docs/physics.md P4)",
                      r.undetermined.size(),
                      r.undetermined.size() == 1 ? "y is" : "ies are",
                      r.undetermined.size() == 1 ? "it" : "them"),

@@ -1,4 +1,4 @@
-// The hybrid Nelder-Mead / genetic minimiser of method.md M7 (see
+// The hybrid Nelder-Mead / genetic minimiser of docs/method.md M7 (see
 // simplex_ga.h for the loop, the reading of its steps and the seeds).
 #include "probecal/optimizers/simplex_ga.h"
 
@@ -456,7 +456,7 @@ std::string SimplexGaSummary::BriefReport() const {
 }
 
 std::string SimplexGaSummary::FullReport() const {
-  std::string out = "Simplex / genetic minimiser (method.md M7)\n";
+  std::string out = "Simplex / genetic minimiser (docs/method.md M7)\n";
   Append(&out, "  termination            %s\n",
          SimplexGaTerminationTypeName(termination));
   Append(&out, "  message                %s\n", message.c_str());

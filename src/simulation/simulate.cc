@@ -119,7 +119,7 @@ bool Truth::IsValid(std::string* error) const {
   if (offset_in_machine[0] != Eigen::Vector3d::Zero()) {
     return Fail(error,
                 "offset_in_machine[0] is the reference orientation's and "
-                "must be zero (method.md M4)");
+                "must be zero (docs/method.md M4)");
   }
   for (std::size_t k = 0; k < offset_in_machine.size(); ++k) {
     if (!offset_in_machine[k].allFinite()) {

@@ -73,7 +73,7 @@ probecal_cli_test(NAME calibrate_paper_noise_strict CODE 4
        --model rigid --json ${out}/strict.json
   STDERR "--strict")
 # The linear model on single-depth radial data: gain and tip radius slide
-# together (physics.md P1) to a non-physical optimum; a failure, exit 3, and
+# together (docs/physics.md P1) to a non-physical optimum; a failure, exit 3, and
 # no JSON written.
 probecal_cli_test(NAME calibrate_paper_noise_linear_fails CODE 3
   ARGS calibrate ${out}/paper_exp2_noise.csv --sphere-radius 25

@@ -22,7 +22,7 @@ endfunction()
 probecal_cli_test(NAME simulate_help CODE 0 ARGS simulate --help
   STDOUT "--experiment.*--noise.*--compliance.*--lobing-order.*Examples:")
 
-# The paper's four data sets (method.md M8), positioning reading: 384 points
+# The paper's four data sets (docs/method.md M8), positioning reading: 384 points
 # on three great circles, checked by inspect; the truth JSON has every key.
 foreach(exp 1 2 3 4)
   probecal_cli_test(NAME simulate_exp${exp} CODE 0

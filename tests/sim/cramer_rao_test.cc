@@ -5,7 +5,7 @@
 // Also the identifiability claims of docs/physics.md P1 as properties of J, and
 // the design study built on the bound (simulation/design_study.h).
 //
-// The noise: the paper's errors (method.md M8) read as measurement noise
+// The noise: the paper's errors (docs/method.md M8) read as measurement noise
 // (docs/physics.md P3 reading 2) are 2 um per machine axis on the scale reading s
 // and 2 um per probe axis on the deflection reading p. The residual
 // e = |s + A p - c| - (R + r) moves by n . (ds + A dp) to first order; with A

@@ -84,7 +84,7 @@ constexpr double kBoundRelTol = 0.10;
 constexpr double kReportedSdRelTol = 0.20;
 constexpr double kBiasSeMultiple = 5.0;
 constexpr double kBiasRelTol = 0.10;
-// The paper's errors (method.md M8), mm per axis.
+// The paper's errors (docs/method.md M8), mm per axis.
 constexpr double kPaperScaleNoise = 0.002;
 constexpr double kPaperProbeNoise = 0.002;
 // A probe quieter than the scales (see the errors-in-variables note).
@@ -259,7 +259,7 @@ std::vector<Trial> RunAll(const Design& design, std::uint64_t seed_base,
   return trials;
 }
 
-// A truth off the machine origin, the paper's probe frame (method.md M8).
+// A truth off the machine origin, the paper's probe frame (docs/method.md M8).
 sim::Truth RigidTruth() {
   sim::Truth truth = sim::PaperTruth();
   truth.sphere_center = Eigen::Vector3d(120.0, -80.0, -250.0);

@@ -1,4 +1,4 @@
-// The paper's experiments 1-4 (method.md M8) under both readings of its
+// The paper's experiments 1-4 (docs/method.md M8) under both readings of its
 // errors (docs/physics.md P3), with the Ceres solver from the paper's start value
 // (r = 5.000, X = (1,0,0), Y = (0,1,0)). Prints the paper's value, ours and
 // the truth side by side (Tables 2, 4, 6, 8).
@@ -26,7 +26,7 @@ constexpr double kAxisTol = 1e-6;
 constexpr double kTipRadiusTol = 1e-4;  // mm (0.1 um)
 constexpr std::uint64_t kSeed = 2013;
 
-// The paper's published results (method.md M8 table).
+// The paper's published results (docs/method.md M8 table).
 struct PaperRow {
   double r;
   double x[3];
@@ -130,7 +130,7 @@ TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
 }
 
 TEST_P(PaperPositioning, HybridReachesTheCeresOptimum) {
-  // method.md M7 as a calibration solver: the same optimum as Ceres, unit
+  // docs/method.md M7 as a calibration solver: the same optimum as Ceres, unit
   // vectors within 1e-6 of the truth and of Ceres' answer; the covariance
   // machinery is the same, so the same quantities are flagged.
   const CalibrationResult ceres =

@@ -31,14 +31,14 @@ constexpr double kPi = 3.14159265358979323846;
 // deterministic, and 5 sigma leaves room for any other seed (p ~ 6e-7).
 constexpr double kStatSigmas = 5.0;
 
-// Tip centre in the machine frame from a point's readings (method.md M1, M4).
+// Tip centre in the machine frame from a point's readings (docs/method.md M1, M4).
 Eigen::Vector3d Tip(const Truth& truth, const Dataset& data, std::size_t i) {
   return data.scale_in_machine[i] +
          truth.machine_from_probe * data.deflection_in_probe[i] +
          truth.offset_in_machine[data.orientation[i]];
 }
 
-// The method's residual (method.md M3) at the truth.
+// The method's residual (docs/method.md M3) at the truth.
 double Residual(const Truth& truth, const Dataset& data, std::size_t i) {
   return (Tip(truth, data, i) - truth.sphere_center).norm() -
          truth.sphere_radius - truth.tip_radius;
@@ -154,7 +154,7 @@ TEST(SimulateTest, PaperPlanCounts) {
   ASSERT_TRUE(
       Simulate(PaperTruth(), PaperPlan(), PaperErrors(1, false, 1), &data)
           .ok());
-  ASSERT_EQ(data.size(), 384u);  // method.md M8
+  ASSERT_EQ(data.size(), 384u);  // docs/method.md M8
   for (std::size_t i = 0; i < data.size(); ++i) {
     EXPECT_EQ(data.group[i], static_cast<int>(i / 128));
     EXPECT_EQ(data.orientation[i], 0);
@@ -199,7 +199,7 @@ TEST(SimulateTest, GroupsNumberedOrientationCircleDepth) {
 }
 
 // Orientation k repeats the path: same tip centres, scale readings shifted
-// by the offset (method.md M4).
+// by the offset (docs/method.md M4).
 TEST(SimulateTest, OrientationsRepeatThePath) {
   const Truth truth = GeneralTruth();
   ScanPlan plan = GeneralPlan();
@@ -900,7 +900,7 @@ TEST(SimulateTest, SimulateRejectsAndLeavesOutputUntouched) {
             StatusCode::kInvalidArgument);
 }
 
-// --- The paper's set-up (method.md M8) -------------------------------------
+// --- The paper's set-up (docs/method.md M8) -------------------------------------
 
 TEST(PaperTest, TruthAxesAreOrthonormal) {
   const Truth truth = PaperTruth();

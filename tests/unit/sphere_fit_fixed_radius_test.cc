@@ -83,7 +83,7 @@ TEST(SphereFitTest, FixedRadiusOnOneCircleTakesTheInitialCentresSide) {
   const Eigen::Vector3d u = normal.unitOrthogonal();
   const Eigen::Vector3d v = normal.cross(u);
   // A circle 30 degrees above the equator, over 200 degrees of arc (the
-  // stem blocks the rest, method.md M5).
+  // stem blocks the rest, docs/method.md M5).
   const double polar = kPi / 3;
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < 40; ++i) {

@@ -1,4 +1,4 @@
-// The paper's hybrid Nelder-Mead / genetic minimiser (method.md M7), for any
+// The paper's hybrid Nelder-Mead / genetic minimiser (docs/method.md M7), for any
 // f: R^n -> R. It knows nothing about probes.
 //
 // The loop, with the counters of M7 (n restarts, m mutations):

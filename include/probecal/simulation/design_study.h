@@ -36,7 +36,7 @@ namespace sim {
 // frame, or gains near 1) that is sigma_s^2 + sigma_p^2 at every point. The
 // tangential components enter at second order, |dt|^2 / (2 (R + r)): 0.3 nm
 // for the paper's 2 um + 2 um, far below the first-order 2.8 um. The paper's
-// errors (method.md M8, 2 um scale + 2 um probe): sqrt(2) * 2 um = 2.83 um.
+// errors (docs/method.md M8, 2 um scale + 2 um probe): sqrt(2) * 2 um = 2.83 um.
 double NoiseAlongNormal(double scale_noise_mm, double probe_noise_mm);
 
 // Is an undetermined quantity a frame quantity ("matrix[..]" or "axes.*")?

@@ -1,4 +1,4 @@
-// Simulated scans of a reference sphere (method.md M1, M4, M5, M8).
+// Simulated scans of a reference sphere (docs/method.md M1, M4, M5, M8).
 //
 // The truth (sphere, probe frame, tip, head offsets), the scan plan and the
 // error model are kept apart (COLMAP scene/synthetic.h), and the error model
@@ -16,7 +16,7 @@
 //   deflection       D = d M F / (n . M F),     M = A C A^-1
 //   probe reading    p = A^-1 D  (+ probe noise)
 //   scale reading    s = x - D - offset[k]  (+ scale noise)
-// so that x = s + A p + offset[k] (method.md M1, M4). Positioning error
+// so that x = s + A p + offset[k] (docs/method.md M1, M4). Positioning error
 // changes n (t is then re-orthogonalised) and d before this.
 //
 // Stiffness anisotropy: C = diag(compliance_in_probe). The probe deflects by
@@ -87,10 +87,10 @@ struct Truth {
   double sphere_radius = 25.0;                              // R, mm (certified)
   Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // c, machine
   // A: columns are the probe's X, Y, Z axes in machine coordinates; any
-  // invertible matrix (rotation plus gains, method.md M2).
+  // invertible matrix (rotation plus gains, docs/method.md M2).
   Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();
   double tip_radius = 5.0;  // r, mm
-  // One per head orientation (method.md M4); [0], the reference, is zero.
+  // One per head orientation (docs/method.md M4); [0], the reference, is zero.
   std::vector<Eigen::Vector3d> offset_in_machine = {Eigen::Vector3d::Zero()};
 
   int NumOrientations() const {
@@ -105,7 +105,7 @@ struct Truth {
 };
 
 // The nominal scan path. Circles, in this order: if `great_circles`, the
-// great circles about the sphere's X, Y and Z axes (method.md M5; the sphere's
+// great circles about the sphere's X, Y and Z axes (docs/method.md M5; the sphere's
 // axes are the machine's), then one latitude circle per entry of
 // `latitude_elevations_deg`, about Z at that elevation above the XY plane.
 // Circle about unit axis a through orthonormal (u, v, a) = (Y, Z, X),
@@ -121,7 +121,7 @@ struct Truth {
 // repeats the same path in the machine frame.
 struct ScanPlan {
   int points_per_circle = 128;                  // N, >= 1, before stem blocking
-  bool great_circles = true;                    // about X, Y, Z (method.md M5)
+  bool great_circles = true;                    // about X, Y, Z (docs/method.md M5)
   std::vector<double> latitude_elevations_deg;  // each in (-90, 90)
   std::vector<double> depths_mm = {0.05};       // touch depths d, > 0
   // Tangential force against the scan direction, as a fraction of the
@@ -131,7 +131,7 @@ struct ScanPlan {
   double friction_ratio = 0.0;
   // Points whose nominal outward normal makes an angle below the half angle
   // with the stem direction (unit length not required) are blocked and
-  // skipped (method.md M5). Half angle in [0, 90); 0 = no stem.
+  // skipped (docs/method.md M5). Half angle in [0, 90); 0 = no stem.
   Eigen::Vector3d stem_direction = Eigen::Vector3d(0.0, 0.0, -1.0);
   double stem_half_angle_deg = 0.0;
   // Compliance per probe axis (stiffness anisotropy, the model at the top of
@@ -210,7 +210,7 @@ inline constexpr std::int64_t kMaxSimulatedPoints = 100'000'000;
 Status Simulate(const Truth& truth, const ScanPlan& plan,
                 const ErrorModel& errors, Dataset* out);
 
-// The paper's experiments (method.md M8).
+// The paper's experiments (docs/method.md M8).
 //
 // R = 25, r = 5, centre 0, one orientation. The printed axes X = (0.998062,
 // 0.019898, 0.058962), Y = (-0.017928, 0.999269, -0.033759) are not exactly
