@@ -69,6 +69,12 @@ add_library(probecal
   src/io/truth_json.cc
   src/io/svg_report.cc
   src/calibration/calibrate.cc
+  src/calibration/calibrate_once.cc
+  src/calibration/ceres_solve.cc
+  src/calibration/covariance.cc
+  src/calibration/normal_matrix.cc
+  src/calibration/problem.cc
+  src/calibration/stopping_rules.cc
   src/calibration/names.cc
   src/calibration/initial_guess.cc
   src/calibration/report.cc

@@ -1,3 +1,5 @@
+// The progressive-subset driver: stage membership and the staged solve (see
+// progressive.h).
 #include "calibration/progressive.h"
 
 #include <algorithm>
@@ -5,6 +7,8 @@
 #include <cstddef>
 #include <map>
 #include <optional>
+
+#include "calibration/calibrate_once.h"
 
 namespace probecal::internal {
 namespace {
@@ -98,7 +102,7 @@ Status CalibrateProgressive(const Dataset& dataset,
     total_evaluations += std::max(0, stage.evaluations);
     if (!first_start) first_start = stage_result.summary.start;
     if (status.ok()) {
-      // Seed the next stage (method.md M6).
+      // Seed the next stage (docs/method.md M6).
       stage_options.initial_matrix = stage_result.machine_from_probe;
       stage_options.tip_radius = stage_result.tip_radius;
     }

@@ -1,4 +1,4 @@
-// The progressive-subset driver (method.md M6).
+// The progressive-subset driver (docs/method.md M6).
 //
 // Stage j uses 2^j points of each group (the `group` column: one scan-path
 // segment), each stage a superset of the previous one, the last stage all
@@ -25,13 +25,11 @@ namespace probecal::internal {
 std::vector<std::vector<std::size_t>> ProgressiveStages(const Dataset& dataset,
                                                         ProgressiveOrder order);
 
+// Calibrates stage by stage (see the file comment), each stage one
+// CalibrateOnce; the result is the last stage's, with every stage's summary.
 Status CalibrateProgressive(const Dataset& dataset,
                             const CalibrationOptions& options,
                             CalibrationResult* result);
-
-// One solve on all points with the chosen solver (calibrate.cc).
-Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
-                     CalibrationResult* result);
 
 }  // namespace probecal::internal
 

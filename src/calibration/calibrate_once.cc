@@ -1,0 +1,155 @@
+// One solve: start values, problem, solver, checks, residuals and
+// uncertainty (see calibrate_once.h).
+#include "calibration/calibrate_once.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "calibration/ceres_solve.h"
+#include "calibration/covariance.h"
+#include "calibration/format.h"
+#include "calibration/initial_guess.h"
+#include "calibration/problem.h"
+#include "calibration/simplex_ga_solver.h"
+#include "probecal/calibration/evaluate.h"
+#include "probecal/core/apply.h"
+#include "probecal/core/probe_model.h"
+
+namespace probecal::internal {
+
+Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
+                     CalibrationResult* result) {
+  Status status;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int num_orientations = NumOrientations(dataset);
+  const std::size_t n = dataset.size();
+
+  const SortedPoints sorted = SortByOrientation(dataset, num_orientations);
+
+  StartValues start;
+  status = ComputeStartValues(dataset, num_orientations, options, &start);
+  if (!status.ok()) return status;
+
+  Parameters params;
+  if (!SetParameters(options.model, start.machine_from_probe,
+                     start.sphere_center, start.tip_radius, start.offsets,
+                     num_orientations, &params)) {
+    return Status::InvalidArgument(
+        std::string("the ") + core::ModelName(options.model) +
+        " model cannot represent the start matrix" +
+        (options.model == core::ModelType::kPaper5
+             ? ": paper5 is singular where the probe X axis is perpendicular "
+               "to machine X (Xi = 0, docs/method.md M2); use --model rigid "
+               "or linear"
+             : ""));
+  }
+
+  ceres::Problem problem;
+  BuildProblem(options, sorted, &params, &problem);
+
+  CalibrationResult out;
+  SolverSummary& summary = out.summary;
+  summary.start = start.kind;
+  if (options.solver == SolverType::kSimplexGa) {
+    // The paper's hybrid (docs/method.md M7) over the frame parameters;
+    // centre, tip radius and offsets follow from sphere fits of each trial
+    // frame.
+    FrameSolution solution;
+    solution.model_parameters.assign(
+        params.model, params.model + core::NumParameters(options.model));
+    solution.sphere_center = start.sphere_center;
+    solution.tip_radius = start.tip_radius;
+    solution.offsets = start.offsets;
+    status = SolveSimplexGa(dataset, num_orientations, options, &solution,
+                            &summary);
+    if (!status.ok()) return status;
+    std::copy(solution.model_parameters.begin(),
+              solution.model_parameters.end(), params.model);
+    for (int j = 0; j < 3; ++j) params.center[j] = solution.sphere_center(j);
+    params.tip_radius = solution.tip_radius;
+    for (int k = 1; k < num_orientations; ++k) {
+      for (int j = 0; j < 3; ++j) params.offsets[k][j] = solution.offsets[k](j);
+    }
+    double cost = 0.0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,
+                     nullptr);
+    summary.final_cost = cost;
+  } else {
+    SolveWithCeres(options, sorted, start, &params, &problem, &summary);
+  }
+
+  // The solution, through the core.
+  out.model = options.model;
+  out.sphere_radius = options.sphere_radius;
+  out.model_parameters.assign(
+      params.model, params.model + core::NumParameters(options.model));
+  Eigen::Matrix3d a;
+  const bool frame_ok =
+      core::MatrixFromParameters(options.model, params.model, &a) ==
+          core::CoreStatus::kOk &&
+      core::UnitAxes(a, &out.unit_axes) == core::CoreStatus::kOk;
+  if (!frame_ok || !std::isfinite(summary.final_cost) ||
+      !std::isfinite(params.tip_radius)) {
+    summary.termination = TerminationType::kFailure;
+  }
+  // A solve can also end in a non-physical optimum: every tip centre
+  // collapsed onto the centre (R + r -> 0, huge gains) fits radial data with
+  // a small residual. That is a failure, never a calibration.
+  if (summary.IsSolutionUsable() &&
+      (!(params.tip_radius > 0.0) || !IsPlausibleProbeMatrix(a))) {
+    summary.termination = TerminationType::kFailure;
+    summary.message =
+        "the solver reached a non-physical optimum (tip radius " +
+        Format("%.6g", params.tip_radius) + " mm, probe gains " +
+        Format("%.3g", a.col(0).norm()) + ", " +
+        Format("%.3g", a.col(1).norm()) + ", " +
+        Format("%.3g", a.col(2).norm()) +
+        "); give --tip-radius and --initial-matrix start values, or scan "
+        "with more than one deflection depth";
+  }
+  if (!summary.IsSolutionUsable()) {
+    summary.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
+    Status failed =
+        Status::NumericalError("the solver failed: " + summary.message);
+    *result = std::move(out);  // `summary` refers into `out`: read it first.
+    return failed;
+  }
+  out.machine_from_probe = a;
+  out.tip_radius = params.tip_radius;
+  out.sphere_center =
+      Eigen::Vector3d(params.center[0], params.center[1], params.center[2]);
+  out.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    out.offsets[k] = Eigen::Vector3d(params.offsets[k][0], params.offsets[k][1],
+                                     params.offsets[k][2]);
+  }
+
+  // Residuals, statistics and outliers in dataset order (evaluate.h: the
+  // same code a saved calibration is re-evaluated with).
+  status = EvaluateCalibration(dataset, options, &out);
+  if (!status.ok()) return status;
+  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
+    out.max_deflection = std::max(out.max_deflection, p.norm());
+  }
+
+  FillUncertainty(options, num_orientations, n, &params, &problem, std::nullopt,
+                  &out);
+
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  *result = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace probecal::internal

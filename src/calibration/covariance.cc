@@ -1,0 +1,221 @@
+// Covariance, standard deviations and identifiability at the parameters
+// (see covariance.h).
+#include "calibration/covariance.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "calibration/format.h"
+#include "calibration/normal_matrix.h"
+#include "probecal/core/apply.h"
+#include "probecal/core/probe_model.h"
+
+namespace probecal::internal {
+namespace {
+
+// d A_rc / d(model parameters) and d unit_axes / d(model parameters) through
+// the core's templates with Jets (no second implementation of the model).
+template <typename Model>
+void ModelGradients(const double* theta,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_axes) {
+  constexpr int kN = Model::kNumParameters;
+  using Jet = ceres::Jet<double, kN>;
+  Jet jets[kN];
+  for (int i = 0; i < kN; ++i) jets[i] = Jet(theta[i], i);
+  core::Matrix3<Jet> a, axes;
+  Model::MatrixFromParameters(jets, &a);
+  core::UnitAxes(a, &axes);
+  d_matrix->setZero(9, kN);
+  d_axes->setZero(9, kN);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      for (int i = 0; i < kN; ++i) {
+        (*d_matrix)(3 * r + c, i) = a(r, c).v[i];
+        (*d_axes)(3 * r + c, i) = axes(r, c).v[i];
+      }
+    }
+  }
+}
+
+void ModelGradients(core::ModelType model, const double* theta,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_matrix,
+                    Eigen::Matrix<double, 9, Eigen::Dynamic>* d_axes) {
+  switch (model) {
+    case core::ModelType::kPaper5:
+      return ModelGradients<core::Paper5Model>(theta, d_matrix, d_axes);
+    case core::ModelType::kRigid:
+      return ModelGradients<core::RigidModel>(theta, d_matrix, d_axes);
+    case core::ModelType::kLinear:
+      return ModelGradients<core::LinearModel>(theta, d_matrix, d_axes);
+  }
+}
+
+// A quantity lies in a rank-deficient direction when a step along it that
+// moves the points by 1 mm (scaled units) moves the quantity's effect on a
+// point by more than this (mm): far above the eigenvector rounding (~1e-12)
+// and far below any physical effect.
+constexpr double kNullDirectionTolerance = 1e-6;
+
+const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
+                               "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
+                               "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
+
+}  // namespace
+
+void FillUncertainty(const CalibrationOptions& options, int num_orientations,
+                     std::size_t n, Parameters* params, ceres::Problem* problem,
+                     std::optional<double> known_sigma,
+                     CalibrationResult* out) {
+  // --- Covariance at the solution (docs/physics.md P2) -------------------
+  // Jacobian in the tangent space of each block (the quaternion's is 3-D),
+  // columns in the order: frame, center, tip radius, offsets 1..K-1.
+  const int num_frame = core::DegreesOfFreedom(options.model);
+  out->num_unknowns = NumUnknowns(options.model, num_orientations);
+  const int p = out->num_unknowns;
+  std::vector<BlockColumns> columns = {
+      {params->model, 0, core::NumParameters(options.model), num_frame},
+      {params->center, num_frame, 3, 3},
+      {&params->tip_radius, num_frame + 3, 1, 1}};
+  for (int k = 1; k < num_orientations; ++k) {
+    columns.push_back(
+        {params->offsets[k].data(), num_frame + 4 + 3 * (k - 1), 3, 3});
+  }
+  Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian =
+      Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero();
+  if (options.model == core::ModelType::kRigid) {
+    ceres::QuaternionManifold().PlusJacobian(params->model,
+                                             plus_jacobian.data());
+  }
+  double cost = 0.0;
+  Eigen::MatrixXd jtj;
+  AccumulateNormalMatrix(*problem, columns, plus_jacobian, p,
+                         options.num_threads, &jtj, &cost);
+  // Column scale: a frame parameter's unit moves a point by up to max |p|;
+  // center, radius and offsets are in mm already (docs/physics.md P4 "effect
+  // on a measured point").
+  Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
+  column_scale.head(num_frame).setConstant(out->max_deflection);
+  // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
+  // eigenvalues are the squared singular values of the scaled Jacobian.
+  const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
+  const Eigen::MatrixXd scaled =
+      inv_scale.asDiagonal() * jtj * inv_scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const double sv_max = sv.maxCoeff();
+  Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
+  std::vector<int> null_directions;
+  out->rank = 0;
+  for (int j = 0; j < p; ++j) {
+    if (sv(j) > options.rank_tolerance * sv_max) {
+      ++out->rank;
+      const Eigen::VectorXd v = eig.eigenvectors().col(j);
+      scaled_cov += v * v.transpose() / (sv(j) * sv(j));
+    } else {
+      null_directions.push_back(j);
+    }
+  }
+  out->condition_number = sv.minCoeff() > 0.0
+                              ? sv_max / sv.minCoeff()
+                              : std::numeric_limits<double>::infinity();
+  const int dof = std::max<int>(1, static_cast<int>(n) - out->num_unknowns);
+  // The residual variance from the fit (cost = 1/2 sum rho(e^2)), or the
+  // noise the caller knows (the Cramer-Rao bound, docs/physics.md P2).
+  const double sigma2 =
+      known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  out->residual_sigma = std::sqrt(sigma2);
+  // Parameter covariance (tangent space, physical units).
+  const Eigen::MatrixXd cov =
+      sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();
+
+  // Gradients of the reported quantities with respect to the tangent
+  // parameters, to propagate the covariance and test the null directions.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
+  ModelGradients(options.model, params->model, &d_matrix, &d_axes);
+  if (options.model == core::ModelType::kRigid) {
+    // Tangent basis of the quaternion at the solution (Ceres' manifold).
+    d_matrix = (d_matrix * plus_jacobian).eval();
+    d_axes = (d_axes * plus_jacobian).eval();
+  }
+
+  struct Quantity {
+    std::string name;
+    Eigen::VectorXd gradient;  // d quantity / d tangent parameters
+    double effect_scale;       // sd -> effect on a measured point (mm)
+    double* sd_out;
+  };
+  std::vector<Quantity> quantities;
+  out->offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_matrix.row(e).transpose();
+    quantities.push_back({kMatrixNames[e], g, out->max_deflection,
+                          &out->matrix_sd(e / 3, e % 3)});
+  }
+  for (int e = 0; e < 9; ++e) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g.head(num_frame) = d_axes.row(e).transpose();
+    const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
+    quantities.push_back(
+        {std::string("axes.") + axis + "[" + std::to_string(e / 3) + "]", g,
+         out->max_deflection, &out->unit_axes_sd(e / 3, e % 3)});
+  }
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + j) = 1.0;
+    quantities.push_back({"sphere_center[" + std::to_string(j) + "]", g, 1.0,
+                          &out->sphere_center_sd(j)});
+  }
+  {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+    g(num_frame + 3) = 1.0;
+    quantities.push_back({"tip_radius", g, 1.0, &out->tip_radius_sd});
+  }
+  for (int k = 1; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+      g(num_frame + 4 + 3 * (k - 1) + j) = 1.0;
+      quantities.push_back(
+          {"offsets[" + std::to_string(k) + "][" + std::to_string(j) + "]", g,
+           1.0, &out->offsets_sd[k](j)});
+    }
+  }
+
+  // Null directions in the original (unscaled) tangent coordinates.
+  std::vector<Eigen::VectorXd> nulls;
+  nulls.reserve(null_directions.size());
+  for (int j : null_directions) {
+    nulls.emplace_back(inv_scale.asDiagonal() * eig.eigenvectors().col(j));
+  }
+  for (Quantity& q : quantities) {
+    const double variance = q.gradient.dot(cov * q.gradient);
+    *q.sd_out = std::sqrt(std::max(variance, 0.0));
+    // In a rank-deficient direction: the quantity changes along it by more
+    // than the threshold per unit scaled step (a 1 mm effect on the points).
+    double null_effect = 0.0;
+    for (const Eigen::VectorXd& v : nulls) {
+      null_effect = std::max(null_effect, std::abs(q.gradient.dot(v)));
+    }
+    const double sd_effect = *q.sd_out * q.effect_scale;
+    if (null_effect * q.effect_scale > kNullDirectionTolerance) {
+      out->undetermined.push_back(
+          {q.name,
+           "lies in a rank-deficient direction of the problem "
+           "(the data do not constrain it)"});
+    } else if (!(sd_effect <= options.undetermined_threshold)) {
+      out->undetermined.push_back(
+          {q.name, "sd " + Format("%.3g", sd_effect * 1e3) +
+                       " um as an effect on a point exceeds the threshold " +
+                       Format("%.3g", options.undetermined_threshold * 1e3) +
+                       " um"});
+    }
+  }
+  out->determined = out->undetermined.empty();
+}
+
+}  // namespace probecal::internal

@@ -1,0 +1,40 @@
+// Uncertainty and identifiability at a set of parameters (docs/physics.md P2,
+// P4): the covariance sigma^2 (J^T J)^-1 in the tangent space, the standard
+// deviation of every reported quantity, the rank and conditioning of the
+// column-scaled Jacobian and the quantities the data do not determine.
+//
+// The normal matrix (normal_matrix.h) is scaled by each column's effect on a
+// measured point (a frame parameter's unit moves a point by up to max |p|;
+// lengths are in mm already) and decomposed; directions whose scaled
+// singular value is below rank_tolerance of the largest are rank deficient
+// and left out of the covariance (its pseudo-inverse). sigma is the fit's
+// residual sigma, or one the caller knows: the Cramer-Rao bound.
+#ifndef PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
+#define PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
+
+#include <ceres/ceres.h>
+
+#include <cstddef>
+#include <optional>
+
+#include "calibration/problem.h"
+#include "probecal/calibration/calibration.h"
+
+namespace probecal::internal {
+
+// At the parameters in `params` (the blocks of `problem`, built by
+// BuildProblem with `options` for `n` points of `num_orientations`
+// orientations), fills `out`'s standard deviations, residual_sigma,
+// num_unknowns, rank, condition_number, determined and undetermined (appended
+// to). Needs out->max_deflection. `known_sigma` unset: the covariance is
+// scaled by the residual variance 2 cost / max(n - num_unknowns, 1), cost
+// = 1/2 sum rho(e^2); set: by known_sigma^2 (the Cramer-Rao bound for that
+// noise).
+void FillUncertainty(const CalibrationOptions& options, int num_orientations,
+                     std::size_t n, Parameters* params, ceres::Problem* problem,
+                     std::optional<double> known_sigma,
+                     CalibrationResult* out);
+
+}  // namespace probecal::internal
+
+#endif  // PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
