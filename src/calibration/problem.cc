@@ -3,6 +3,7 @@
 #include "calibration/problem.h"
 
 #include <algorithm>
+#include <memory>
 #include <numeric>
 
 #include "calibration/sphere_residual.h"
@@ -10,9 +11,10 @@
 namespace probecal::internal {
 namespace {
 
-// Adds the residual blocks of every point, batched per orientation.
+// Adds the residual blocks of every point, batched per orientation; false
+// when it added none (no points).
 template <typename Model>
-void AddResidualBlocks(const Eigen::Vector3d* scale,
+bool AddResidualBlocks(const Eigen::Vector3d* scale,
                        const Eigen::Vector3d* deflection,
                        const std::vector<std::size_t>& begin_of_orientation,
                        double sphere_radius, ceres::LossFunction* loss,
@@ -21,11 +23,13 @@ void AddResidualBlocks(const Eigen::Vector3d* scale,
       loss == nullptr ? SphereRadiusResidual<Model, false>::kMaxBatch : 1;
   const int num_orientations =
       static_cast<int>(begin_of_orientation.size()) - 1;
+  bool added = false;
   for (int k = 0; k < num_orientations; ++k) {
     for (std::size_t i = begin_of_orientation[k];
          i < begin_of_orientation[k + 1]; i += batch) {
       const int count = static_cast<int>(
           std::min<std::size_t>(batch, begin_of_orientation[k + 1] - i));
+      added = true;
       if (k == 0) {
         problem->AddResidualBlock(
             SphereRadiusResidual<Model, false>::Create(
@@ -40,6 +44,7 @@ void AddResidualBlocks(const Eigen::Vector3d* scale,
       }
     }
   }
+  return added;
 }
 
 }  // namespace
@@ -125,30 +130,34 @@ SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations) {
 
 void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
                   Parameters* params, ceres::Problem* problem) {
-  ceres::LossFunction* loss = nullptr;
+  // One loss for every residual block: the problem owns it once a block
+  // holds it.
+  std::unique_ptr<ceres::LossFunction> loss;
   if (options.loss == LossType::kHuber) {
-    loss = new ceres::HuberLoss(options.loss_scale);
+    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
   } else if (options.loss == LossType::kCauchy) {
-    loss = new ceres::CauchyLoss(options.loss_scale);
+    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
   }
+  bool added = false;
   switch (options.model) {
     case core::ModelType::kPaper5:
-      AddResidualBlocks<core::Paper5Model>(
+      added = AddResidualBlocks<core::Paper5Model>(
           sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss, params, problem);
+          options.sphere_radius, loss.get(), params, problem);
       break;
     case core::ModelType::kRigid:
-      AddResidualBlocks<core::RigidModel>(
+      added = AddResidualBlocks<core::RigidModel>(
           sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss, params, problem);
+          options.sphere_radius, loss.get(), params, problem);
       problem->SetManifold(params->model, new ceres::QuaternionManifold);
       break;
     case core::ModelType::kLinear:
-      AddResidualBlocks<core::LinearModel>(
+      added = AddResidualBlocks<core::LinearModel>(
           sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss, params, problem);
+          options.sphere_radius, loss.get(), params, problem);
       break;
   }
+  if (added) static_cast<void>(loss.release());
 }
 
 }  // namespace probecal::internal

@@ -18,6 +18,28 @@ inline Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan,
   return data;
 }
 
+// A plan that determines every unknown of the linear model (docs/physics.md
+// P1): great circles plus latitude circles, two depths, tangential
+// deflection.
+inline sim::ScanPlan ObservablePlan(int points_per_circle = 36) {
+  sim::ScanPlan plan;
+  plan.points_per_circle = points_per_circle;
+  plan.latitude_elevations_deg = {30.0, 60.0};
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  plan.stem_half_angle_deg = 30.0;
+  return plan;
+}
+
+// The paper's probe on a sphere away from the machine's origin, with a
+// second head orientation.
+inline sim::Truth TwoOrientationTruth() {
+  sim::Truth truth = sim::PaperTruth();
+  truth.sphere_center = Eigen::Vector3d(250, -120, -380);
+  truth.offset_in_machine.push_back(Eigen::Vector3d(10, -5, 30));
+  return truth;
+}
+
 // The truth as a calibration, for CramerRaoBound's `at`.
 inline CalibrationResult AtTruth(const sim::Truth& truth) {
   CalibrationResult at;

@@ -38,6 +38,16 @@ probecal_add_gtest(NAME sphere_residual_test SOURCES sphere_residual_test.cc
 target_include_directories(sphere_residual_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME calibrate_test SOURCES calibrate_test.cc
   LABELS unit LIBS probecal::probecal)
+# The engine's private units (src/calibration/), one mechanism each: the
+# test of src/calibration/<unit>.cc is <unit>_test.cc.
+foreach(unit problem stopping_rules ceres_solve normal_matrix covariance
+    calibrate_once)
+  probecal_add_gtest(NAME ${unit}_test SOURCES ${unit}_test.cc
+    LABELS unit LIBS probecal::probecal Ceres::ceres)
+  target_include_directories(${unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endforeach()
+probecal_add_gtest(NAME evaluate_test SOURCES evaluate_test.cc
+  LABELS unit LIBS probecal::probecal)
 
 # Optimizers.
 probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc

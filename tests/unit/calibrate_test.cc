@@ -1,7 +1,9 @@
-// The calibration engine (method.md M1-M4, physics.md P1-P4): noise-free
-// recovery over seeded random truths, noisy recovery against the reported
-// standard deviations, identifiability flags, robust loss and outliers, and
-// every bad input rejected before solving.
+// The calibration engine through Calibrate (docs/method.md M1-M4,
+// docs/physics.md P1-P4): noise-free recovery over seeded random truths,
+// noisy recovery against the reported standard deviations, identifiability
+// flags, robust loss and outliers, and every bad input rejected before
+// solving. Each mechanism's own tests are in its unit's file (problem,
+// stopping_rules, ceres_solve, normal_matrix, covariance, calibrate_once).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +18,7 @@
 namespace probecal {
 namespace {
 
+using test::ObservablePlan;
 using test::SimulateOrDie;
 
 // Exact data: residuals are computed to ~2 eps |x| ~ 2e-13 mm (coordinates up
@@ -27,18 +30,6 @@ constexpr double kExactLengthTol = 1e-9;  // mm: tip radius, centre, offsets
 // Noisy data: an estimate differs from the truth by its sd times a normal
 // draw; 5 sd fails by chance with p ~ 6e-7 per quantity.
 constexpr double kSdMultiple = 5.0;
-
-// A plan that determines every unknown of the linear model (physics.md P1):
-// great circles plus latitude circles, two depths, tangential deflection.
-sim::ScanPlan ObservablePlan(int points_per_circle = 36) {
-  sim::ScanPlan plan;
-  plan.points_per_circle = points_per_circle;
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
-  plan.stem_half_angle_deg = 30.0;
-  return plan;
-}
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
@@ -157,7 +148,7 @@ TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
               kExactMatrixTol)
         << core::ModelName(model);
   }
-  // paper5 cannot represent it (Xi = 0, method.md M2) and says so.
+  // paper5 cannot represent it (Xi = 0, docs/method.md M2) and says so.
   CalibrationOptions options;
   options.model = core::ModelType::kPaper5;
   options.sphere_radius = truth.sphere_radius;
@@ -203,7 +194,7 @@ TEST(Calibrate, NoisyEstimatesAgreeWithTheirStandardDeviations) {
 }
 
 TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
-  // physics.md P3, second reading: radial deflection, 2 um random noise.
+  // docs/physics.md P3, second reading: radial deflection, 2 um random noise.
   const sim::Truth truth = sim::PaperTruth();
   const Dataset data =
       SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 3));
@@ -219,7 +210,7 @@ TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
     const Status status = Calibrate(data, options, &result);
     if (!status.ok()) {
       // The linear model's gain and tip radius slide together on one depth
-      // (physics.md P1); ending at a non-physical optimum is a failure.
+      // (docs/physics.md P1); ending at a non-physical optimum is a failure.
       EXPECT_EQ(status.code(), StatusCode::kNumericalError);
       EXPECT_NE(status.message().find("non-physical"), std::string::npos);
       continue;
@@ -261,184 +252,6 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
   options.loss = LossType::kNone;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
   EXPECT_EQ(result.outliers.size(), 5u);
-}
-
-// --- The rounding floor (CalibrationOptions::stop_at_rounding_floor) ------
-
-// The rounding magnitudes of RoundingFloorCallback, recomputed here from the
-// data: e_i is computed to about u m_i, m_i = |s_i + o| + 2 (R + r).
-struct CostRounding {
-  double sum_m2 = 0.0, sum_m4 = 0.0, u = 0.0;
-  std::size_t n = 0;
-  // The rounding noise of the cost 1/2 sum e_i^2 at C.
-  double Noise(double cost) const {
-    return u * std::sqrt(2.0 * cost * sum_m2 / n) + u * u * std::sqrt(sum_m4);
-  }
-  // The cost that rounding alone leaves: 1/2 sum (u m_i)^2.
-  double Level() const { return 0.5 * u * u * sum_m2; }
-};
-
-CostRounding RoundingOf(const Dataset& data, const CalibrationResult& r) {
-  CostRounding c;
-  c.u = 0.5 * std::numeric_limits<double>::epsilon();
-  c.n = data.size();
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    const int k = data.orientation[i];
-    const Eigen::Vector3d offset =
-        k == 0 ? Eigen::Vector3d::Zero() : r.offsets[k];
-    const double m = (data.scale_in_machine[i] + offset).norm() +
-                     2.0 * (r.sphere_radius + r.tip_radius);
-    c.sum_m2 += m * m;
-    c.sum_m4 += m * m * m * m;
-  }
-  return c;
-}
-
-// Calibrate with an option on (its default) and off.
-bool SolveOnAndOff(const Dataset& data, core::ModelType model,
-                   double sphere_radius, bool CalibrationOptions::*option,
-                   CalibrationResult* on, CalibrationResult* off) {
-  CalibrationOptions options;
-  options.model = model;
-  options.sphere_radius = sphere_radius;
-  if (!Calibrate(data, options, on).ok()) return false;
-  options.*option = false;
-  return Calibrate(data, options, off).ok();
-}
-
-// Two solves end within `bound_in_sd` standard deviations of each other in
-// every matrix entry, the centre and the tip radius.
-void ExpectWithinSds(const CalibrationResult& a, const CalibrationResult& b,
-                     double bound_in_sd) {
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      EXPECT_LE(
-          std::abs(a.machine_from_probe(i, j) - b.machine_from_probe(i, j)),
-          bound_in_sd * a.matrix_sd(i, j));
-    }
-    EXPECT_LE(std::abs(a.sphere_center(i) - b.sphere_center(i)),
-              bound_in_sd * a.sphere_center_sd(i));
-  }
-  EXPECT_LE(std::abs(a.tip_radius - b.tip_radius),
-            bound_in_sd * a.tip_radius_sd);
-}
-
-TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
-  // The paper's experiment 3 at two depths with friction (the benchmark's
-  // 384-point linear set), exact data: both rules reach the truth to the
-  // exact-data tolerance; the floor rule says why it stopped and stops before
-  // Ceres' trust region collapses (8 iterations instead of 18).
-  const sim::Truth truth = sim::PaperTruth();
-  sim::ScanPlan plan = sim::PaperPlan();
-  plan.points_per_circle = 64;
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
-  const Dataset data =
-      SimulateOrDie(truth, plan, sim::PaperErrors(3, false, 2013));
-  CalibrationResult floor, ceres_rules;
-  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kLinear, truth.sphere_radius,
-                            &CalibrationOptions::stop_at_rounding_floor, &floor,
-                            &ceres_rules));
-  for (const CalibrationResult* r : {&floor, &ceres_rules}) {
-    EXPECT_EQ(r->summary.termination, TerminationType::kConvergence);
-    EXPECT_LE(MaxAbs(r->machine_from_probe - truth.machine_from_probe),
-              kExactMatrixTol);
-    EXPECT_NEAR(r->tip_radius, truth.tip_radius, kExactLengthTol);
-  }
-  EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
-      << floor.summary.message;
-  EXPECT_EQ(ceres_rules.summary.message.find("rounding floor"),
-            std::string::npos);
-  EXPECT_LT(floor.summary.iterations, ceres_rules.summary.iterations);
-  // Where it stopped, the residuals are rounding alone.
-  EXPECT_LE(floor.summary.final_cost, RoundingOf(data, floor).Level());
-}
-
-TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
-  // With noise, stopping where the predicted decrease of an undamped step is
-  // below the cost's rounding noise leaves an excess cost of at most that
-  // noise, i.e. a distance sqrt(2 noise) from the optimum in the metric of
-  // J^T J, which is sqrt(2 noise) / sigma standard deviations in every
-  // quantity. Ceres' rules wander at the floor by as much, so the two answers
-  // differ by at most twice that (here about 1e-4 sd; measured 5e-6).
-  sim::Truth truth = sim::PaperTruth();
-  truth.machine_from_probe *= 1.01;
-  truth.sphere_center = Eigen::Vector3d(250, -120, -380);
-  sim::ErrorModel errors;
-  errors.seed = 11;
-  errors.scale_noise_mm = 0.5e-3;
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(100), errors);
-  CalibrationResult floor, ceres_rules;
-  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
-                            &CalibrationOptions::stop_at_rounding_floor, &floor,
-                            &ceres_rules));
-  ASSERT_TRUE(floor.determined);
-  EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
-      << floor.summary.message;
-  const double noise = RoundingOf(data, floor).Noise(floor.summary.final_cost);
-  const double bound_in_sd =
-      2.0 * std::sqrt(2.0 * noise) / floor.residual_sigma;
-  EXPECT_LT(bound_in_sd, 1e-3);  // the rule can cost nothing measurable
-  ExpectWithinSds(floor, ceres_rules, bound_in_sd);
-  EXPECT_LE(floor.summary.iterations, ceres_rules.summary.iterations);
-}
-
-// --- Valley extrapolation (CalibrationOptions::extrapolate_valleys) -------
-
-// Largest error of the probe's X and Y unit axes.
-double AxisError(const CalibrationResult& r, const sim::Truth& truth) {
-  double error = 0.0;
-  for (int c = 0; c < 2; ++c) {
-    error =
-        std::max(error, MaxAbs(r.machine_from_probe.col(c).normalized() -
-                               truth.machine_from_probe.col(c).normalized()));
-  }
-  return error;
-}
-
-TEST(ValleyExtrapolation, PaperExactDataSameLimitInFewerIterations) {
-  // Experiment 3 read as positioning error: down the second-order valley
-  // (physics.md P3) each Gauss-Newton step halves the distance to the truth;
-  // with the jump paper5 and rigid still reach the engine's 1e-6 on the axes,
-  // in fewer iterations (measured: 11 and 7 instead of 18 and 19).
-  const sim::Truth truth = sim::PaperTruth();
-  const Dataset data =
-      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(3, false, 2013));
-  constexpr double kAxisTol = 1e-6;  // the engine issue's requirement
-  for (core::ModelType model :
-       {core::ModelType::kPaper5, core::ModelType::kRigid}) {
-    SCOPED_TRACE(core::ModelName(model));
-    CalibrationResult jumps, plain;
-    ASSERT_TRUE(SolveOnAndOff(data, model, truth.sphere_radius,
-                              &CalibrationOptions::extrapolate_valleys, &jumps,
-                              &plain));
-    EXPECT_NE(jumps.summary.message.find("valley extrapolation"),
-              std::string::npos)
-        << jumps.summary.message;
-    EXPECT_EQ(plain.summary.message.find("valley"), std::string::npos);
-    EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
-    EXPECT_LE(AxisError(jumps, truth), kAxisTol);
-    EXPECT_LE(AxisError(plain, truth), kAxisTol);
-    EXPECT_NEAR(jumps.tip_radius, truth.tip_radius, kExactLengthTol);
-  }
-}
-
-TEST(ValleyExtrapolation, NoisyDataSameOptimumWithinTheFloorsBound) {
-  // Experiment 2 read as measurement noise (2 um, physics.md P3): rigid
-  // walks down its valley in 40 iterations, 26 with the jump, to the same
-  // optimum within the rounding floor's bound (see the RoundingFloor test).
-  const sim::Truth truth = sim::PaperTruth();
-  const Dataset data =
-      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 2013));
-  CalibrationResult jumps, plain;
-  ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
-                            &CalibrationOptions::extrapolate_valleys, &jumps,
-                            &plain));
-  EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
-  const double noise = RoundingOf(data, jumps).Noise(jumps.summary.final_cost);
-  const double bound_in_sd =
-      2.0 * std::sqrt(2.0 * noise) / jumps.residual_sigma;
-  ExpectWithinSds(jumps, plain, bound_in_sd);
 }
 
 // --- Bad input, rejected before solving. ----------------------------------

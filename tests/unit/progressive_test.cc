@@ -1,4 +1,4 @@
-// The progressive-subset driver (method.md M6): stage membership for both
+// The progressive-subset driver (docs/method.md M6): stage membership for both
 // orders and any group sizes, and that every driver/solver pair reaches the
 // full-data optimum.
 #include "calibration/progressive.h"

@@ -1,11 +1,12 @@
-// The calibration engine: the paper's least-squares problem (method.md M1-M4)
-// solved with Ceres, with a standard deviation for every reported quantity and
-// the quantities the data do not determine named (physics.md P1-P4).
+// The calibration engine: the paper's least-squares problem (docs/method.md
+// M1-M4) solved with Ceres, with a standard deviation for every reported
+// quantity and the quantities the data do not determine named
+// (docs/physics.md P1-P4).
 //
 // Unknowns: the model's frame parameters (paper5, rigid, linear), the sphere
 // centre c, the tip radius r, one offset per head orientation k >= 1
-// (orientation 0 is the reference, method.md M4). Known: the certified sphere
-// radius R. Residual per point (method.md M3):
+// (orientation 0 is the reference, docs/method.md M4). Known: the certified
+// sphere radius R. Residual per point (docs/method.md M3):
 //
 //   e_i = | s_i + A p_i + offset[k_i] - c | - (R + r)
 //
@@ -38,13 +39,13 @@ bool ParseModelType(const std::string& name, core::ModelType* model);
 enum class SolverType {
   kCeres,      // Levenberg-Marquardt on all unknowns, autodiff Jacobians.
   kSimplexGa,  // The paper's hybrid Nelder-Mead / GA over the frame
-               // parameters (method.md M7); centre, tip radius and offsets
+               // parameters (docs/method.md M7); centre, tip radius and offsets
                // from sphere fits of each trial frame.
 };
 bool ParseSolverType(const std::string& name, SolverType* solver);
 const char* SolverTypeName(SolverType solver);
 
-// The progressive-subset driver (method.md M6): stage j uses 2^j points of
+// The progressive-subset driver (docs/method.md M6): stage j uses 2^j points of
 // each group, seeded by the previous stage; the last stage uses all points.
 enum class ProgressiveOrder {
   kNone,    // One solve on all points.
@@ -56,7 +57,8 @@ const char* ProgressiveOrderName(ProgressiveOrder order);
 
 // Where the solve starts from (reported in the summary).
 enum class StartKind {
-  kIdentity,    // The paper's default X = (1,0,0), Y = (0,1,0) (method.md M8).
+  kIdentity,    // The paper's default X = (1,0,0), Y = (0,1,0)
+                // (docs/method.md M8).
   kUser,        // A matrix the user gave.
   kClosedForm,  // The linearised sphere equation solved for A (see
                 // src/calibration/initial_guess.h).
@@ -64,7 +66,7 @@ enum class StartKind {
 const char* StartKindName(StartKind start);
 
 struct CalibrationOptions {
-  // The frame model (method.md M2 for paper5).
+  // The frame model (docs/method.md M2 for paper5).
   core::ModelType model = core::ModelType::kLinear;
   SolverType solver = SolverType::kCeres;
   ProgressiveOrder progressive = ProgressiveOrder::kNone;
@@ -82,10 +84,10 @@ struct CalibrationOptions {
   LossType loss = LossType::kNone;
   double loss_scale = 1e-3;
   // Stopping rules. The frame enters the residual at second order on radial
-  // data (physics.md P1, P3), so the cost is quartic in the orientation error
-  // near the optimum and the gradient vanishes as its cube: gradient and
-  // function tolerances must be far below Ceres' defaults or the solve stops
-  // early (an LM with 1e-15 tolerances stopped 5e-5 off, physics.md P3).
+  // data (docs/physics.md P1, P3), so the cost is quartic in the orientation
+  // error near the optimum and the gradient vanishes as its cube: gradient
+  // and function tolerances must be far below Ceres' defaults or the solve
+  // stops early (docs/physics.md P3).
   int max_iterations = 1000;
   double function_tolerance = 1e-20;
   double gradient_tolerance = 1e-40;
@@ -97,26 +99,26 @@ struct CalibrationOptions {
   // be Gauss-Newton in every direction the data see: 1e8 damps only scaled
   // singular values below 1e-4, below what any usable scan plan gives (10-1000
   // condition, see rank_tolerance). Ceres' default 1e4 assumes a poor start
-  // and spends its first iterations growing the region. Measured on 5 seeds
-  // at 1,000 to 100,000 points and 8 seeds of the paper's 384: 2 iterations
-  // instead of 4 to 9 at large N, 35 instead of 54 for paper5, the same
-  // optimum (docs/performance.md). The stopping rules above are unchanged.
+  // and spends its first iterations growing the region; from 1e8 the solve
+  // reaches the same optimum in fewer iterations (docs/performance.md). The
+  // stopping rules above are unchanged.
   double initial_trust_region_radius = 1e8;
   // End the solve at the cost's rounding floor: once an undamped step's
   // predicted and actual change of the cost are both below the rounding
   // noise of the cost itself, Levenberg-Marquardt accepts or rejects steps by
   // rounding, and the rules above would wait until its trust region
-  // collapses under parameter_tolerance: 10 to 30 iterations more, at the
-  // accuracy the double-precision cost already had (docs/solvers.md, "The
-  // rounding floor"). false: Ceres' rules alone.
+  // collapses under parameter_tolerance, iterations later, at the accuracy
+  // the double-precision cost already had (docs/solvers.md, "The rounding
+  // floor"; src/calibration/stopping_rules.h). false: Ceres' rules alone.
   bool stop_at_rounding_floor = true;
   // Where Gauss-Newton converges linearly down a valley (each step half the
-  // last, physics.md P3's second-order frame), jump to the limit of that
+  // last, docs/physics.md P3's second-order frame), jump to the limit of that
   // geometric series and restart Ceres from there if the cost is lower
-  // (src/calibration/calibrate.cc, ValleyExtrapolation). Where the solve
+  // (src/calibration/stopping_rules.h, ValleyExtrapolation). Where the solve
   // converges is still decided by the rules above. false: one plain solve.
   bool extrapolate_valleys = true;
-  // Threads Ceres may use for residual evaluation.
+  // Threads for Ceres' residual evaluation and for the covariance's normal
+  // matrix.
   int num_threads = 1;
   // A quantity is undetermined when its standard deviation, as its effect on
   // a measured point (a matrix entry's sd times the largest |p|; the tip
@@ -126,7 +128,7 @@ struct CalibrationOptions {
   // of the column-scaled Jacobian, is below this are rank deficient. Good
   // scan plans give condition numbers of 10-1000; a frame direction seen 1e6
   // times more weakly than the tip radius is one that enters only at second
-  // order (physics.md P1), where the linearised covariance means nothing.
+  // order (docs/physics.md P1), where the linearised covariance means nothing.
   double rank_tolerance = 1e-6;
   // A point is an outlier when |e_i - median| exceeds outlier_sigmas robust
   // standard deviations (1.4826 MAD) and also outlier_min_residual (mm; keeps
@@ -227,7 +229,7 @@ Status ValidateCalibrationInput(const Dataset& dataset,
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result);
 
-// The Cramer-Rao bound (physics.md P2): for the dataset's points, the
+// The Cramer-Rao bound (docs/physics.md P2): for the dataset's points, the
 // options' model and sphere radius, the parameters `at` (a calibration or the
 // simulation truth: machine_from_probe, tip_radius, sphere_center, offsets;
 // the matrix must be of the model's form) and independent Gaussian residual

@@ -1,4 +1,4 @@
-// Evaluating a calibration on data (method.md M3): the residual of every
+// Evaluating a calibration on data (docs/method.md M3): the residual of every
 // point, the residual statistics and outliers, and each point's angle along
 // its scan segment. Calibrate uses these for its own result, so a report or a
 // re-evaluation of a saved calibration computes exactly what Calibrate did.

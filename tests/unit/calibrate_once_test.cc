@@ -1,0 +1,120 @@
+// One calibration solve (calibration/calibrate_once.h): the result is the
+// solution evaluated on the data, a start the model cannot represent and a
+// non-physical optimum are refused with their reasons, and the hybrid
+// solver's cost is the problem's at its solution.
+#include "calibration/calibrate_once.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "probecal/calibration/evaluate.h"
+#include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
+
+namespace probecal::internal {
+namespace {
+
+using test::ObservablePlan;
+using test::SimulateOrDie;
+
+constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
+
+// Two head orientations, 0.5 um noise on the scales.
+Dataset Noisy(std::uint64_t seed, int points_per_circle) {
+  sim::ErrorModel errors;
+  errors.seed = seed;
+  errors.scale_noise_mm = 0.5e-3;
+  return SimulateOrDie(test::TwoOrientationTruth(),
+                       ObservablePlan(points_per_circle), errors);
+}
+
+TEST(CalibrateOnce, TheResultIsTheSolutionEvaluatedOnTheData) {
+  const Dataset data = Noisy(3, 24);
+  CalibrationOptions options;
+  options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+  CalibrationResult result;
+  const Status status = CalibrateOnce(data, options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(result.model, core::ModelType::kLinear);
+  EXPECT_EQ(result.model_parameters.size(), 9u);
+  ASSERT_EQ(result.offsets.size(), 2u);
+  EXPECT_EQ(result.offsets[0], Eigen::Vector3d::Zero());
+  // Residuals as evaluate.h computes them for a saved calibration.
+  std::vector<double> e;
+  ASSERT_TRUE(ComputePointResiduals(data, result, &e).ok());
+  EXPECT_EQ(e, result.point_residuals);
+  double max_deflection = 0.0;
+  for (const Eigen::Vector3d& p : data.deflection_in_probe) {
+    max_deflection = std::max(max_deflection, p.norm());
+  }
+  EXPECT_EQ(result.max_deflection, max_deflection);
+  EXPECT_EQ(result.num_unknowns, 16);
+  EXPECT_EQ(result.rank, 16);
+  EXPECT_GE(result.summary.seconds, 0.0);
+}
+
+TEST(CalibrateOnce, Paper5RefusesAStartItCannotRepresent) {
+  // A probe turned 90 degrees about z (X -> machine Y): Xi = 0.
+  sim::Truth truth;
+  truth.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Dataset data = SimulateOrDie(truth, ObservablePlan(12));
+  CalibrationOptions options;
+  options.model = core::ModelType::kPaper5;
+  options.sphere_radius = truth.sphere_radius;
+  options.initial_matrix = truth.machine_from_probe;
+  CalibrationResult result;
+  const Status status = CalibrateOnce(data, options, &result);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("cannot represent the start matrix"),
+            std::string::npos)
+      << status.message();
+  EXPECT_NE(status.message().find("docs/method.md M2"), std::string::npos);
+}
+
+TEST(CalibrateOnce, ANonPhysicalOptimumIsAFailureWithItsSummary) {
+  // The paper's experiment 2 with measurement noise, one depth, radial
+  // deflection: the linear model's gains and tip radius slide together
+  // (docs/physics.md P1) to a collapse of the tip centers.
+  const sim::Truth truth = sim::PaperTruth();
+  const Dataset data =
+      SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 2013));
+  CalibrationOptions options;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult result;
+  const Status status = CalibrateOnce(data, options, &result);
+  EXPECT_EQ(status.code(), StatusCode::kNumericalError);
+  EXPECT_NE(status.message().find("non-physical optimum"), std::string::npos)
+      << status.message();
+  EXPECT_EQ(result.summary.termination, TerminationType::kFailure);
+  EXPECT_NE(result.summary.message.find("--tip-radius"), std::string::npos);
+  EXPECT_GT(result.summary.iterations, 0);
+  EXPECT_GE(result.summary.seconds, 0.0);
+}
+
+TEST(CalibrateOnce, TheHybridsCostIsTheProblemsAtItsSolution) {
+  // The hybrid fits only the frame; its reported cost is the problem's
+  // 1/2 sum e_i^2 at its solution. The residuals are the same bits
+  // (evaluate.h); the two sums of N terms differ by at most N u of it.
+  const Dataset data = Noisy(5, 12);
+  CalibrationOptions options;
+  options.model = core::ModelType::kRigid;
+  options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+  options.solver = SolverType::kSimplexGa;
+  CalibrationResult result;
+  const Status status = CalibrateOnce(data, options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(result.summary.solver, "simplex-ga");
+  double cost = 0.0;
+  for (const double e : result.point_residuals) cost += 0.5 * e * e;
+  const double n = static_cast<double>(data.size());
+  EXPECT_NEAR(result.summary.final_cost, cost, n * kU * cost);
+}
+
+}  // namespace
+}  // namespace probecal::internal

@@ -1,0 +1,209 @@
+// Uncertainty and identifiability at given parameters
+// (calibration/covariance.h): standard deviations against sigma^2 (J^T J)^-1
+// inverted directly, the residual sigma from the cost, a problem with a known
+// null space named quantity by quantity, and the sd threshold.
+#include "calibration/covariance.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/normal_matrix.h"
+#include "calibration/problem.h"
+
+namespace probecal::internal {
+namespace {
+
+constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
+constexpr double kSphereRadius = 25.0;
+constexpr double kTipRadius = 5.0;
+
+// 200 points spread over a sphere (a Fibonacci lattice), the probe frame A
+// = I, center 0, one orientation; deflection i of `deflection(i)`.
+template <typename Deflection>
+Dataset OnTheSphere(Deflection deflection) {
+  Dataset data;
+  const int n = 200;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i),
+                            z);
+    const Eigen::Vector3d p = deflection(i, u);
+    data.Add((kSphereRadius + kTipRadius) * u - p, p);
+  }
+  return data;
+}
+
+// The linear model's problem at A = I, center 0, the tip radius.
+struct AtTruth {
+  explicit AtTruth(const Dataset& points) : data(points) {
+    options.sphere_radius = kSphereRadius;
+    EXPECT_TRUE(SetParameters(options.model, Eigen::Matrix3d::Identity(),
+                              Eigen::Vector3d::Zero(), kTipRadius,
+                              {Eigen::Vector3d::Zero()}, 1, &params));
+    sorted = SortByOrientation(data, 1);
+    BuildProblem(options, sorted, &params, &problem);
+    for (const Eigen::Vector3d& p : data.deflection_in_probe) {
+      result.max_deflection = std::max(result.max_deflection, p.norm());
+    }
+  }
+
+  void Fill(std::optional<double> sigma) {
+    FillUncertainty(options, 1, data.size(), &params, &problem, sigma,
+                    &result);
+  }
+
+  Dataset data;
+  CalibrationOptions options;
+  Parameters params;
+  SortedPoints sorted;
+  ceres::Problem problem;
+  CalibrationResult result;
+};
+
+// Deflections of 0.05 and 0.3 mm along the normal and partly across it: a
+// problem that determines all 13 unknowns.
+Eigen::Vector3d Observable(int i, const Eigen::Vector3d& u) {
+  const Eigen::Vector3d across = u.cross(Eigen::Vector3d(0.3, -0.5, 0.8));
+  return (i % 2 == 0 ? 0.05 : 0.3) * (-u + 0.2 * across.normalized());
+}
+
+TEST(FillUncertainty, StandardDeviationsAreSigmaSquaredTimesTheInverse) {
+  AtTruth at(OnTheSphere(Observable));
+  // 0.01 um: the rotation about z, the weakest direction, stays below the
+  // 1 um threshold.
+  constexpr double kSigma = 1e-5;
+  at.Fill(kSigma);
+  const CalibrationResult& r = at.result;
+  ASSERT_EQ(r.num_unknowns, 13);
+  EXPECT_EQ(r.rank, 13);
+  EXPECT_TRUE(r.determined);
+  EXPECT_TRUE(r.undetermined.empty());
+  EXPECT_EQ(r.residual_sigma, kSigma);
+  // J^T J (normal_matrix_test checks it) inverted by Cholesky, columns:
+  // A row-major, center, tip radius.
+  const std::vector<BlockColumns> columns = {{at.params.model, 0, 9, 9},
+                                             {at.params.center, 9, 3, 3},
+                                             {&at.params.tip_radius, 12, 1, 1}};
+  Eigen::MatrixXd jtj;
+  double cost = 0.0;
+  AccumulateNormalMatrix(at.problem, columns,
+                         Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero(),
+                         13, 1, &jtj, &cost);
+  const Eigen::MatrixXd cov =
+      kSigma * kSigma *
+      jtj.llt().solve(Eigen::MatrixXd::Identity(13, 13)).eval();
+  // Both inverses err by about kappa(J^T J) u relative, kappa of the
+  // column-scaled matrix (condition_number^2: Cholesky's error does not
+  // depend on a column scaling, van der Sluis): 100 p kappa u bounds it on
+  // the variance, the sd's is half that.
+  ASSERT_TRUE(std::isfinite(r.condition_number));
+  const double tol =
+      100.0 * 13.0 * r.condition_number * r.condition_number * kU;
+  ASSERT_LT(tol, 1e-6);
+  for (int e = 0; e < 9; ++e) {
+    EXPECT_NEAR(r.matrix_sd(e / 3, e % 3), std::sqrt(cov(e, e)),
+                tol * std::sqrt(cov(e, e)))
+        << "matrix entry " << e;
+  }
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(r.sphere_center_sd(j), std::sqrt(cov(9 + j, 9 + j)),
+                tol * std::sqrt(cov(9 + j, 9 + j)));
+  }
+  EXPECT_NEAR(r.tip_radius_sd, std::sqrt(cov(12, 12)),
+              tol * std::sqrt(cov(12, 12)));
+}
+
+TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {
+  // Exact data off the truth by 1 um in the tip radius: every residual is
+  // -1 um (to rounding, 1e-13 of it), so the residual variance is
+  // 2 cost / (N - p) = N 1e-6 mm^2 / (N - 13).
+  AtTruth at(OnTheSphere(Observable));
+  at.params.tip_radius += 1e-3;
+  at.Fill(std::nullopt);
+  const double n = static_cast<double>(at.data.size());
+  const double expected = 1e-3 * std::sqrt(n / (n - 13.0));
+  EXPECT_NEAR(at.result.residual_sigma, expected, 1e-9 * expected);
+  // The sds scale with it: the same as with that sigma known, but for the
+  // rounding of sigma^2 = residual_sigma^2 against 2 cost / (N - p) (2 u)
+  // carried through one product per covariance entry and the square root:
+  // 8 u relative.
+  const CalibrationResult fitted = at.result;
+  at.result = CalibrationResult();
+  at.result.max_deflection = fitted.max_deflection;
+  at.Fill(fitted.residual_sigma);
+  EXPECT_NEAR(at.result.tip_radius_sd, fitted.tip_radius_sd,
+              8.0 * kU * fitted.tip_radius_sd);
+  for (int e = 0; e < 9; ++e) {
+    const double sd = fitted.matrix_sd(e / 3, e % 3);
+    EXPECT_NEAR(at.result.matrix_sd(e / 3, e % 3), sd, 8.0 * kU * sd);
+  }
+}
+
+bool Lists(const CalibrationResult& r, const std::string& quantity,
+           const std::string& reason) {
+  for (const Undetermined& u : r.undetermined) {
+    if (u.quantity == quantity) {
+      return u.reason.find(reason) != std::string::npos;
+    }
+  }
+  return false;
+}
+
+TEST(FillUncertainty, NamesTheQuantitiesOfANullSpace) {
+  // Every deflection (0.1, 0, 0): the second and third columns of A never
+  // act (their Jacobian columns are zero: 6 null directions), and A's first
+  // column only shifts every tip center by 0.1 A e1, as the center does (3
+  // more). Rank 13 - 9 = 4: the tip radius and three combinations.
+  AtTruth at(OnTheSphere(
+      [](int, const Eigen::Vector3d&) { return Eigen::Vector3d(0.1, 0, 0); }));
+  at.Fill(1e-4);
+  const CalibrationResult& r = at.result;
+  EXPECT_EQ(r.rank, 4);
+  EXPECT_FALSE(r.determined);
+  EXPECT_TRUE(std::isinf(r.condition_number));
+  const std::string kNull = "rank-deficient direction";
+  for (int e = 0; e < 9; ++e) {
+    const std::string name = "matrix[" + std::to_string(e / 3) + "][" +
+                             std::to_string(e % 3) + "]";
+    EXPECT_TRUE(Lists(r, name, kNull)) << name;
+  }
+  EXPECT_TRUE(Lists(r, "axes.y[0]", kNull));
+  EXPECT_TRUE(Lists(r, "sphere_center[2]", kNull));
+  for (const Undetermined& u : r.undetermined) {
+    EXPECT_NE(u.quantity, "tip_radius") << u.reason;
+  }
+  EXPECT_LT(r.tip_radius_sd, 1e-4);
+}
+
+TEST(FillUncertainty, AboveTheThresholdEveryQuantityIsListed) {
+  // A threshold below every non-zero sd: all 9 matrix entries, 3 center
+  // coordinates, the tip radius and 6 of the 9 unit-axis components, by
+  // their sd. At A = I a unit axis' own component has a zero gradient (its
+  // length is 1 to first order), so a zero sd: axes.x[0], y[1], z[2].
+  AtTruth at(OnTheSphere(Observable));
+  at.options.undetermined_threshold = 1e-30;
+  at.Fill(1e-4);
+  EXPECT_EQ(at.result.rank, 13);
+  EXPECT_FALSE(at.result.determined);
+  EXPECT_EQ(at.result.undetermined.size(), 19u);
+  for (const Undetermined& u : at.result.undetermined) {
+    EXPECT_NE(u.reason.find("exceeds the threshold"), std::string::npos)
+        << u.quantity << ": " << u.reason;
+    EXPECT_NE(u.quantity, "axes.x[0]");
+    EXPECT_NE(u.quantity, "axes.y[1]");
+    EXPECT_NE(u.quantity, "axes.z[2]");
+  }
+  EXPECT_EQ(at.result.unit_axes_sd.diagonal(), Eigen::Vector3d::Zero());
+}
+
+}  // namespace
+}  // namespace probecal::internal

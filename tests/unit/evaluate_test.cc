@@ -1,0 +1,189 @@
+// Evaluating a calibration on data (probecal/calibration/evaluate.h):
+// residuals the same bits as the calibration's and zero at the truth of
+// exact data, inputs refused without touching the outputs, the residual
+// statistics and the outlier rule on hand-made residuals, and angles along
+// a group as azimuths about its circle.
+#include "probecal/calibration/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "probecal/calibration/calibration.h"
+#include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
+#include "test_tolerances.h"
+
+namespace probecal {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Angles from atan2 of exact circle points: a few ulps of 180 degrees.
+constexpr double kAngleTolDeg = 1e-9;
+
+// Two head orientations, every unknown of the linear model determined;
+// exact, or with 0.5 um noise on the scales.
+Dataset Exact() {
+  return test::SimulateOrDie(test::TwoOrientationTruth(),
+                             test::ObservablePlan(24));
+}
+Dataset Noisy() {
+  sim::ErrorModel errors;
+  errors.seed = 3;
+  errors.scale_noise_mm = 0.5e-3;
+  return test::SimulateOrDie(test::TwoOrientationTruth(),
+                             test::ObservablePlan(24), errors);
+}
+
+TEST(ComputePointResidualsTest, SameBitsAsTheCalibration) {
+  const Dataset data = Noisy();
+  CalibrationOptions options;
+  options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
+  std::vector<double> e;
+  ASSERT_TRUE(ComputePointResiduals(data, result, &e).ok());
+  ASSERT_EQ(e.size(), data.size());
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    ASSERT_EQ(e[i], result.point_residuals[i]) << "point " << i;
+  }
+  // Re-evaluated on the same data: the same statistics and outliers.
+  CalibrationResult again = result;
+  again.point_residuals.clear();
+  again.outliers = {1, 2, 3};
+  ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &again).ok());
+  EXPECT_EQ(again.point_residuals, result.point_residuals);
+  EXPECT_EQ(again.outliers, result.outliers);
+  EXPECT_EQ(again.residuals.count, result.residuals.count);
+  EXPECT_EQ(again.residuals.rms, result.residuals.rms);
+  EXPECT_EQ(again.residuals.max_abs, result.residuals.max_abs);
+  EXPECT_EQ(again.residuals.form, result.residuals.form);
+}
+
+TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
+  const Dataset data = Exact();
+  const sim::Truth truth = test::TwoOrientationTruth();
+  CalibrationResult at;
+  at.sphere_radius = truth.sphere_radius;
+  at.tip_radius = truth.tip_radius;
+  at.sphere_center = truth.sphere_center;
+  at.machine_from_probe = truth.machine_from_probe;
+  at.offsets = truth.offset_in_machine;
+  std::vector<double> e;
+  ASSERT_TRUE(ComputePointResiduals(data, at, &e).ok());
+  for (double v : e) {
+    EXPECT_LE(std::abs(v), testing::RoundingTolAt(500.0));
+  }
+}
+
+TEST(ComputePointResidualsTest, RefusesAnOrientationWithoutOffset) {
+  const Dataset data = Exact();  // orientations 0 and 1
+  CalibrationResult one_orientation;
+  one_orientation.sphere_radius = 25.0;
+  one_orientation.tip_radius = 5.0;
+  one_orientation.offsets = {Eigen::Vector3d::Zero()};
+  std::vector<double> e = {42.0};
+  const Status status = ComputePointResiduals(data, one_orientation, &e);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("orientation 1"), std::string::npos)
+      << status.message();
+  EXPECT_EQ(e, std::vector<double>{42.0});  // untouched
+  CalibrationResult untouched = one_orientation;
+  EXPECT_FALSE(
+      EvaluateCalibration(data, CalibrationOptions(), &untouched).ok());
+  EXPECT_TRUE(untouched.point_residuals.empty());
+  std::vector<double> angles;
+  EXPECT_FALSE(ComputeGroupAngles(data, one_orientation, &angles).ok());
+
+  CalibrationResult non_finite = one_orientation;
+  non_finite.offsets.push_back(Eigen::Vector3d(NAN, 0, 0));
+  EXPECT_FALSE(ComputePointResiduals(data, non_finite, &e).ok());
+}
+
+// Points on two circles, 10 degrees apart, of known azimuth: a latitude
+// circle about +z (angle zero at +x, growing towards +y) and a great circle
+// about +x (zero at +y, towards +z); the angles are those azimuths.
+TEST(ComputeGroupAnglesTest, AzimuthAboutTheCircleAxis) {
+  const Eigen::Vector3d c(100.0, -50.0, 20.0);
+  const double rho = 30.0;
+  Dataset data;
+  std::vector<double> expected;
+  for (int j = 0; j < 36; ++j) {
+    const double q = -180.0 + 10.0 * j;
+    const double t = q * kPi / 180.0;
+    const double e = 40.0 * kPi / 180.0;
+    // The deflection carries part of the position: the angle is of the tip
+    // centre s + A p, not of s.
+    const Eigen::Vector3d p(0.1, -0.2, 0.05);
+    data.Add(c +
+                 rho * Eigen::Vector3d(std::cos(e) * std::cos(t),
+                                       std::cos(e) * std::sin(t), std::sin(e)) -
+                 p,
+             p, /*group_id=*/4);
+    data.Add(c + rho * Eigen::Vector3d(0.0, std::cos(t), std::sin(t)),
+             Eigen::Vector3d::Zero(), /*group_id=*/9);
+    expected.push_back(q);
+    expected.push_back(q);
+  }
+  data.Add(c + Eigen::Vector3d(rho, 0, 0), Eigen::Vector3d::Zero(), 11);
+  expected.push_back(0.0);  // a group of one point has no plane
+  CalibrationResult cal;
+  cal.sphere_center = c;
+  cal.sphere_radius = rho;
+  cal.tip_radius = 0.0;
+  std::vector<double> angles;
+  ASSERT_TRUE(ComputeGroupAngles(data, cal, &angles).ok());
+  ASSERT_EQ(angles.size(), expected.size());
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    EXPECT_NEAR(angles[i], expected[i], kAngleTolDeg) << "point " << i;
+    EXPECT_GE(angles[i], -180.0);
+    EXPECT_LT(angles[i], 180.0);
+  }
+}
+
+// Three points of known residuals 1, -2 and 0.5 um at 30 mm from the center
+// (A = I, no deflection): each computed to the rounding of |x| ~ 30 mm.
+TEST(EvaluateCalibrationTest, StatisticsOfTheResiduals) {
+  const std::vector<double> e = {1e-3, -2e-3, 0.5e-3};
+  const Eigen::Vector3d c(10.0, 20.0, 30.0);
+  const Eigen::Vector3d directions[] = {Eigen::Vector3d(1, 0, 0),
+                                        Eigen::Vector3d(0, 0.6, 0.8),
+                                        Eigen::Vector3d(0, 0, -1)};
+  Dataset data;
+  for (int i = 0; i < 3; ++i) {
+    data.Add(c + (30.0 + e[i]) * directions[i], Eigen::Vector3d::Zero());
+  }
+  CalibrationResult cal;
+  cal.sphere_center = c;
+  cal.sphere_radius = 25.0;
+  cal.tip_radius = 5.0;
+  ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &cal).ok());
+  const double tol = testing::RoundingTolAt(30.0);
+  ASSERT_EQ(cal.point_residuals.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.point_residuals[i], e[i], tol);
+  EXPECT_EQ(cal.residuals.count, 3u);
+  EXPECT_NEAR(cal.residuals.rms, std::sqrt((1.0 + 4.0 + 0.25) / 3.0) * 1e-3,
+              tol);
+  EXPECT_NEAR(cal.residuals.max_abs, 2e-3, tol);
+  EXPECT_NEAR(cal.residuals.form, 3e-3, 2.0 * tol);
+  EXPECT_TRUE(cal.outliers.empty());
+}
+
+TEST(FindOutliersTest, MedianAndMadRule) {
+  // Sorted: -2 -1 0 1 2 100; the upper median is 1. |e - 1| sorted: 0 1 1 2
+  // 3 99, upper median 2: robust sigma 1.4826 * 2 = 2.9652.
+  const std::vector<double> e = {0.0, 1.0, -1.0, 2.0, -2.0, 100.0};
+  // 5 sigmas: 14.8 -> only 100 (|100 - 1| = 99).
+  EXPECT_EQ(FindOutliers(e, 5.0, 0.0), (std::vector<std::size_t>{5}));
+  // 1 sigma: 2.9652 -> also -2 (|-2 - 1| = 3).
+  EXPECT_EQ(FindOutliers(e, 1.0, 0.0), (std::vector<std::size_t>{4, 5}));
+  // The floor min_residual above 99: none.
+  EXPECT_TRUE(FindOutliers(e, 1.0, 100.0).empty());
+  EXPECT_TRUE(FindOutliers({}, 5.0, 0.0).empty());
+}
+
+}  // namespace
+}  // namespace probecal

@@ -1,0 +1,215 @@
+// The calibration's Ceres problem (calibration/problem.h): the counts of
+// orientations and unknowns, parameters from a matrix and back as one vector,
+// points sorted by orientation (in place when already sorted, stable when
+// not) and the residual blocks, loss and manifold of the built problem.
+#include "calibration/problem.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
+
+namespace probecal::internal {
+namespace {
+
+// Points of three orientations, `orientation_of(i)` for point i; the values
+// tell the points apart (point i has scale (i, 2i, 3i), deflection (i, 0, 0)).
+template <typename OrientationOf>
+Dataset Numbered(std::size_t n, OrientationOf orientation_of) {
+  Dataset data;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = static_cast<double>(i);
+    data.Add(Eigen::Vector3d(v, 2 * v, 3 * v), Eigen::Vector3d(v, 0, 0), 0,
+             orientation_of(i));
+  }
+  return data;
+}
+
+TEST(NumOrientations, LargestIndexPlusOne) {
+  EXPECT_EQ(NumOrientations(Dataset()), 0);
+  EXPECT_EQ(NumOrientations(Numbered(10, [](std::size_t) { return 0; })), 1);
+  EXPECT_EQ(NumOrientations(Numbered(10, [](std::size_t i) {
+              return i == 4 ? 3 : 0;
+            })),
+            4);
+}
+
+TEST(NumUnknowns, FramePlusCenterRadiusAndOffsets) {
+  // Frame parameters: paper5 5, rigid 3 (the quaternion's tangent space),
+  // linear 9; then center 3, tip radius 1, 3 per orientation after the first.
+  EXPECT_EQ(NumUnknowns(core::ModelType::kPaper5, 1), 9);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kRigid, 1), 7);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, 1), 13);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, 3), 19);
+}
+
+// Distinct values in every block, orientations 0..2.
+Parameters DistinctParameters() {
+  Parameters params;
+  for (int i = 0; i < core::kMaxModelParameters; ++i) {
+    params.model[i] = 1.0 + i;
+  }
+  params.center[0] = 101.0;
+  params.center[1] = 102.0;
+  params.center[2] = 103.0;
+  params.tip_radius = 4.5;
+  params.offsets = {{-1.0, -2.0, -3.0}, {11.0, 12.0, 13.0}, {21.0, 22.0, 23.0}};
+  return params;
+}
+
+TEST(PackParameters, BlocksInTheCovariancesOrder) {
+  const Parameters params = DistinctParameters();
+  const Eigen::VectorXd x = PackParameters(params, 9);
+  ASSERT_EQ(x.size(), 9 + 4 + 6);  // offset [0] is not a parameter
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(x(i), 1.0 + i);
+  EXPECT_EQ(x(9), 101.0);
+  EXPECT_EQ(x(11), 103.0);
+  EXPECT_EQ(x(12), 4.5);
+  EXPECT_EQ(x(13), 11.0);
+  EXPECT_EQ(x(18), 23.0);
+}
+
+TEST(PackParameters, UnpackIsItsInverseToTheBit) {
+  for (const int num_model : {3, 4, 5, 9}) {
+    for (const std::size_t orientations : {1u, 3u}) {
+      Parameters params = DistinctParameters();
+      params.offsets.resize(orientations);
+      // Values with all 53 bits of the mantissa in use.
+      for (int i = 0; i < num_model; ++i) params.model[i] = std::sqrt(2.0 + i);
+      params.tip_radius = std::sqrt(7.0);
+      const Eigen::VectorXd x = PackParameters(params, num_model);
+      Parameters back;
+      back.offsets.resize(orientations);
+      UnpackParameters(x, num_model, &back);
+      for (int i = 0; i < num_model; ++i) {
+        EXPECT_EQ(back.model[i], params.model[i]);
+      }
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(back.center[j], params.center[j]);
+      EXPECT_EQ(back.tip_radius, params.tip_radius);
+      for (std::size_t k = 1; k < orientations; ++k) {
+        EXPECT_EQ(back.offsets[k], params.offsets[k]);
+      }
+      EXPECT_EQ(PackParameters(back, num_model), x);
+    }
+  }
+}
+
+TEST(SetParameters, FromAMatrixOfTheModelsForm) {
+  const sim::Truth truth = sim::PaperTruth();
+  const std::vector<Eigen::Vector3d> offsets = {Eigen::Vector3d::Zero(),
+                                                Eigen::Vector3d(1, 2, 3)};
+  Parameters params;
+  ASSERT_TRUE(SetParameters(core::ModelType::kLinear, truth.machine_from_probe,
+                            Eigen::Vector3d(4, 5, 6), 2.5, offsets, 2,
+                            &params));
+  // The linear model's parameters are A row-major.
+  EXPECT_EQ(params.model[1], truth.machine_from_probe(0, 1));
+  EXPECT_EQ(params.model[3], truth.machine_from_probe(1, 0));
+  EXPECT_EQ(params.center[2], 6.0);
+  EXPECT_EQ(params.tip_radius, 2.5);
+  ASSERT_EQ(params.offsets.size(), 2u);
+  EXPECT_EQ(params.offsets[1][2], 3.0);
+  // A matrix with gains is no rotation.
+  EXPECT_FALSE(SetParameters(core::ModelType::kRigid,
+                             2.0 * Eigen::Matrix3d::Identity(),
+                             Eigen::Vector3d::Zero(), 2.5, offsets, 2,
+                             &params));
+}
+
+TEST(SortByOrientation, SortedDataAreUsedInPlace) {
+  const Dataset data = Numbered(10, [](std::size_t i) {
+    return i < 3 ? 0 : (i < 7 ? 1 : 2);
+  });
+  const SortedPoints sorted = SortByOrientation(data, 3);
+  EXPECT_EQ(sorted.scale, data.scale_in_machine.data());
+  EXPECT_EQ(sorted.deflection, data.deflection_in_probe.data());
+  EXPECT_TRUE(sorted.scale_copy.empty());
+  EXPECT_EQ(sorted.begin_of_orientation,
+            (std::vector<std::size_t>{0, 3, 7, 10}));
+}
+
+TEST(SortByOrientation, UnsortedDataAreCopiedInStableOrder) {
+  // Orientations 2, 0, 1, 2, 0, 1, ...: point i lands after every earlier
+  // point of its orientation.
+  const Dataset data =
+      Numbered(10, [](std::size_t i) { return static_cast<int>((i + 2) % 3); });
+  const SortedPoints sorted = SortByOrientation(data, 3);
+  ASSERT_EQ(sorted.begin_of_orientation,
+            (std::vector<std::size_t>{0, 3, 6, 10}));
+  const std::vector<std::size_t> expected = {1, 4, 7, 2, 5, 8, 0, 3, 6, 9};
+  for (std::size_t j = 0; j < expected.size(); ++j) {
+    EXPECT_EQ(sorted.scale[j], data.scale_in_machine[expected[j]]);
+    EXPECT_EQ(sorted.deflection[j], data.deflection_in_probe[expected[j]]);
+  }
+}
+
+TEST(BuildProblem, BatchesLossAndManifold) {
+  // 600 points of orientation 0 and 300 of orientation 1: batches of up to
+  // 256 points without a loss (3 + 2 blocks), one point a block with one.
+  const Dataset data = Numbered(900, [](std::size_t i) {
+    return i < 600 ? 0 : 1;
+  });
+  const SortedPoints sorted = SortByOrientation(data, 2);
+  for (const LossType loss : {LossType::kNone, LossType::kHuber}) {
+    for (const core::ModelType model :
+         {core::ModelType::kRigid, core::ModelType::kLinear}) {
+      CalibrationOptions options;
+      options.model = model;
+      options.sphere_radius = 25.0;
+      options.loss = loss;
+      Parameters params;
+      params.model[0] = 1.0;  // the identity for either model
+      params.model[4] = 1.0;
+      params.model[8] = 1.0;
+      params.offsets.resize(2);
+      ceres::Problem problem;
+      BuildProblem(options, sorted, &params, &problem);
+      EXPECT_EQ(problem.NumResidualBlocks(), loss == LossType::kNone ? 5 : 900);
+      EXPECT_EQ(problem.NumResiduals(), 900);
+      EXPECT_EQ(problem.NumParameterBlocks(), 4);
+      EXPECT_EQ(problem.HasManifold(params.model),
+                model == core::ModelType::kRigid);
+      std::vector<ceres::ResidualBlockId> blocks;
+      problem.GetResidualBlocks(&blocks);
+      EXPECT_EQ(problem.GetLossFunctionForResidualBlock(blocks.front()) !=
+                    nullptr,
+                loss != LossType::kNone);
+    }
+  }
+}
+
+TEST(BuildProblem, ZeroCostAtTheTruthOfExactData) {
+  // Exact data: each residual is rounding alone, about 2 u |x| with |x| up to
+  // 500 mm (u = 2^-53), i.e. below 1e-13 mm; 1/2 sum e^2 over the points is
+  // then below N * 1e-26 mm^2.
+  const sim::Truth truth = test::TwoOrientationTruth();
+  const Dataset data = test::SimulateOrDie(truth, test::ObservablePlan(12));
+  CalibrationOptions options;
+  options.sphere_radius = truth.sphere_radius;
+  Parameters params;
+  ASSERT_TRUE(SetParameters(options.model, truth.machine_from_probe,
+                            truth.sphere_center, truth.tip_radius,
+                            truth.offset_in_machine, 2, &params));
+  const SortedPoints sorted = SortByOrientation(data, 2);
+  ceres::Problem problem;
+  BuildProblem(options, sorted, &params, &problem);
+  double cost = -1.0;
+  ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost,
+                               nullptr, nullptr, nullptr));
+  EXPECT_LE(cost, static_cast<double>(data.size()) * 1e-26);
+  // Away from the truth by 1 um in the tip radius every residual is -1 um
+  // plus its rounding (below 1e-13 mm): the cost is 1/2 N 1e-6 mm^2 to a
+  // relative 2e-13 / 1e-3 = 2e-10; 1e-9 holds that.
+  params.tip_radius += 1e-3;
+  ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost,
+                               nullptr, nullptr, nullptr));
+  EXPECT_NEAR(cost, 0.5 * static_cast<double>(data.size()) * 1e-6,
+              1e-9 * static_cast<double>(data.size()) * 1e-6);
+}
+
+}  // namespace
+}  // namespace probecal::internal
