@@ -1,31 +1,49 @@
-// The evaluation of a calibration (calibration/evaluate.h): residuals
-// recomputed exactly as the calibration computes them, angles along a group
-// as azimuths about its circle.
+// Evaluating a calibration on data (probecal/calibration/evaluate.h):
+// residuals the same bits as the calibration's and zero at the truth of
+// exact data, inputs refused without touching the outputs, the residual
+// statistics and the outlier rule on hand-made residuals, and angles along
+// a group as azimuths about its circle.
 #include "probecal/calibration/evaluate.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
+#include <string>
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
-#include "support/small_scan.h"
+#include "probecal/simulation/simulate.h"
+#include "support/sim_support.h"
 #include "test_tolerances.h"
 
 namespace probecal {
 namespace {
 
-using test::CalibrateOrFail;
-using test::Simulated;
-using test::SmallTruth;
-
 constexpr double kPi = 3.14159265358979323846;
 // Angles from atan2 of exact circle points: a few ulps of 180 degrees.
 constexpr double kAngleTolDeg = 1e-9;
 
+// Two head orientations, every unknown of the linear model determined;
+// exact, or with 0.5 um noise on the scales.
+Dataset Exact() {
+  return test::SimulateOrDie(test::TwoOrientationTruth(),
+                             test::ObservablePlan(24));
+}
+Dataset Noisy() {
+  sim::ErrorModel errors;
+  errors.seed = 3;
+  errors.scale_noise_mm = 0.5e-3;
+  return test::SimulateOrDie(test::TwoOrientationTruth(),
+                             test::ObservablePlan(24), errors);
+}
+
 TEST(ComputePointResidualsTest, SameBitsAsTheCalibration) {
-  const Dataset data = Simulated(3, 0.5e-3);
-  const CalibrationResult result = CalibrateOrFail(data);
+  const Dataset data = Noisy();
+  CalibrationOptions options;
+  options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate(data, options, &result).ok());
   std::vector<double> e;
   ASSERT_TRUE(ComputePointResiduals(data, result, &e).ok());
   ASSERT_EQ(e.size(), data.size());
@@ -46,8 +64,8 @@ TEST(ComputePointResidualsTest, SameBitsAsTheCalibration) {
 }
 
 TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
-  const Dataset data = Simulated(1, 0.0);
-  const sim::Truth truth = SmallTruth();
+  const Dataset data = Exact();
+  const sim::Truth truth = test::TwoOrientationTruth();
   CalibrationResult at;
   at.sphere_radius = truth.sphere_radius;
   at.tip_radius = truth.tip_radius;
@@ -62,7 +80,7 @@ TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
 }
 
 TEST(ComputePointResidualsTest, RefusesAnOrientationWithoutOffset) {
-  const Dataset data = Simulated(1, 0.0);  // orientations 0 and 1
+  const Dataset data = Exact();  // orientations 0 and 1
   CalibrationResult one_orientation;
   one_orientation.sphere_radius = 25.0;
   one_orientation.tip_radius = 5.0;
@@ -124,6 +142,47 @@ TEST(ComputeGroupAnglesTest, AzimuthAboutTheCircleAxis) {
     EXPECT_GE(angles[i], -180.0);
     EXPECT_LT(angles[i], 180.0);
   }
+}
+
+// Three points of known residuals 1, -2 and 0.5 um at 30 mm from the center
+// (A = I, no deflection): each computed to the rounding of |x| ~ 30 mm.
+TEST(EvaluateCalibrationTest, StatisticsOfTheResiduals) {
+  const std::vector<double> e = {1e-3, -2e-3, 0.5e-3};
+  const Eigen::Vector3d c(10.0, 20.0, 30.0);
+  const Eigen::Vector3d directions[] = {Eigen::Vector3d(1, 0, 0),
+                                        Eigen::Vector3d(0, 0.6, 0.8),
+                                        Eigen::Vector3d(0, 0, -1)};
+  Dataset data;
+  for (int i = 0; i < 3; ++i) {
+    data.Add(c + (30.0 + e[i]) * directions[i], Eigen::Vector3d::Zero());
+  }
+  CalibrationResult cal;
+  cal.sphere_center = c;
+  cal.sphere_radius = 25.0;
+  cal.tip_radius = 5.0;
+  ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &cal).ok());
+  const double tol = testing::RoundingTolAt(30.0);
+  ASSERT_EQ(cal.point_residuals.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.point_residuals[i], e[i], tol);
+  EXPECT_EQ(cal.residuals.count, 3u);
+  EXPECT_NEAR(cal.residuals.rms, std::sqrt((1.0 + 4.0 + 0.25) / 3.0) * 1e-3,
+              tol);
+  EXPECT_NEAR(cal.residuals.max_abs, 2e-3, tol);
+  EXPECT_NEAR(cal.residuals.form, 3e-3, 2.0 * tol);
+  EXPECT_TRUE(cal.outliers.empty());
+}
+
+TEST(FindOutliersTest, MedianAndMadRule) {
+  // Sorted: -2 -1 0 1 2 100; the upper median is 1. |e - 1| sorted: 0 1 1 2
+  // 3 99, upper median 2: robust sigma 1.4826 * 2 = 2.9652.
+  const std::vector<double> e = {0.0, 1.0, -1.0, 2.0, -2.0, 100.0};
+  // 5 sigmas: 14.8 -> only 100 (|100 - 1| = 99).
+  EXPECT_EQ(FindOutliers(e, 5.0, 0.0), (std::vector<std::size_t>{5}));
+  // 1 sigma: 2.9652 -> also -2 (|-2 - 1| = 3).
+  EXPECT_EQ(FindOutliers(e, 1.0, 0.0), (std::vector<std::size_t>{4, 5}));
+  // The floor min_residual above 99: none.
+  EXPECT_TRUE(FindOutliers(e, 1.0, 100.0).empty());
+  EXPECT_TRUE(FindOutliers({}, 5.0, 0.0).empty());
 }
 
 }  // namespace
