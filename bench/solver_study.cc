@@ -1,4 +1,4 @@
-// Measures the paper's two claims (issue: hybrid solver and progressive
+// Measures the paper's two claims (the hybrid solver and the progressive
 // driver): the progressive driver makes calibration much faster with no loss
 // of accuracy (docs/method.md M6), and the hybrid solver is robust to poor start
 // values (docs/method.md M7). Prints markdown tables for docs/solvers.md.

@@ -303,7 +303,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
   const bool closed_better =
       closed.sum_squared_residuals < identity.sum_squared_residuals;
   // paper5 cannot represent a probe whose X axis is (near) perpendicular to
-  // machine X (method.md M2). When the data say the probe is mounted so, no
+  // machine X (docs/method.md M2). When the data say the probe is mounted so, no
   // paper5 solution can be trusted: refuse rather than return a distorted
   // frame near the singularity.
   if (options.model == core::ModelType::kPaper5 && closed_better) {
@@ -316,7 +316,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
           std::to_string(closed.machine_from_probe(0, 0)) + ", " +
           std::to_string(closed.machine_from_probe(1, 0)) + ", " +
           std::to_string(closed.machine_from_probe(2, 0)) +
-          ")): paper5 is singular at Xi = 0 (method.md M2) and cannot "
+          ")): paper5 is singular at Xi = 0 (docs/method.md M2) and cannot "
           "calibrate this probe; use --model rigid or linear");
     }
   }

@@ -1,4 +1,4 @@
-// Start values for the calibration (issue: start values; method.md M8).
+// Start values for the calibration (docs/method.md M8).
 //
 // Two candidate starts are built and the one with the smaller sum of squared
 // residuals is used, so that a probe mounted in any orientation calibrates
@@ -10,7 +10,7 @@
 //    previous estimate:
 //      (s - c)^T A p - k / 2 = (-|s - c|^2 - |A_prev p|^2) / 2.
 //    Solved for the change from the previous A in the directions the data
-//    determine (rotation is invisible on radial data, physics.md P1, and
+//    determine (rotation is invisible on radial data, docs/physics.md P1, and
 //    stays at its previous value), then c and r are refit from the
 //    transformed points; eight rounds.
 // Centre, tip radius and head offsets of either start come from geometric

@@ -1,4 +1,4 @@
-// The hybrid simplex/GA optimizer as a calibration solver (method.md M7).
+// The hybrid simplex/GA optimizer as a calibration solver (docs/method.md M7).
 //
 // As in the paper it searches only the frame parameters; for each trial frame
 // A the tip centres x_i = s_i + A p_i are fitted with spheres (one centre per
@@ -10,7 +10,7 @@
 //           (3 variables: the quaternion's norm is no search direction);
 //   linear  the nine entries of A, L = 0.01.
 // The objective is accumulated in long double: near the optimum the frame
-// enters at second order (physics.md P1), the cost at fourth, and the
+// enters at second order (docs/physics.md P1), the cost at fourth, and the
 // residuals |x - c| - rho (~1e-15 mm of 30 mm) sit at the rounding of
 // double, which would hide the last decades from a method that only compares
 // values.

@@ -1,6 +1,6 @@
 // The sphere-radius residual as a Ceres autodiff cost functor.
 //
-// Residual (method.md M3, M4), for a batch of points of one head orientation:
+// Residual (docs/method.md M3, M4), for a batch of points of one head orientation:
 //
 //   e_i = | s_i + A(theta) p_i + offset - c | - (R + r)
 //
@@ -9,7 +9,7 @@
 // simulator and firmware. The geometric (orthogonal-distance) residual is
 // chosen over the algebraic |.|^2 - (R + r)^2 because its noise is the
 // measurement noise itself, so the covariance at the solution is the
-// Cramer-Rao form sigma^2 (J^T J)^-1 (physics.md P2).
+// Cramer-Rao form sigma^2 (J^T J)^-1 (docs/physics.md P2).
 //
 // Points are batched (up to kMaxBatch per residual block) so that Ceres
 // handles hundreds, not hundreds of thousands, of blocks; with a robust loss
