@@ -7,7 +7,7 @@
 //  - positioning reading: the data are exactly consistent, so the truth must
 //    come back to solver precision. The frame enters at second order
 //    (docs/physics.md P1), so residual rounding (~3e-15 mm) limits the axes to
-//    ~sqrt(3e-15 / (d^2 / 2(R+r))) / sqrt(N) ~ 1e-7; 1e-6 is the accuracy
+//    ~sqrt(3e-15 / (d^2 / 2(R+r))) / sqrt(N) ~ 1e-7; 1e-6 is the paper's
 //    figure and holds with a factor 5 to spare. The tip radius enters at first
 //    order: 0.1 um (1e-4 mm) is far above its ~1e-12 mm precision.
 //  - measurement-noise reading: nothing to compare with a bound here (that is
