@@ -1,5 +1,5 @@
 # Test registration. Labels: `unit` (fast, one unit), `sim` (simulation
-# suite), `package` (install tree and consumers), `cli` (the tool end to end).
+# suite), `package` (install tree and consumers), `cli` (the tool end to end), `docs` (citations).
 # `ctest -L unit` runs one suite alone.
 find_package(GTest REQUIRED)
 include(GoogleTest)
@@ -31,3 +31,9 @@ if(PROBECAL_BUILD_SIM_TESTS)
   add_subdirectory(package)
 endif()
 add_subdirectory(cli)
+
+# The project stands alone: no shipped file cites a file it does not ship.
+add_test(NAME docs.citations
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_citations.cmake)
+set_tests_properties(docs.citations PROPERTIES LABELS docs)
