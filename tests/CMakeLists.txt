@@ -1,5 +1,6 @@
 # Test registration. Labels: `unit` (fast, one unit), `sim` (simulation
-# suite), `package` (install tree and consumers), `cli` (the tool end to end), `docs` (citations).
+# suite), `package` (install tree and consumers), `cli` (the tool end to
+# end), `docs` (citations).
 # `ctest -L unit` runs one suite alone.
 find_package(GTest REQUIRED)
 include(GoogleTest)
