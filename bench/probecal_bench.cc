@@ -133,7 +133,9 @@ const Dataset& RealisticData(long long n) {
 }
 
 double AxisDifference(const CalibrationResult& a, const CalibrationResult& b) {
-  return (a.unit_axes - b.unit_axes).cwiseAbs().maxCoeff();
+  return (a.parameters.frame().unit_axes - b.parameters.frame().unit_axes)
+      .cwiseAbs()
+      .maxCoeff();
 }
 
 // Times Calibrate per iteration; reports the per-call counters.
@@ -151,7 +153,7 @@ void RunCalibration(benchmark::State& state, const Dataset& data,
       state.SkipWithError(("calibration failed: " + status.message()).c_str());
       return;
     }
-    benchmark::DoNotOptimize(r.machine_from_probe.data());
+    benchmark::DoNotOptimize(r.parameters.frame().machine_from_probe.data());
     result = std::move(r);
   }
   const double n = static_cast<double>(data.size());
@@ -363,7 +365,8 @@ void BM_Paper384_HybridSimplexGa(benchmark::State& state) {
   RunCalibration(state, PaperData(), options, &hybrid);
   state.counters["axis_diff_vs_ceres"] = AxisDifference(hybrid, ceres_result);
   state.counters["tip_radius_diff_vs_ceres_mm"] =
-      std::abs(hybrid.tip_radius - ceres_result.tip_radius);
+      std::abs(hybrid.parameters.frame().tip_radius -
+               ceres_result.parameters.frame().tip_radius);
   state.counters["ceres_final_cost"] = ceres_result.summary.final_cost;
 }
 BENCHMARK(BM_Paper384_HybridSimplexGa)->Unit(benchmark::kMillisecond)

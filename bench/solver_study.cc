@@ -49,7 +49,7 @@ const Config kConfigs[] = {
 double AxisError(const CalibrationResult& r, const Eigen::Matrix3d& truth) {
   Eigen::Matrix3d axes;
   core::UnitAxes<double>(truth, &axes);
-  return (r.unit_axes - axes).cwiseAbs().maxCoeff();
+  return (r.parameters.frame().unit_axes - axes).cwiseAbs().maxCoeff();
 }
 
 struct Run {
@@ -76,7 +76,8 @@ Run Calibrate(const Dataset& data, const sim::Truth& truth,
     if (!run.ok) return run;
     run.evaluations = result.summary.evaluations;
     run.axis_error = AxisError(result, truth.machine_from_probe);
-    run.tip_error = std::abs(result.tip_radius - truth.tip_radius);
+    run.tip_error =
+        std::abs(result.parameters.frame().tip_radius - truth.tip_radius);
     run.cost = result.summary.final_cost;
   }
   std::nth_element(times.begin(), times.begin() + times.size() / 2,

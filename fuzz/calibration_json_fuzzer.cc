@@ -56,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
         "calibration does not round-trip");
   // What apply and export do with it.
   auto calibration = std::make_unique<probecal::FullProbeCalibration>();
-  (void)probecal::ToProbeCalibration(result, calibration.get());
+  (void)probecal::ToProbeCalibration(result.parameters, calibration.get());
   std::string header;
   (void)probecal::CalibrationToCHeader(result, "fuzz.json", "cal.h", &header);
   return 0;

@@ -98,7 +98,7 @@ int RunApply(const ApplyOptions& o) {
   if (!status.ok()) return Fail(status.message());
   // The core's struct, 24 KiB: on the heap.
   auto core_calibration = std::make_unique<FullProbeCalibration>();
-  status = ToProbeCalibration(calibration, core_calibration.get());
+  status = ToProbeCalibration(calibration.parameters, core_calibration.get());
   if (!status.ok()) return Fail(o.calibration_path + ": " + status.message());
 
   DatasetRows rows;

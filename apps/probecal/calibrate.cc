@@ -105,7 +105,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.tip_radius = o.tip_radius;
   options.loss_scale = o.loss_scale;
   options.num_threads = o.threads;
-  options.undetermined_threshold = o.undetermined_threshold;
+  options.identifiability.undetermined_threshold = o.undetermined_threshold;
   if (!o.initial_matrix.empty()) {
     Eigen::Matrix3d m;
     const Status status = ParseMatrixText(o.initial_matrix, &m);
@@ -160,11 +160,11 @@ int RunCalibrate(const CalibrateOptions& o) {
       return kExitBadInput;
     }
   }
-  if (o.strict && !result.determined) {
+  if (o.strict && !result.uncertainty.determined) {
     std::fprintf(stderr,
                  "probecal calibrate: --strict: %zu quantities are not "
                  "determined by the data\n",
-                 result.undetermined.size());
+                 result.uncertainty.undetermined.size());
     return kExitUndetermined;
   }
   return kExitOk;

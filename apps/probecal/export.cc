@@ -80,11 +80,12 @@ int RunExport(const ExportOptions& o) {
     status = WriteFileAtomically(o.output_path, header);
     if (!status.ok()) return Fail(status.message());
   }
-  if (!calibration.determined) {
+  if (!calibration.uncertainty.determined) {
     std::fprintf(stderr,
                  "probecal export: warning: %s is not determined by its data "
                  "(%zu quantities); the header says so\n",
-                 o.calibration_path.c_str(), calibration.undetermined.size());
+                 o.calibration_path.c_str(),
+                 calibration.uncertainty.undetermined.size());
   }
   return kExitOk;
 }

@@ -59,7 +59,7 @@ int RunReport(const ReportOptions& o) {
       o.output_path.c_str(), dataset.size(), o.data_path.c_str(),
       calibration.residuals.rms * 1e3, calibration.residuals.max_abs * 1e3,
       calibration.outliers.size(),
-      calibration.determined ? "" : "; calibration NOT DETERMINED");
+      calibration.uncertainty.determined ? "" : "; calibration NOT DETERMINED");
   return kExitOk;
 }
 

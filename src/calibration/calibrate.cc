@@ -50,14 +50,15 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) {
     return fail("loss scale must be positive (mm)");
   }
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
-      !(parameter_tolerance >= 0.0)) {
+  if (stopping.max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(stopping.function_tolerance >= 0.0) ||
+      !(stopping.gradient_tolerance >= 0.0) ||
+      !(stopping.parameter_tolerance >= 0.0)) {
     return fail("tolerances must be non-negative");
   }
   // Ceres' max_trust_region_radius is 1e16.
-  if (!(initial_trust_region_radius > 0.0 &&
-        initial_trust_region_radius <= 1e16)) {
+  if (!(stopping.initial_trust_region_radius > 0.0 &&
+        stopping.initial_trust_region_radius <= 1e16)) {
     return fail("initial trust region radius must be in (0, 1e16]");
   }
   if (num_threads < 1) return fail("num_threads must be >= 1");
@@ -68,13 +69,14 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (solver == SolverType::kSimplexGa && !simplex_ga.IsValid(&simplex_error)) {
     return fail("simplex-ga options: " + simplex_error);
   }
-  if (!(undetermined_threshold > 0.0)) {
+  if (!(identifiability.undetermined_threshold > 0.0)) {
     return fail("undetermined threshold must be positive (mm)");
   }
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
+  if (!(identifiability.rank_tolerance > 0.0 &&
+        identifiability.rank_tolerance < 1.0)) {
     return fail("rank tolerance must be in (0, 1)");
   }
-  if (!(outlier_sigmas > 0.0) || !(outlier_min_residual >= 0.0)) {
+  if (!(outliers.sigmas > 0.0) || !(outliers.min_residual >= 0.0)) {
     return fail("outlier thresholds must be positive");
   }
   return true;
@@ -91,7 +93,7 @@ std::string SolverSummary::BriefReport() const {
   std::snprintf(buffer, sizeof buffer,
                 "%s (start %s): %s after %d iterations, %d evaluations, "
                 "%.3f ms; cost %.6g -> %.6g mm^2",
-                solver.c_str(), StartKindName(start),
+                SolverTypeName(solver), StartKindName(start),
                 TerminationTypeName(termination), iterations, evaluations,
                 seconds * 1e3, initial_cost, final_cost);
   return buffer;
@@ -147,10 +149,7 @@ Status ValidateCalibrationInput(const Dataset& dataset,
           std::to_string(num_orientations - 1) + " needs at least 4");
     }
   }
-  double max_deflection = 0.0;
-  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
-    max_deflection = std::max(max_deflection, p.norm());
-  }
+  const double max_deflection = internal::MaxDeflection(dataset);
   // Below 0.1 um a probe reading carries no direction a calibration can use.
   constexpr double kMinUsefulDeflection = 1e-4;  // mm
   if (max_deflection < kMinUsefulDeflection) {
@@ -202,8 +201,8 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
 }
 
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
-                      const CalibrationResult& at, double sigma,
-                      CalibrationResult* bound) {
+                      const CalibrationParameters& at, double sigma,
+                      CalibrationUncertainty* bound) {
   Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
   if (!(sigma > 0.0) || !std::isfinite(sigma)) {
@@ -216,9 +215,9 @@ Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
         "orientation of the dataset");
   }
   internal::Parameters params;
-  if (!internal::SetParameters(options.model, at.machine_from_probe,
-                               at.sphere_center, at.tip_radius, at.offsets,
-                               num_orientations, &params)) {
+  if (!internal::SetParameters(options.model, at.frame().machine_from_probe,
+                               at.sphere_center, at.frame().tip_radius,
+                               at.offsets, num_orientations, &params)) {
     return Status::InvalidArgument(std::string("the matrix is not of the ") +
                                    core::ModelName(options.model) +
                                    " model's form");
@@ -229,20 +228,10 @@ Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
       internal::SortByOrientation(dataset, num_orientations);
   ceres::Problem problem;
   internal::BuildProblem(plain, sorted, &params, &problem);
-  CalibrationResult out;
-  out.model = options.model;
-  out.sphere_radius = options.sphere_radius;
-  out.machine_from_probe = at.machine_from_probe;
-  core::UnitAxes<double>(at.machine_from_probe, &out.unit_axes);
-  out.tip_radius = at.tip_radius;
-  out.sphere_center = at.sphere_center;
-  out.offsets.assign(at.offsets.begin(), at.offsets.begin() + num_orientations);
-  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
-    out.max_deflection = std::max(out.max_deflection, p.norm());
-  }
-  internal::FillUncertainty(plain, num_orientations, dataset.size(), &params,
-                            &problem, sigma, &out);
-  out.summary.solver = "cramer-rao";
+  CalibrationUncertainty out;
+  internal::FillUncertainty(plain, num_orientations, dataset.size(),
+                            internal::MaxDeflection(dataset), &params, &problem,
+                            sigma, &out);
   *bound = std::move(out);
   return Status::Ok();
 }

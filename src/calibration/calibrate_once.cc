@@ -60,7 +60,7 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   summary.start = start.kind;
   if (options.solver == SolverType::kSimplexGa) {
     // The paper's hybrid (docs/method.md M7) over the frame parameters;
-    // centre, tip radius and offsets follow from sphere fits of each trial
+    // center, tip radius and offsets follow from sphere fits of each trial
     // frame.
     FrameSolution solution;
     solution.model_parameters.assign(
@@ -87,21 +87,23 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   }
 
   // The solution, through the core.
-  out.model = options.model;
-  out.sphere_radius = options.sphere_radius;
-  out.model_parameters.assign(
+  CalibrationParameters& solved = out.parameters;
+  ProbeFrame& frame = solved.frame();
+  solved.model = options.model;
+  solved.sphere_radius = options.sphere_radius;
+  frame.model_parameters.assign(
       params.model, params.model + core::NumParameters(options.model));
   Eigen::Matrix3d a;
   const bool frame_ok =
       core::MatrixFromParameters(options.model, params.model, &a) ==
           core::CoreStatus::kOk &&
-      core::UnitAxes(a, &out.unit_axes) == core::CoreStatus::kOk;
+      core::UnitAxes(a, &frame.unit_axes) == core::CoreStatus::kOk;
   if (!frame_ok || !std::isfinite(summary.final_cost) ||
       !std::isfinite(params.tip_radius)) {
     summary.termination = TerminationType::kFailure;
   }
-  // A solve can also end in a non-physical optimum: every tip centre
-  // collapsed onto the centre (R + r -> 0, huge gains) fits radial data with
+  // A solve can also end in a non-physical optimum: every tip center
+  // collapsed onto the center (R + r -> 0, huge gains) fits radial data with
   // a small residual. That is a failure, never a calibration.
   if (summary.IsSolutionUsable() &&
       (!(params.tip_radius > 0.0) || !IsPlausibleProbeMatrix(a))) {
@@ -124,26 +126,25 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     *result = std::move(out);  // `summary` refers into `out`: read it first.
     return failed;
   }
-  out.machine_from_probe = a;
-  out.tip_radius = params.tip_radius;
-  out.sphere_center =
+  frame.machine_from_probe = a;
+  frame.tip_radius = params.tip_radius;
+  solved.sphere_center =
       Eigen::Vector3d(params.center[0], params.center[1], params.center[2]);
-  out.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  solved.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
   for (int k = 1; k < num_orientations; ++k) {
-    out.offsets[k] = Eigen::Vector3d(params.offsets[k][0], params.offsets[k][1],
-                                     params.offsets[k][2]);
+    solved.offsets[k] = Eigen::Vector3d(
+        params.offsets[k][0], params.offsets[k][1], params.offsets[k][2]);
   }
 
   // Residuals, statistics and outliers in dataset order (evaluate.h: the
   // same code a saved calibration is re-evaluated with).
   status = EvaluateCalibration(dataset, options, &out);
   if (!status.ok()) return status;
-  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
-    out.max_deflection = std::max(out.max_deflection, p.norm());
-  }
+  out.max_deflection = MaxDeflection(dataset);
 
-  FillUncertainty(options, num_orientations, n, &params, &problem, std::nullopt,
-                  &out);
+  out.residuals.sigma =
+      FillUncertainty(options, num_orientations, n, out.max_deflection, &params,
+                      &problem, std::nullopt, &out.uncertainty);
 
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)

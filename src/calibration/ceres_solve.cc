@@ -21,37 +21,38 @@ void SolveWithCeres(const CalibrationOptions& options,
   // where the gradient J^T e, evaluated in double, vanishes (the comparison
   // with DENSE_QR: docs/performance.md).
   solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
+  const StoppingOptions& stopping = options.stopping;
+  solver_options.function_tolerance = stopping.function_tolerance;
+  solver_options.gradient_tolerance = stopping.gradient_tolerance;
+  solver_options.parameter_tolerance = stopping.parameter_tolerance;
   solver_options.initial_trust_region_radius =
-      options.initial_trust_region_radius;
+      stopping.initial_trust_region_radius;
   solver_options.num_threads = options.num_threads;
   solver_options.logging_type = ceres::SILENT;
   // Down a valley: solve, jump, solve again (ValleyExtrapolation), at most
   // kMaxJumps times; each restart costs one Jacobian evaluation.
   constexpr int kMaxJumps = 4;
   const int num_model = core::NumParameters(options.model);
-  bool may_jump = options.extrapolate_valleys;
+  bool may_jump = stopping.extrapolate_valleys;
   int jumps = 0;
-  summary->solver = "ceres";
+  summary->solver = SolverType::kCeres;
   summary->iterations = 0;
   summary->evaluations = 0;
   // An O(N) pass: only where the floor rule uses it.
   const RoundingMagnitudes magnitudes =
-      options.stop_at_rounding_floor
+      stopping.stop_at_rounding_floor
           ? MagnitudesAtStart(sorted, start, options.sphere_radius)
           : RoundingMagnitudes{};
   ceres::Solver::Summary ceres_summary;
   for (int solve = 0;; ++solve) {
     RoundingFloorCallback floor(magnitudes,
-                                options.initial_trust_region_radius);
+                                stopping.initial_trust_region_radius);
     // The restarts share one iteration budget.
     solver_options.max_num_iterations =
-        std::max(options.max_iterations - summary->iterations, 0);
+        std::max(stopping.max_iterations - summary->iterations, 0);
     ValleyExtrapolation valley(params, num_model);
     solver_options.callbacks.clear();
-    if (options.stop_at_rounding_floor) {
+    if (stopping.stop_at_rounding_floor) {
       solver_options.callbacks.push_back(&floor);
     }
     may_jump = may_jump && jumps < kMaxJumps;

@@ -67,10 +67,11 @@ const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
 
 }  // namespace
 
-void FillUncertainty(const CalibrationOptions& options, int num_orientations,
-                     std::size_t n, Parameters* params, ceres::Problem* problem,
-                     std::optional<double> known_sigma,
-                     CalibrationResult* out) {
+double FillUncertainty(const CalibrationOptions& options, int num_orientations,
+                       std::size_t n, double max_deflection, Parameters* params,
+                       ceres::Problem* problem,
+                       std::optional<double> known_sigma,
+                       CalibrationUncertainty* out) {
   // --- Covariance at the solution (docs/physics.md P2) -------------------
   // Jacobian in the tangent space of each block (the quaternion's is 3-D),
   // columns in the order: frame, center, tip radius, offsets 1..K-1.
@@ -99,7 +100,7 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   // center, radius and offsets are in mm already (docs/physics.md P4 "effect
   // on a measured point").
   Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
-  column_scale.head(num_frame).setConstant(out->max_deflection);
+  column_scale.head(num_frame).setConstant(max_deflection);
   // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
   // eigenvalues are the squared singular values of the scaled Jacobian.
   const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
@@ -112,7 +113,7 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   std::vector<int> null_directions;
   out->rank = 0;
   for (int j = 0; j < p; ++j) {
-    if (sv(j) > options.rank_tolerance * sv_max) {
+    if (sv(j) > options.identifiability.rank_tolerance * sv_max) {
       ++out->rank;
       const Eigen::VectorXd v = eig.eigenvectors().col(j);
       scaled_cov += v * v.transpose() / (sv(j) * sv(j));
@@ -128,7 +129,6 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   // noise the caller knows (the Cramer-Rao bound, docs/physics.md P2).
   const double sigma2 =
       known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
-  out->residual_sigma = std::sqrt(sigma2);
   // Parameter covariance (tangent space, physical units).
   const Eigen::MatrixXd cov =
       sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();
@@ -150,12 +150,13 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
     double* sd_out;
   };
   std::vector<Quantity> quantities;
+  FrameUncertainty& frame_sd = out->frame();
   out->offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
   for (int e = 0; e < 9; ++e) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
     g.head(num_frame) = d_matrix.row(e).transpose();
-    quantities.push_back({kMatrixNames[e], g, out->max_deflection,
-                          &out->matrix_sd(e / 3, e % 3)});
+    quantities.push_back({kMatrixNames[e], g, max_deflection,
+                          &frame_sd.matrix_sd(e / 3, e % 3)});
   }
   for (int e = 0; e < 9; ++e) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
@@ -163,7 +164,7 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
     const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
     quantities.push_back(
         {std::string("axes.") + axis + "[" + std::to_string(e / 3) + "]", g,
-         out->max_deflection, &out->unit_axes_sd(e / 3, e % 3)});
+         max_deflection, &frame_sd.unit_axes_sd(e / 3, e % 3)});
   }
   for (int j = 0; j < 3; ++j) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
@@ -174,7 +175,7 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
   {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
     g(num_frame + 3) = 1.0;
-    quantities.push_back({"tip_radius", g, 1.0, &out->tip_radius_sd});
+    quantities.push_back({"tip_radius", g, 1.0, &frame_sd.tip_radius_sd});
   }
   for (int k = 1; k < num_orientations; ++k) {
     for (int j = 0; j < 3; ++j) {
@@ -207,15 +208,18 @@ void FillUncertainty(const CalibrationOptions& options, int num_orientations,
           {q.name,
            "lies in a rank-deficient direction of the problem "
            "(the data do not constrain it)"});
-    } else if (!(sd_effect <= options.undetermined_threshold)) {
+    } else if (!(sd_effect <= options.identifiability.undetermined_threshold)) {
       out->undetermined.push_back(
-          {q.name, "sd " + Format("%.3g", sd_effect * 1e3) +
-                       " um as an effect on a point exceeds the threshold " +
-                       Format("%.3g", options.undetermined_threshold * 1e3) +
-                       " um"});
+          {q.name,
+           "sd " + Format("%.3g", sd_effect * 1e3) +
+               " um as an effect on a point exceeds the threshold " +
+               Format("%.3g",
+                      options.identifiability.undetermined_threshold * 1e3) +
+               " um"});
     }
   }
   out->determined = out->undetermined.empty();
+  return std::sqrt(sigma2);
 }
 
 }  // namespace probecal::internal

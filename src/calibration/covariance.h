@@ -24,16 +24,16 @@ namespace probecal::internal {
 
 // At the parameters in `params` (the blocks of `problem`, built by
 // BuildProblem with `options` for `n` points of `num_orientations`
-// orientations), fills `out`'s standard deviations, residual_sigma,
-// num_unknowns, rank, condition_number, determined and undetermined (appended
-// to). Needs out->max_deflection. `known_sigma` unset: the covariance is
-// scaled by the residual variance 2 cost / max(n - num_unknowns, 1), cost
-// = 1/2 sum rho(e^2); set: by known_sigma^2 (the Cramer-Rao bound for that
-// noise).
-void FillUncertainty(const CalibrationOptions& options, int num_orientations,
-                     std::size_t n, Parameters* params, ceres::Problem* problem,
-                     std::optional<double> known_sigma,
-                     CalibrationResult* out);
+// orientations, whose largest deflection is `max_deflection`, mm), fills
+// `out` (its undetermined list appended to) and returns the sigma the
+// covariance is scaled by. `known_sigma` unset: the residual sigma
+// sqrt(2 cost / max(n - num_unknowns, 1)), cost = 1/2 sum rho(e^2); set:
+// known_sigma (the Cramer-Rao bound for that noise).
+double FillUncertainty(const CalibrationOptions& options, int num_orientations,
+                       std::size_t n, double max_deflection, Parameters* params,
+                       ceres::Problem* problem,
+                       std::optional<double> known_sigma,
+                       CalibrationUncertainty* out);
 
 }  // namespace probecal::internal
 

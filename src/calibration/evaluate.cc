@@ -18,28 +18,36 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Eigen::Vector3d OffsetOf(const CalibrationResult& c, int orientation) {
+Eigen::Vector3d OffsetOf(const CalibrationParameters& c, int orientation) {
   return orientation > 0 &&
                  static_cast<std::size_t>(orientation) < c.offsets.size()
              ? c.offsets[orientation]
              : Eigen::Vector3d::Zero();
 }
 
-Status CheckInputs(const Dataset& dataset, const CalibrationResult& c) {
+Status CheckInputs(const Dataset& dataset, const CalibrationParameters& c) {
   const std::size_t n = dataset.size();
   if (dataset.deflection_in_probe.size() != n || dataset.group.size() != n ||
       dataset.orientation.size() != n) {
     return Status::InvalidArgument("the dataset's arrays differ in length");
   }
-  bool offsets_finite = true;
-  for (const Eigen::Vector3d& o : c.offsets) offsets_finite &= o.allFinite();
-  if (!c.machine_from_probe.allFinite() || !c.sphere_center.allFinite() ||
-      !std::isfinite(c.sphere_radius) || !std::isfinite(c.tip_radius) ||
-      !offsets_finite) {
+  bool finite = c.sphere_center.allFinite() && std::isfinite(c.sphere_radius);
+  for (const Eigen::Vector3d& o : c.offsets) finite &= o.allFinite();
+  for (const ProbeFrame& f : c.frames) {
+    finite &= f.machine_from_probe.allFinite() && std::isfinite(f.tip_radius);
+  }
+  if (!finite) {
     return Status::InvalidArgument("the calibration holds a non-finite value");
   }
   const std::size_t num_orientations =
       std::max<std::size_t>(1, c.offsets.size());
+  if (c.frames.empty() ||
+      (c.frames.size() > 1 && c.frames.size() < num_orientations)) {
+    return Status::InvalidArgument(
+        "the calibration has " + std::to_string(c.frames.size()) +
+        " probe frames for " + std::to_string(num_orientations) +
+        " orientations; expected one shared frame or one per orientation");
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const int k = dataset.orientation[i];
     if (k < 0 || static_cast<std::size_t>(k) >= num_orientations) {
@@ -59,12 +67,12 @@ Status CheckInputs(const Dataset& dataset, const CalibrationResult& c) {
   return Status::Ok();
 }
 
-// The tip centre less the sphere centre, in the order of operations of the
+// The tip center less the sphere center, in the order of operations of the
 // cost functor and of Calibrate (s - c first), so residuals agree to the bit.
 Eigen::Vector3d TipFromCenter(const Dataset& dataset,
-                              const CalibrationResult& c, std::size_t i) {
+                              const CalibrationParameters& c, std::size_t i) {
   return core::TipInMachine(
-      c.machine_from_probe,
+      c.FrameOf(dataset.orientation[i]).machine_from_probe,
       dataset.scale_in_machine[i] +
           (OffsetOf(c, dataset.orientation[i]) - c.sphere_center),
       dataset.deflection_in_probe[i]);
@@ -93,17 +101,18 @@ std::vector<std::size_t> FindOutliers(const std::vector<double>& residuals,
 }
 
 Status ComputePointResiduals(const Dataset& dataset,
-                             const CalibrationResult& calibration,
+                             const CalibrationParameters& parameters,
                              std::vector<double>* residuals) {
   if (residuals == nullptr) {
     return Status::InvalidArgument("ComputePointResiduals: residuals is null");
   }
-  Status status = CheckInputs(dataset, calibration);
+  Status status = CheckInputs(dataset, parameters);
   if (!status.ok()) return status;
-  const double rho = calibration.sphere_radius + calibration.tip_radius;
   std::vector<double> e(dataset.size());
   for (std::size_t i = 0; i < dataset.size(); ++i) {
-    e[i] = TipFromCenter(dataset, calibration, i).norm() - rho;
+    const double rho = parameters.sphere_radius +
+                       parameters.FrameOf(dataset.orientation[i]).tip_radius;
+    e[i] = TipFromCenter(dataset, parameters, i).norm() - rho;
   }
   residuals->swap(e);
   return Status::Ok();
@@ -116,9 +125,10 @@ Status EvaluateCalibration(const Dataset& dataset,
     return Status::InvalidArgument("EvaluateCalibration: calibration is null");
   }
   std::vector<double> e;
-  Status status = ComputePointResiduals(dataset, *calibration, &e);
+  Status status = ComputePointResiduals(dataset, calibration->parameters, &e);
   if (!status.ok()) return status;
   ResidualStatistics stats;
+  stats.sigma = calibration->residuals.sigma;
   stats.count = e.size();
   double sum2 = 0.0, lo = 0.0, hi = 0.0;
   for (std::size_t i = 0; i < e.size(); ++i) {
@@ -130,19 +140,19 @@ Status EvaluateCalibration(const Dataset& dataset,
   stats.rms = e.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(e.size()));
   stats.form = hi - lo;
   calibration->outliers =
-      FindOutliers(e, options.outlier_sigmas, options.outlier_min_residual);
+      FindOutliers(e, options.outliers.sigmas, options.outliers.min_residual);
   calibration->residuals = stats;
   calibration->point_residuals = std::move(e);
   return Status::Ok();
 }
 
 Status ComputeGroupAngles(const Dataset& dataset,
-                          const CalibrationResult& calibration,
+                          const CalibrationParameters& parameters,
                           std::vector<double>* angles_deg) {
   if (angles_deg == nullptr) {
     return Status::InvalidArgument("ComputeGroupAngles: angles_deg is null");
   }
-  Status status = CheckInputs(dataset, calibration);
+  Status status = CheckInputs(dataset, parameters);
   if (!status.ok()) return status;
   std::map<int, std::vector<std::size_t>> groups;
   for (std::size_t i = 0; i < dataset.size(); ++i) {
@@ -155,7 +165,7 @@ Status ComputeGroupAngles(const Dataset& dataset,
     u.clear();
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const std::size_t i : members) {
-      u.push_back(TipFromCenter(dataset, calibration, i));
+      u.push_back(TipFromCenter(dataset, parameters, i));
       mean += u.back();
     }
     mean /= static_cast<double>(members.size());

@@ -55,6 +55,14 @@ int NumOrientations(const Dataset& dataset) {
   return max_k + 1;
 }
 
+double MaxDeflection(const Dataset& dataset) {
+  double max_deflection = 0.0;
+  for (const Eigen::Vector3d& p : dataset.deflection_in_probe) {
+    max_deflection = std::max(max_deflection, p.norm());
+  }
+  return max_deflection;
+}
+
 int NumUnknowns(core::ModelType model, int num_orientations) {
   return core::DegreesOfFreedom(model) + 4 + 3 * (num_orientations - 1);
 }

@@ -26,6 +26,9 @@ namespace probecal::internal {
 // The number of head orientations: the largest orientation index + 1.
 int NumOrientations(const Dataset& dataset);
 
+// The largest deflection |p| of the dataset, mm.
+double MaxDeflection(const Dataset& dataset);
+
 // Degrees of freedom: frame + center (3) + tip radius (1) + offsets.
 int NumUnknowns(core::ModelType model, int num_orientations);
 

@@ -103,14 +103,15 @@ Status CalibrateProgressive(const Dataset& dataset,
     if (!first_start) first_start = stage_result.summary.start;
     if (status.ok()) {
       // Seed the next stage (docs/method.md M6).
-      stage_options.initial_matrix = stage_result.machine_from_probe;
-      stage_options.tip_radius = stage_result.tip_radius;
+      stage_options.initial_matrix =
+          stage_result.parameters.frame().machine_from_probe;
+      stage_options.tip_radius = stage_result.parameters.frame().tip_radius;
     }
     // An early stage that fails (a handful of points can reach a
     // non-physical optimum) seeds nothing; the next starts where this did.
     if (final_stage) last = std::move(stage_result);
   }
-  last.summary.progressive = ProgressiveOrderName(options.progressive);
+  last.summary.progressive = options.progressive;
   if (first_start) last.summary.start = *first_start;
   last.summary.stages = std::move(summaries);
   last.summary.iterations = total_iterations;

@@ -231,7 +231,7 @@ Status SolveSimplexGa(const Dataset& dataset, int num_orientations,
     return 0.5 *
            fitter.Fit(a, options.sphere_radius, /*warm_start=*/true, &trial);
   };
-  summary->solver = "simplex-ga";
+  summary->solver = SolverType::kSimplexGa;
   summary->initial_cost = objective(x.data());
   SimplexGaSummary ga;
   const Status status = MinimizeSimplexGa(objective, n, step.data(),

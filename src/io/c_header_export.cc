@@ -69,19 +69,20 @@ Status CalibrationToCHeader(const CalibrationResult& r,
   if (text == nullptr) {
     return Status::InvalidArgument("CalibrationToCHeader: text is null");
   }
+  const CalibrationParameters& p = r.parameters;
   const Status status = internal::CheckApplicable(
-      r, PROBECAL_C_MAX_ORIENTATIONS,
+      p, PROBECAL_C_MAX_ORIENTATIONS,
       "the C API (probecal/core/c_api.h) holds at most "
       "PROBECAL_C_MAX_ORIENTATIONS =");
   if (!status.ok()) return status;
   const std::string guard = IncludeGuard(header_name);
   const std::string_view base = BaseName(header_name);
-  const char* model = core::ModelName(r.model);
+  const char* model = core::ModelName(p.model);
   std::string undetermined;
-  for (const Undetermined& u : r.undetermined) {
+  for (const Undetermined& u : r.uncertainty.undetermined) {
     undetermined += (undetermined.empty() ? "" : ", ") + u.quantity;
   }
-  const int n = static_cast<int>(r.offsets.size());
+  const int n = static_cast<int>(p.offsets.size());
 
   std::string h;
   h +=
@@ -93,19 +94,20 @@ Status CalibrationToCHeader(const CalibrationResult& r,
   h += " * Do not edit: export the calibration file again instead.\n *\n";
   h += " *   source        " + CommentSafe(BaseName(source_name)) + "\n";
   h += " *   model         " + std::string(model ? model : "unknown") + "\n";
-  h += " *   determined    " + std::string(r.determined ? "yes" : "NO") +
+  h += " *   determined    " +
+       std::string(r.uncertainty.determined ? "yes" : "NO") +
        (undetermined.empty() ? ""
                              : " (not determined by the data: " +
                                    CommentSafe(undetermined) + ")") +
        "\n";
-  h += " *   sphere radius " + Digits(r.sphere_radius) + " mm\n";
+  h += " *   sphere radius " + Digits(p.sphere_radius) + " mm\n";
   h += " *   residuals     " + std::to_string(r.residuals.count) +
        " points, rms " +
        (std::isfinite(r.residuals.rms) ? Digits(r.residuals.rms, 4) + " mm"
                                        : std::string("n/a")) +
        "\n";
-  h += " *   solver        " + CommentSafe(r.summary.solver) + ", " +
-       TerminationTypeName(r.summary.termination) + "\n";
+  h += " *   solver        " + CommentSafe(SolverTypeName(r.summary.solver)) +
+       ", " + TerminationTypeName(r.summary.termination) + "\n";
   h += " *   orientations  " + std::to_string(n) + "\n *\n";
   h += " * tip = scale + A deflection + offset[orientation] (mm), with\n";
   h += " * probecal_tip_center() and probecal_surface_point(); link\n";
@@ -117,16 +119,16 @@ Status CalibrationToCHeader(const CalibrationResult& r,
   for (int row = 0; row < 3; ++row) {
     h += row ? ",\n     " : "";
     for (int col = 0; col < 3; ++col) {
-      h += (col ? ", " : "") + Digits(r.machine_from_probe(row, col));
+      h += (col ? ", " : "") + Digits(p.frame().machine_from_probe(row, col));
     }
   }
   h += "},\n";
-  h += "    /* tip_radius, mm */\n    " + Digits(r.tip_radius) + ",\n";
+  h += "    /* tip_radius, mm */\n    " + Digits(p.frame().tip_radius) + ",\n";
   h += "    /* num_orientations */\n    " + std::to_string(n) + ",\n";
   h += "    /* offset_in_machine[orientation], mm; [0] is the reference */\n";
   h += "    {";
   for (int k = 0; k < n; ++k) {
-    h += (k ? ",\n     " : "") + Triple(r.offsets[k]);
+    h += (k ? ",\n     " : "") + Triple(p.offsets[k]);
   }
   h += "}};\n\n#endif /* " + guard + " */\n";
   *text = std::move(h);

@@ -14,15 +14,20 @@ using nlohmann::json;
 }  // namespace
 
 std::string CalibrationToJson(const CalibrationResult& r) {
+  const CalibrationParameters& p = r.parameters;
+  const CalibrationUncertainty& unc = r.uncertainty;
+  // The file holds one frame: the reference orientation's.
+  const ProbeFrame& frame = p.frame();
+  const FrameUncertainty& frame_sd = unc.frame();
   json offsets = json::array();
-  for (const Eigen::Vector3d& o : r.offsets)
+  for (const Eigen::Vector3d& o : p.offsets)
     offsets.push_back(internal::JsonVector(o));
   json offsets_sd = json::array();
-  for (const Eigen::Vector3d& o : r.offsets_sd)
+  for (const Eigen::Vector3d& o : unc.offsets_sd)
     offsets_sd.push_back(internal::JsonVector(o));
   json undetermined = json::array();
   json undetermined_detail = json::array();
-  for (const Undetermined& u : r.undetermined) {
+  for (const Undetermined& u : unc.undetermined) {
     undetermined.push_back(u.quantity);
     undetermined_detail.push_back(
         json{{"quantity", u.quantity}, {"reason", u.reason}});
@@ -38,38 +43,38 @@ std::string CalibrationToJson(const CalibrationResult& r) {
   json doc = {
       {"format", "probecal-calibration"},
       {"version", 1},
-      {"model", core::ModelName(r.model)},
-      {"sphere_radius", internal::JsonNumber(r.sphere_radius)},
-      {"tip_radius", internal::JsonNumber(r.tip_radius)},
-      {"sphere_center", internal::JsonVector(r.sphere_center)},
-      {"matrix", internal::JsonMatrix(r.machine_from_probe)},
-      {"axes", internal::JsonAxes(r.unit_axes)},
+      {"model", core::ModelName(p.model)},
+      {"sphere_radius", internal::JsonNumber(p.sphere_radius)},
+      {"tip_radius", internal::JsonNumber(frame.tip_radius)},
+      {"sphere_center", internal::JsonVector(p.sphere_center)},
+      {"matrix", internal::JsonMatrix(frame.machine_from_probe)},
+      {"axes", internal::JsonAxes(frame.unit_axes)},
       {"offsets", offsets},
-      {"model_parameters", r.model_parameters},
+      {"model_parameters", frame.model_parameters},
       {"residuals",
        {{"count", r.residuals.count},
         {"rms", internal::JsonNumber(r.residuals.rms)},
         {"max_abs", internal::JsonNumber(r.residuals.max_abs)},
         {"form", internal::JsonNumber(r.residuals.form)}}},
       {"std_dev",
-       {{"tip_radius", internal::JsonNumber(r.tip_radius_sd)},
-        {"sphere_center", internal::JsonVector(r.sphere_center_sd)},
-        {"matrix", internal::JsonMatrix(r.matrix_sd)},
-        {"axes", internal::JsonAxes(r.unit_axes_sd)},
+       {{"tip_radius", internal::JsonNumber(frame_sd.tip_radius_sd)},
+        {"sphere_center", internal::JsonVector(unc.sphere_center_sd)},
+        {"matrix", internal::JsonMatrix(frame_sd.matrix_sd)},
+        {"axes", internal::JsonAxes(frame_sd.unit_axes_sd)},
         {"offsets", offsets_sd}}},
       {"identifiability",
-       {{"unknowns", r.num_unknowns},
-        {"rank", r.rank},
-        {"condition_number", internal::JsonNumber(r.condition_number)},
-        {"residual_sigma", internal::JsonNumber(r.residual_sigma)},
+       {{"unknowns", unc.num_unknowns},
+        {"rank", unc.rank},
+        {"condition_number", internal::JsonNumber(unc.condition_number)},
+        {"residual_sigma", internal::JsonNumber(r.residuals.sigma)},
         {"max_deflection", internal::JsonNumber(r.max_deflection)}}},
-      {"determined", r.determined},
+      {"determined", unc.determined},
       {"undetermined", undetermined},
       {"undetermined_reasons", undetermined_detail},
       {"outliers", r.outliers},
       {"solver",
-       {{"name", r.summary.solver},
-        {"progressive", r.summary.progressive},
+       {{"name", SolverTypeName(r.summary.solver)},
+        {"progressive", ProgressiveOrderName(r.summary.progressive)},
         {"stages", stages},
         {"start", StartKindName(r.summary.start)},
         {"iterations", r.summary.iterations},

@@ -70,8 +70,10 @@ bool ParseName(const std::string& name, const Enum (&values)[N],
 }
 
 bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
-                         CalibrationResult* out) {
-  // The calibration proper.
+                         CalibrationResult* result) {
+  // The calibration proper: one frame, shared by every orientation.
+  CalibrationParameters* out = &result->parameters;
+  ProbeFrame& frame = out->frame();
   std::string model;
   if (!r.String(doc["model"], "model", &model)) return false;
   if (!ParseModelType(model, &out->model)) {
@@ -79,12 +81,12 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                                "; expected paper5, rigid or linear");
   }
   if (!r.Positive(doc["sphere_radius"], "sphere_radius", &out->sphere_radius) ||
-      !r.Positive(doc["tip_radius"], "tip_radius", &out->tip_radius) ||
+      !r.Positive(doc["tip_radius"], "tip_radius", &frame.tip_radius) ||
       !r.Vector(doc["sphere_center"], "sphere_center", Nullable::kNo,
                 &out->sphere_center) ||
       !r.Matrix(doc["matrix"], "matrix", Nullable::kNo,
-                &out->machine_from_probe) ||
-      !r.Axes(doc["axes"], "axes", Nullable::kNo, &out->unit_axes) ||
+                &frame.machine_from_probe) ||
+      !r.Axes(doc["axes"], "axes", Nullable::kNo, &frame.unit_axes) ||
       !r.Vectors(doc["offsets"], "offsets", Nullable::kNo, &out->offsets)) {
     return false;
   }
@@ -115,42 +117,44 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                   "the " + model + " model has " + std::to_string(num_params) +
                       " parameters, got " + Describe(params));
   }
-  out->model_parameters.resize(num_params);
+  frame.model_parameters.resize(num_params);
   for (int i = 0; i < num_params; ++i) {
     if (!r.Number(params[i], Index("model_parameters", i), Nullable::kNo,
-                  &out->model_parameters[i])) {
+                  &frame.model_parameters[i])) {
       return false;
     }
   }
   Eigen::Matrix3d from_params;
-  if (core::MatrixFromParameters(out->model, out->model_parameters.data(),
+  if (core::MatrixFromParameters(out->model, frame.model_parameters.data(),
                                  &from_params) != core::CoreStatus::kOk) {
     return r.Fail("model_parameters",
                   "not a valid " + model + " frame (singular parameters)");
   }
-  if (!NearlyEqual(from_params, out->machine_from_probe)) {
+  if (!NearlyEqual(from_params, frame.machine_from_probe)) {
     return r.Fail("matrix", "does not match the " + model +
                                 " model's parameters, which give " +
                                 MatrixText(from_params));
   }
   Eigen::Matrix3d axes;
-  if (core::UnitAxes<double>(out->machine_from_probe, &axes) !=
+  if (core::UnitAxes<double>(frame.machine_from_probe, &axes) !=
           core::CoreStatus::kOk ||
-      !NearlyEqual(axes, out->unit_axes)) {
+      !NearlyEqual(axes, frame.unit_axes)) {
     return r.Fail("axes", "are not the unit columns of the matrix");
   }
 
   // Residuals.
+  CalibrationUncertainty* unc = &result->uncertainty;
+  FrameUncertainty& frame_sd = unc->frame();
   const json& res = doc["residuals"];
   if (!r.Object(res, "residuals", {"count", "rms", "max_abs", "form"}) ||
       !r.Integer<std::size_t>(res["count"], "residuals.count", 0,
-                              &out->residuals.count) ||
+                              &result->residuals.count) ||
       !r.Number(res["rms"], "residuals.rms", Nullable::kYes,
-                &out->residuals.rms) ||
+                &result->residuals.rms) ||
       !r.Number(res["max_abs"], "residuals.max_abs", Nullable::kYes,
-                &out->residuals.max_abs) ||
+                &result->residuals.max_abs) ||
       !r.Number(res["form"], "residuals.form", Nullable::kYes,
-                &out->residuals.form)) {
+                &result->residuals.form)) {
     return false;
   }
 
@@ -159,21 +163,22 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   if (!r.Object(sd, "std_dev",
                 {"tip_radius", "sphere_center", "matrix", "axes", "offsets"}) ||
       !r.Number(sd["tip_radius"], "std_dev.tip_radius", Nullable::kYes,
-                &out->tip_radius_sd) ||
+                &frame_sd.tip_radius_sd) ||
       !r.Vector(sd["sphere_center"], "std_dev.sphere_center", Nullable::kYes,
-                &out->sphere_center_sd) ||
+                &unc->sphere_center_sd) ||
       !r.Matrix(sd["matrix"], "std_dev.matrix", Nullable::kYes,
-                &out->matrix_sd) ||
-      !r.Axes(sd["axes"], "std_dev.axes", Nullable::kYes, &out->unit_axes_sd) ||
+                &frame_sd.matrix_sd) ||
+      !r.Axes(sd["axes"], "std_dev.axes", Nullable::kYes,
+              &frame_sd.unit_axes_sd) ||
       !r.Vectors(sd["offsets"], "std_dev.offsets", Nullable::kYes,
-                 &out->offsets_sd)) {
+                 &unc->offsets_sd)) {
     return false;
   }
-  if (out->offsets_sd.size() != out->offsets.size()) {
+  if (unc->offsets_sd.size() != out->offsets.size()) {
     return r.Fail("std_dev.offsets",
                   "expected one per orientation (" +
                       std::to_string(out->offsets.size()) + "), got " +
-                      std::to_string(out->offsets_sd.size()));
+                      std::to_string(unc->offsets_sd.size()));
   }
 
   // Identifiability.
@@ -182,24 +187,24 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                 {"unknowns", "rank", "condition_number", "residual_sigma",
                  "max_deflection"}) ||
       !r.Integer<int>(id["unknowns"], "identifiability.unknowns", 0,
-                      &out->num_unknowns) ||
-      !r.Integer<int>(id["rank"], "identifiability.rank", 0, &out->rank) ||
+                      &unc->num_unknowns) ||
+      !r.Integer<int>(id["rank"], "identifiability.rank", 0, &unc->rank) ||
       !r.Number(id["condition_number"], "identifiability.condition_number",
-                Nullable::kYes, &out->condition_number) ||
+                Nullable::kYes, &unc->condition_number) ||
       !r.Number(id["residual_sigma"], "identifiability.residual_sigma",
-                Nullable::kYes, &out->residual_sigma) ||
+                Nullable::kYes, &result->residuals.sigma) ||
       !r.Number(id["max_deflection"], "identifiability.max_deflection",
-                Nullable::kYes, &out->max_deflection)) {
+                Nullable::kYes, &result->max_deflection)) {
     return false;
   }
-  if (out->rank > out->num_unknowns) {
+  if (unc->rank > unc->num_unknowns) {
     return r.Fail("identifiability.rank",
-                  "rank " + std::to_string(out->rank) + " exceeds the " +
-                      std::to_string(out->num_unknowns) + " unknowns");
+                  "rank " + std::to_string(unc->rank) + " exceeds the " +
+                      std::to_string(unc->num_unknowns) + " unknowns");
   }
 
   // What the data determine.
-  if (!r.Bool(doc["determined"], "determined", &out->determined)) return false;
+  if (!r.Bool(doc["determined"], "determined", &unc->determined)) return false;
   const json& und = doc["undetermined"];
   const json& reasons = doc["undetermined_reasons"];
   if (!r.Array(und, "undetermined") ||
@@ -212,9 +217,9 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                       std::to_string(und.size()) + "), got " +
                       Describe(reasons));
   }
-  out->undetermined.resize(und.size());
+  unc->undetermined.resize(und.size());
   for (std::size_t i = 0; i < und.size(); ++i) {
-    Undetermined& u = out->undetermined[i];
+    Undetermined& u = unc->undetermined[i];
     const std::string path = Index("undetermined_reasons", i);
     std::string quantity;
     if (!r.String(und[i], Index("undetermined", i), &u.quantity) ||
@@ -231,30 +236,30 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   }
   const json& outliers = doc["outliers"];
   if (!r.Array(outliers, "outliers")) return false;
-  out->outliers.resize(outliers.size());
+  result->outliers.resize(outliers.size());
   for (std::size_t i = 0; i < outliers.size(); ++i) {
     if (!r.Integer<std::size_t>(outliers[i], Index("outliers", i), 0,
-                                &out->outliers[i])) {
+                                &result->outliers[i])) {
       return false;
     }
-    if (out->outliers[i] >= out->residuals.count) {
+    if (result->outliers[i] >= result->residuals.count) {
       return r.Fail(Index("outliers", i),
-                    "point index " + std::to_string(out->outliers[i]) +
+                    "point index " + std::to_string(result->outliers[i]) +
                         " is not below residuals.count " +
-                        std::to_string(out->residuals.count));
+                        std::to_string(result->residuals.count));
     }
   }
 
   // The solver.
   const json& sv = doc["solver"];
-  SolverSummary& s = out->summary;
-  std::string start, termination;
+  SolverSummary& s = result->summary;
+  std::string solver, progressive, start, termination;
   if (!r.Object(sv, "solver",
                 {"name", "progressive", "stages", "start", "iterations",
                  "evaluations", "seconds", "termination", "message",
                  "initial_cost", "final_cost"}) ||
-      !r.String(sv["name"], "solver.name", &s.solver) ||
-      !r.String(sv["progressive"], "solver.progressive", &s.progressive) ||
+      !r.String(sv["name"], "solver.name", &solver) ||
+      !r.String(sv["progressive"], "solver.progressive", &progressive) ||
       !r.String(sv["start"], "solver.start", &start) ||
       !r.Integer<int>(sv["iterations"], "solver.iterations",
                       std::numeric_limits<int>::min(), &s.iterations) ||
@@ -270,6 +275,23 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
     return false;
   }
   std::string expected;
+  static constexpr SolverType kSolvers[] = {SolverType::kCeres,
+                                            SolverType::kSimplexGa};
+  if (!ParseName(solver, kSolvers, &SolverTypeName, &s.solver, &expected)) {
+    return r.Fail("solver.name", "unknown solver " + Quoted(solver) +
+                                     "; expected " + expected);
+  }
+  expected.clear();
+  static constexpr ProgressiveOrder kOrders[] = {ProgressiveOrder::kNone,
+                                                 ProgressiveOrder::kPaper,
+                                                 ProgressiveOrder::kSpread};
+  if (!ParseName(progressive, kOrders, &ProgressiveOrderName, &s.progressive,
+                 &expected)) {
+    return r.Fail("solver.progressive", "unknown progressive order " +
+                                            Quoted(progressive) +
+                                            "; expected " + expected);
+  }
+  expected.clear();
   static constexpr StartKind kStarts[] = {
       StartKind::kIdentity, StartKind::kUser, StartKind::kClosedForm};
   if (!ParseName(start, kStarts, &StartKindName, &s.start, &expected)) {

@@ -6,12 +6,18 @@
 namespace probecal {
 namespace internal {
 
-Status CheckApplicable(const CalibrationResult& r, int max_orientations,
+Status CheckApplicable(const CalibrationParameters& r, int max_orientations,
                        const std::string& capacity_note) {
-  if (!r.machine_from_probe.allFinite()) {
+  if (r.frames.size() != 1) {
+    return Status::InvalidArgument(
+        "the calibration has " + std::to_string(r.frames.size()) +
+        " probe frames; the core holds one, shared by every orientation");
+  }
+  const ProbeFrame& frame = r.frame();
+  if (!frame.machine_from_probe.allFinite()) {
     return Status::InvalidArgument("the calibration matrix is not finite");
   }
-  if (!std::isfinite(r.tip_radius) || !(r.tip_radius > 0.0)) {
+  if (!std::isfinite(frame.tip_radius) || !(frame.tip_radius > 0.0)) {
     return Status::InvalidArgument(
         "the calibration's tip radius is not a positive number");
   }
@@ -40,7 +46,7 @@ Status CheckApplicable(const CalibrationResult& r, int max_orientations,
 
 }  // namespace internal
 
-Status ToProbeCalibration(const CalibrationResult& result,
+Status ToProbeCalibration(const CalibrationParameters& result,
                           FullProbeCalibration* calibration) {
   if (calibration == nullptr) {
     return Status::InvalidArgument("ToProbeCalibration: calibration is null");
@@ -49,8 +55,8 @@ Status ToProbeCalibration(const CalibrationResult& result,
       result, kMaxCalibrationOrientations, "a calibration holds at most");
   if (!status.ok()) return status;
   calibration->SetIdentity();
-  calibration->machine_from_probe = result.machine_from_probe;
-  calibration->tip_radius = result.tip_radius;
+  calibration->machine_from_probe = result.frame().machine_from_probe;
+  calibration->tip_radius = result.frame().tip_radius;
   calibration->num_orientations = static_cast<int>(result.offsets.size());
   for (std::size_t k = 0; k < result.offsets.size(); ++k) {
     calibration->offset_in_machine[k] = result.offsets[k];

@@ -31,7 +31,8 @@ std::string CalibrationReportSvg(const Dataset& dataset,
   const CalibrationResult& r = calibration;
   internal::Svg body;
   std::vector<double> angles;
-  const Status angle_status = ComputeGroupAngles(dataset, r, &angles);
+  const Status angle_status =
+      ComputeGroupAngles(dataset, r.parameters, &angles);
   const bool have_residuals = !dataset.empty() &&
                               r.point_residuals.size() == dataset.size() &&
                               angle_status.ok();

@@ -72,8 +72,13 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
                         const CalibrationResult& r, std::size_t num_groups,
                         std::string_view title, double y) {
   const HeaderLayout l;
+  const CalibrationParameters& p = r.parameters;
+  const CalibrationUncertainty& unc = r.uncertainty;
+  const ProbeFrame& frame = p.frame();
+  const FrameUncertainty& frame_sd = unc.frame();
   std::set<std::string> undetermined;
-  for (const Undetermined& u : r.undetermined) undetermined.insert(u.quantity);
+  for (const Undetermined& u : unc.undetermined)
+    undetermined.insert(u.quantity);
   auto is_red = [&](const std::string& name) {
     return undetermined.count(name) > 0;
   };
@@ -82,12 +87,12 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   svg->Text(kReportMargin, y + 22, "Probe calibration report",
             R"(font-size="22" font-weight="bold")");
   {
-    const bool ok = r.determined && r.undetermined.empty();
+    const bool ok = unc.determined && unc.undetermined.empty();
     const std::string verdict =
         ok ? std::string("DETERMINED")
            : StringPrintf("NOT DETERMINED: %zu quantit%s",
-                          r.undetermined.size(),
-                          r.undetermined.size() == 1 ? "y" : "ies");
+                          unc.undetermined.size(),
+                          unc.undetermined.size() == 1 ? "y" : "ies");
     const double w = 20.0 + 9.6 * static_cast<double>(verdict.size());
     svg->Rect(kReportWidth - kReportMargin - w, y + 4, w, 26,
               StringPrintf(R"(rx="4" fill="%s")", ok ? kGreen : kRed));
@@ -122,14 +127,14 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     Row row;
     row.label = "model";
     row.count = 1;
-    row.value[0] = core::ModelName(r.model);
+    row.value[0] = core::ModelName(p.model);
     rows.push_back(row);
   }
   {
     Row row;
     row.label = "sphere radius R";
     row.count = 1;
-    row.value[0] = Num("%.6f", r.sphere_radius);
+    row.value[0] = Num("%.6f", p.sphere_radius);
     row.unit = "mm (given)";
     rows.push_back(row);
   }
@@ -137,9 +142,9 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     Row row;
     row.label = "tip radius r";
     row.count = 1;
-    row.value[0] = Num("%.6f", r.tip_radius);
+    row.value[0] = Num("%.6f", frame.tip_radius);
     row.unit = "mm";
-    row.sd[0] = Num("%.3f", r.tip_radius_sd * 1e3);
+    row.sd[0] = Num("%.3f", frame_sd.tip_radius_sd * 1e3);
     row.sd_unit = "\xC2\xB5m";  // µm
     row.red[0] = is_red("tip_radius");
     rows.push_back(row);
@@ -149,8 +154,8 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.label = "sphere centre c";
     row.count = 3;
     for (int j = 0; j < 3; ++j) {
-      row.value[j] = Num("%.6f", r.sphere_center(j));
-      row.sd[j] = Num("%.3f", r.sphere_center_sd(j) * 1e3);
+      row.value[j] = Num("%.6f", p.sphere_center(j));
+      row.sd[j] = Num("%.3f", unc.sphere_center_sd(j) * 1e3);
       row.red[j] = is_red("sphere_center[" + std::to_string(j) + "]");
     }
     row.unit = "mm";
@@ -162,8 +167,8 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.label = i == 0 ? "matrix A (rows)" : "";
     row.count = 3;
     for (int j = 0; j < 3; ++j) {
-      row.value[j] = Num("%.8f", r.machine_from_probe(i, j));
-      row.sd[j] = Num("%.1e", r.matrix_sd(i, j));
+      row.value[j] = Num("%.8f", frame.machine_from_probe(i, j));
+      row.sd[j] = Num("%.1e", frame_sd.matrix_sd(i, j));
       row.red[j] = is_red(StringPrintf("matrix[%d][%d]", i, j));
     }
     rows.push_back(row);
@@ -174,23 +179,23 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.label = axis_labels[a];
     row.count = 3;
     for (int i = 0; i < 3; ++i) {
-      row.value[i] = Num("%.8f", r.unit_axes(i, a));
-      row.sd[i] = Num("%.1e", r.unit_axes_sd(i, a));
+      row.value[i] = Num("%.8f", frame.unit_axes(i, a));
+      row.sd[i] = Num("%.1e", frame_sd.unit_axes_sd(i, a));
       row.red[i] = is_red(StringPrintf("axes.%s[%d]", axis_names[a], i));
     }
     rows.push_back(row);
   }
   constexpr std::size_t kMaxOffsets = 12;
   const std::size_t num_offsets =
-      r.offsets.size() > 1 ? r.offsets.size() - 1 : 0;
-  for (std::size_t k = 1; k < r.offsets.size() && k <= kMaxOffsets; ++k) {
+      p.offsets.size() > 1 ? p.offsets.size() - 1 : 0;
+  for (std::size_t k = 1; k < p.offsets.size() && k <= kMaxOffsets; ++k) {
     Row row;
     row.label = StringPrintf("offset %zu", k);
     row.count = 3;
     for (int j = 0; j < 3; ++j) {
-      row.value[j] = Num("%.6f", r.offsets[k](j));
-      row.sd[j] = k < r.offsets_sd.size()
-                      ? Num("%.3f", r.offsets_sd[k](j) * 1e3)
+      row.value[j] = Num("%.6f", p.offsets[k](j));
+      row.sd[j] = k < unc.offsets_sd.size()
+                      ? Num("%.3f", unc.offsets_sd[k](j) * 1e3)
                       : std::string("n/a");
       row.red[j] = is_red(StringPrintf("offsets[%zu][%d]", k, j));
     }
@@ -235,14 +240,15 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     stat("max |e|", Num("%.4f", r.residuals.max_abs * 1e3) + um);
     stat("form", Num("%.4f", r.residuals.form * 1e3) + um);
   }
-  stat("residual \xCF\x83", Num("%.4f", r.residual_sigma * 1e3) + um);
+  stat("residual \xCF\x83", Num("%.4f", r.residuals.sigma * 1e3) + um);
   stat("outliers", StringPrintf("%zu", r.outliers.size()),
        r.outliers.empty() ? nullptr : kRed);
-  stat("rank", StringPrintf("%d of %d unknowns", r.rank, r.num_unknowns),
-       r.rank < r.num_unknowns ? kRed : nullptr);
-  stat("condition", Num("%.3g", r.condition_number));
+  stat("rank", StringPrintf("%d of %d unknowns", unc.rank, unc.num_unknowns),
+       unc.rank < unc.num_unknowns ? kRed : nullptr);
+  stat("condition", Num("%.3g", unc.condition_number));
   stat("max |p|", Num("%.4f", r.max_deflection) + " mm");
-  stat("determined", r.determined ? "yes" : "NO", r.determined ? kGreen : kRed);
+  stat("determined", unc.determined ? "yes" : "NO",
+       unc.determined ? kGreen : kRed);
   y = std::max(y, left_bottom);
   svg->Text(l.label, y, "solver  " + r.summary.BriefReport(),
             StringPrintf(R"(fill="%s" font-size="11")", kGrey));
@@ -250,14 +256,14 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   svg->Raw("</g>\n");
 
   // The undetermined quantities, loud (docs/physics.md P4).
-  if (!r.undetermined.empty()) {
+  if (!unc.undetermined.empty()) {
     constexpr std::size_t kMaxListed = 40;
-    const std::size_t listed = std::min(r.undetermined.size(), kMaxListed);
+    const std::size_t listed = std::min(unc.undetermined.size(), kMaxListed);
     const std::size_t columns = listed > 4 ? 2 : 1;
     const std::size_t per_column = (listed + columns - 1) / columns;
     const double line = 15.0;
     const double height = 34.0 + line * static_cast<double>(per_column) +
-                          (r.undetermined.size() > listed ? line : 0.0);
+                          (unc.undetermined.size() > listed ? line : 0.0);
     y += 6;
     svg->Rect(kReportMargin, y, kReportWidth - 2 * kReportMargin, height,
               StringPrintf(R"(rx="4" fill="#fdecea" stroke="%s")", kRed));
@@ -265,9 +271,9 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
         kReportMargin + 10, y + 20,
         StringPrintf("%zu quantit%s NOT DETERMINED by these data: do not use "
                      "%s (docs/physics.md P4)",
-                     r.undetermined.size(),
-                     r.undetermined.size() == 1 ? "y is" : "ies are",
-                     r.undetermined.size() == 1 ? "it" : "them"),
+                     unc.undetermined.size(),
+                     unc.undetermined.size() == 1 ? "y is" : "ies are",
+                     unc.undetermined.size() == 1 ? "it" : "them"),
         StringPrintf(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
     const double column_width =
         (kReportWidth - 2 * kReportMargin - 20) / columns;
@@ -276,7 +282,7 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
       const double x =
           kReportMargin + 10 + column_width * static_cast<double>(column);
       const double yy = y + 20 + line * static_cast<double>(i % per_column + 1);
-      const Undetermined& u = r.undetermined[i];
+      const Undetermined& u = unc.undetermined[i];
       svg->Text(
           x, yy, u.quantity,
           StringPrintf(R"(%s fill="%s" font-size="11" font-weight="bold")",
@@ -288,11 +294,11 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
       svg->Text(x + 100, yy, reason,
                 StringPrintf(R"(fill="%s" font-size="11")", kRed));
     }
-    if (r.undetermined.size() > listed) {
+    if (unc.undetermined.size() > listed) {
       svg->Text(
           kReportMargin + 10,
           y + 20 + line * static_cast<double>(per_column + 1),
-          StringPrintf("... and %zu more", r.undetermined.size() - listed),
+          StringPrintf("... and %zu more", unc.undetermined.size() - listed),
           StringPrintf(R"(fill="%s" font-size="11")", kRed));
     }
     y += height;

@@ -66,6 +66,25 @@ const char* DeterminationName(Determination determination) {
   return "?";
 }
 
+CalibrationParameters ParametersAtTruth(const Truth& truth,
+                                        core::ModelType model) {
+  CalibrationParameters at;
+  ProbeFrame& frame = at.frame();
+  at.model = model;
+  at.sphere_radius = truth.sphere_radius;
+  at.sphere_center = truth.sphere_center;
+  at.offsets = truth.offset_in_machine;
+  frame.machine_from_probe = truth.machine_from_probe;
+  frame.tip_radius = truth.tip_radius;
+  core::UnitAxes<double>(truth.machine_from_probe, &frame.unit_axes);
+  double params[core::kMaxModelParameters] = {};
+  if (core::ParametersFromMatrix<double>(model, truth.machine_from_probe,
+                                         params) == core::CoreStatus::kOk) {
+    frame.model_parameters.assign(params, params + core::NumParameters(model));
+  }
+  return at;
+}
+
 Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
                       core::ModelType model, double sigma_mm,
                       double undetermined_threshold, DesignBound* out) {
@@ -75,21 +94,15 @@ Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
   CalibrationOptions options;
   options.model = model;
   options.sphere_radius = truth.sphere_radius;
-  options.undetermined_threshold = undetermined_threshold;
+  options.identifiability.undetermined_threshold = undetermined_threshold;
   std::string error;
   if (!options.IsValid(&error)) return Status::InvalidArgument(error);
-  CalibrationResult at;
-  at.model = model;
-  at.sphere_radius = truth.sphere_radius;
-  at.machine_from_probe = truth.machine_from_probe;
-  at.tip_radius = truth.tip_radius;
-  at.sphere_center = truth.sphere_center;
-  at.offsets = truth.offset_in_machine;
   DesignBound result;
-  status = CramerRaoBound(data, options, at, sigma_mm, &result.bound);
+  status = CramerRaoBound(data, options, ParametersAtTruth(truth, model),
+                          sigma_mm, &result.bound);
   if (!status.ok()) return status;
 
-  const CalibrationResult& b = result.bound;
+  const CalibrationUncertainty& b = result.bound;
   result.plan = plan;
   result.model = model;
   result.sigma_mm = sigma_mm;
@@ -97,10 +110,10 @@ Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
   result.num_unknowns = b.num_unknowns;
   result.rank = b.rank;
   result.condition_number = b.condition_number;
-  result.unit_axes_sd = b.unit_axes_sd.maxCoeff();
-  result.matrix_sd = b.matrix_sd.maxCoeff();
-  result.axis_angle_sd = b.unit_axes_sd.colwise().norm().maxCoeff();
-  result.tip_radius_sd = b.tip_radius_sd;
+  result.unit_axes_sd = b.frame().unit_axes_sd.maxCoeff();
+  result.matrix_sd = b.frame().matrix_sd.maxCoeff();
+  result.axis_angle_sd = b.frame().unit_axes_sd.colwise().norm().maxCoeff();
+  result.tip_radius_sd = b.frame().tip_radius_sd;
   result.undetermined = b.undetermined;
   for (const Undetermined& u : b.undetermined) {
     Determination* group = nullptr;

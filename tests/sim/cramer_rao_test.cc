@@ -49,7 +49,6 @@
 namespace probecal {
 namespace {
 
-using test::AtTruth;
 using test::SimulateOrDie;
 
 constexpr double kClosedFormRelTol = 1e-8;
@@ -63,28 +62,29 @@ constexpr double kScalingRelTol = 1e-12;
 // The paper's noise along the normal: 2 um scale + 2 um probe per axis.
 const double kPaperSigma = std::sqrt(2.0) * 0.002;  // mm
 
-CalibrationResult Bound(const sim::ScanPlan& plan, core::ModelType model,
-                        double sigma,
-                        const sim::Truth& truth = sim::PaperTruth()) {
+CalibrationUncertainty Bound(const sim::ScanPlan& plan, core::ModelType model,
+                             double sigma,
+                             const sim::Truth& truth = sim::PaperTruth()) {
   const Dataset data = SimulateOrDie(truth, plan);
   CalibrationOptions options;
   options.model = model;
   options.sphere_radius = truth.sphere_radius;
-  CalibrationResult bound;
-  const Status status =
-      CramerRaoBound(data, options, AtTruth(truth), sigma, &bound);
+  CalibrationUncertainty bound;
+  const Status status = CramerRaoBound(
+      data, options, sim::ParametersAtTruth(truth, model), sigma, &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
 }
 
-bool Flagged(const CalibrationResult& bound, const std::string& prefix) {
+bool Flagged(const CalibrationUncertainty& bound, const std::string& prefix) {
   for (const Undetermined& u : bound.undetermined) {
     if (u.quantity.rfind(prefix, 0) == 0) return true;
   }
   return false;
 }
 
-int CountFlagged(const CalibrationResult& bound, const std::string& prefix) {
+int CountFlagged(const CalibrationUncertainty& bound,
+                 const std::string& prefix) {
   int count = 0;
   for (const Undetermined& u : bound.undetermined) {
     count += u.quantity.rfind(prefix, 0) == 0 ? 1 : 0;
@@ -141,13 +141,13 @@ TEST(CramerRao, PaperSetUpLeavesTheFrameUndetermined) {
   for (core::ModelType model :
        {core::ModelType::kRigid, core::ModelType::kPaper5,
         core::ModelType::kLinear}) {
-    const CalibrationResult bound = Bound(plan, model, kPaperSigma);
+    const CalibrationUncertainty bound = Bound(plan, model, kPaperSigma);
     std::printf(
         "paper set-up %-6s: rank %d of %d, condition %.3g, tip radius sd "
         "%.4f um, largest unit-axis sd %.3g, %zu quantities flagged\n",
         core::ModelName(model), bound.rank, bound.num_unknowns,
-        bound.condition_number, bound.tip_radius_sd * 1e3,
-        bound.unit_axes_sd.maxCoeff(), bound.undetermined.size());
+        bound.condition_number, bound.frame().tip_radius_sd * 1e3,
+        bound.frame().unit_axes_sd.maxCoeff(), bound.undetermined.size());
     EXPECT_LT(bound.rank, bound.num_unknowns) << core::ModelName(model);
     EXPECT_FALSE(bound.determined) << core::ModelName(model);
     // The rotation is invisible to radial deflection: at least the two
@@ -156,15 +156,16 @@ TEST(CramerRao, PaperSetUpLeavesTheFrameUndetermined) {
   }
   // The rigid model: the rotation columns of J are zero, the centre is
   // orthogonal to the constant tip-radius column, so Var r = sigma^2 / N.
-  const CalibrationResult rigid =
+  const CalibrationUncertainty rigid =
       Bound(plan, core::ModelType::kRigid, kPaperSigma);
   EXPECT_EQ(rigid.rank, rigid.num_unknowns - 3);
   EXPECT_EQ(CountFlagged(rigid, "axes."), 9);
   EXPECT_FALSE(Flagged(rigid, "tip_radius"));
   const double closed_form = kPaperSigma / std::sqrt(384.0);  // 0.1443 um
-  EXPECT_NEAR(rigid.tip_radius_sd, closed_form,
+  EXPECT_NEAR(rigid.frame().tip_radius_sd, closed_form,
               kClosedFormRelTol * closed_form);
-  EXPECT_NEAR(rigid.tip_radius_sd, 0.14e-3, kQuotedFigureRelTol * 0.14e-3);
+  EXPECT_NEAR(rigid.frame().tip_radius_sd, 0.14e-3,
+              kQuotedFigureRelTol * 0.14e-3);
   // The linear model's isotropic gain moves every residual by (g - 1) d at
   // one depth, exactly as the tip radius does (docs/physics.md P1).
   EXPECT_TRUE(Flagged(Bound(plan, core::ModelType::kLinear, kPaperSigma),
@@ -175,7 +176,7 @@ TEST(CramerRao, TwoDepthsAndFrictionDetermineTheRotation) {
   // docs/physics.md P2: two depths (0.05, 0.3 mm) and a 20% tangential
   // deflection bring the rigid-rotation bound to about 5e-3 rad.
   const sim::Truth truth = sim::PaperTruth();
-  const CalibrationResult bound =
+  const CalibrationUncertainty bound =
       Bound(TwoDepthsWithFriction(), core::ModelType::kRigid, kPaperSigma);
   EXPECT_EQ(bound.rank, bound.num_unknowns);
   const Eigen::Matrix4d closed_form =
@@ -191,11 +192,11 @@ TEST(CramerRao, TwoDepthsAndFrictionDetermineTheRotation) {
     std::printf(
         "unit axes sd row %d: bound %.4e %.4e %.4e | closed form "
         "%.4e %.4e %.4e\n",
-        i, bound.unit_axes_sd(i, 0), bound.unit_axes_sd(i, 1),
-        bound.unit_axes_sd(i, 2), expected(i, 0), expected(i, 1),
+        i, bound.frame().unit_axes_sd(i, 0), bound.frame().unit_axes_sd(i, 1),
+        bound.frame().unit_axes_sd(i, 2), expected(i, 0), expected(i, 1),
         expected(i, 2));
     for (int j = 0; j < 3; ++j) {
-      EXPECT_NEAR(bound.unit_axes_sd(i, j), expected(i, j),
+      EXPECT_NEAR(bound.frame().unit_axes_sd(i, j), expected(i, j),
                   kClosedFormRelTol * expected.maxCoeff())
           << i << "," << j;
     }
@@ -203,10 +204,11 @@ TEST(CramerRao, TwoDepthsAndFrictionDetermineTheRotation) {
   // The off-axis components of the (near machine-aligned) unit axes are the
   // rotation angles about the machine axes: 5.3e-3 rad.
   EXPECT_NEAR(std::sqrt(cov(0, 0)), 5e-3, kQuotedFigureRelTol * 5e-3);
-  EXPECT_NEAR(bound.unit_axes_sd.maxCoeff(), 5e-3, kQuotedFigureRelTol * 5e-3);
+  EXPECT_NEAR(bound.frame().unit_axes_sd.maxCoeff(), 5e-3,
+              kQuotedFigureRelTol * 5e-3);
   // The tip radius from the same closed form (the (r, r) entry).
   const double tip_sd = std::sqrt(closed_form(3, 3));
-  EXPECT_NEAR(bound.tip_radius_sd, tip_sd, kClosedFormRelTol * tip_sd);
+  EXPECT_NEAR(bound.frame().tip_radius_sd, tip_sd, kClosedFormRelTol * tip_sd);
   // With the default 1 um threshold the frame is still flagged: 5e-3 rad at
   // 0.3 mm is 1.6 um on a point. Observable, but not to 1 um.
   EXPECT_TRUE(Flagged(bound, "axes."));
@@ -218,10 +220,10 @@ TEST(CramerRao, TipRadiusBoundScalesAsSigmaOverSqrtN) {
   for (int points : {32, 128, 512}) {
     sim::ScanPlan plan = sim::PaperPlan();
     plan.points_per_circle = points;
-    const CalibrationResult bound =
+    const CalibrationUncertainty bound =
         Bound(plan, core::ModelType::kRigid, kPaperSigma);
     const double n = 3.0 * points;
-    EXPECT_NEAR(bound.tip_radius_sd * std::sqrt(n) / kPaperSigma, 1.0,
+    EXPECT_NEAR(bound.frame().tip_radius_sd * std::sqrt(n) / kPaperSigma, 1.0,
                 kClosedFormRelTol)
         << points;
     // The centre: each great circle of M points adds (M / 2) to the two
@@ -240,21 +242,23 @@ TEST(CramerRao, BoundScalesLinearlyInSigma) {
        {core::ModelType::kRigid, core::ModelType::kLinear}) {
     sim::ScanPlan plan = TwoDepthsWithFriction(32);
     plan.latitude_elevations_deg = {30.0, 60.0};
-    const CalibrationResult one = Bound(plan, model, kPaperSigma);
-    const CalibrationResult three = Bound(plan, model, 3.0 * kPaperSigma);
+    const CalibrationUncertainty one = Bound(plan, model, kPaperSigma);
+    const CalibrationUncertainty three = Bound(plan, model, 3.0 * kPaperSigma);
     EXPECT_EQ(one.rank, three.rank);
     auto expect_scaled = [&](double a, double b, const char* what) {
       EXPECT_NEAR(b, 3.0 * a, kScalingRelTol * 3.0 * a)
           << core::ModelName(model) << " " << what;
     };
-    expect_scaled(one.tip_radius_sd, three.tip_radius_sd, "tip radius");
+    expect_scaled(one.frame().tip_radius_sd, three.frame().tip_radius_sd,
+                  "tip radius");
     for (int i = 0; i < 3; ++i) {
       expect_scaled(one.sphere_center_sd(i), three.sphere_center_sd(i),
                     "centre");
       for (int j = 0; j < 3; ++j) {
-        expect_scaled(one.matrix_sd(i, j), three.matrix_sd(i, j), "matrix");
-        expect_scaled(one.unit_axes_sd(i, j), three.unit_axes_sd(i, j),
-                      "unit axes");
+        expect_scaled(one.frame().matrix_sd(i, j),
+                      three.frame().matrix_sd(i, j), "matrix");
+        expect_scaled(one.frame().unit_axes_sd(i, j),
+                      three.frame().unit_axes_sd(i, j), "unit axes");
       }
     }
   }
@@ -265,18 +269,19 @@ TEST(CramerRao, RotationBoundScalesAsSigmaOverTangentialDeflectionSqrtN) {
   // closed form above: J^T J scales as f^2 d^2 M in the rotation block and
   // the Schur complement keeps that factor.
   const double reference = [] {
-    const CalibrationResult b = Bound(TwoDepthsWithFriction(32, 0.1),
-                                      core::ModelType::kRigid, kPaperSigma);
-    return b.unit_axes_sd.maxCoeff() * 0.1 * std::sqrt(32.0) / kPaperSigma;
+    const CalibrationUncertainty b = Bound(
+        TwoDepthsWithFriction(32, 0.1), core::ModelType::kRigid, kPaperSigma);
+    return b.frame().unit_axes_sd.maxCoeff() * 0.1 * std::sqrt(32.0) /
+           kPaperSigma;
   }();
   for (double friction : {0.1, 0.2, 0.4}) {
     for (int points : {32, 128}) {
       for (double depth_scale : {1.0, 2.0}) {
         sim::ScanPlan plan = TwoDepthsWithFriction(points, friction);
         for (double& d : plan.depths_mm) d *= depth_scale;
-        const CalibrationResult b =
+        const CalibrationUncertainty b =
             Bound(plan, core::ModelType::kRigid, kPaperSigma);
-        const double normalised = b.unit_axes_sd.maxCoeff() * friction *
+        const double normalised = b.frame().unit_axes_sd.maxCoeff() * friction *
                                   depth_scale * std::sqrt(points) / kPaperSigma;
         EXPECT_NEAR(normalised, reference, kClosedFormRelTol * reference)
             << "friction " << friction << ", " << points << " points, depths x"
@@ -291,15 +296,15 @@ TEST(CramerRao, GreatCirclesCannotFixAGeneralMatrix) {
   // leave one direction of the linear model unobservable; latitude circles
   // remove it. The rigid model has no such direction.
   sim::ScanPlan plan = TwoDepthsWithFriction(64);
-  const CalibrationResult linear =
+  const CalibrationUncertainty linear =
       Bound(plan, core::ModelType::kLinear, kPaperSigma);
   EXPECT_EQ(linear.rank, linear.num_unknowns - 1);
   EXPECT_TRUE(Flagged(linear, "matrix["));
-  const CalibrationResult rigid =
+  const CalibrationUncertainty rigid =
       Bound(plan, core::ModelType::kRigid, kPaperSigma);
   EXPECT_EQ(rigid.rank, rigid.num_unknowns);
   plan.latitude_elevations_deg = {30.0, 60.0};
-  const CalibrationResult with_latitudes =
+  const CalibrationUncertainty with_latitudes =
       Bound(plan, core::ModelType::kLinear, kPaperSigma);
   EXPECT_EQ(with_latitudes.rank, with_latitudes.num_unknowns);
 }
@@ -310,11 +315,14 @@ TEST(CramerRao, RejectsBadInput) {
   CalibrationOptions options;
   options.model = core::ModelType::kRigid;
   options.sphere_radius = truth.sphere_radius;
-  CalibrationResult bound;
-  EXPECT_EQ(CramerRaoBound(data, options, AtTruth(truth), 0.0, &bound).code(),
-            StatusCode::kInvalidArgument);
-  CalibrationResult sheared = AtTruth(truth);
-  sheared.machine_from_probe(0, 1) += 0.1;  // not a rotation
+  CalibrationUncertainty bound;
+  EXPECT_EQ(
+      CramerRaoBound(data, options,
+                     sim::ParametersAtTruth(truth, options.model), 0.0, &bound)
+          .code(),
+      StatusCode::kInvalidArgument);
+  CalibrationParameters sheared = sim::ParametersAtTruth(truth, options.model);
+  sheared.frame().machine_from_probe(0, 1) += 0.1;  // not a rotation
   EXPECT_EQ(CramerRaoBound(data, options, sheared, kPaperSigma, &bound).code(),
             StatusCode::kInvalidArgument);
 }
@@ -345,11 +353,12 @@ TEST(DesignStudy, ClassifiesThePlans) {
                                   &two_depths)
                   .ok());
   EXPECT_EQ(two_depths.frame, sim::Determination::kAboveThreshold);
-  const CalibrationResult direct =
+  const CalibrationUncertainty direct =
       Bound(TwoDepthsWithFriction(), core::ModelType::kRigid, kPaperSigma);
-  EXPECT_DOUBLE_EQ(two_depths.unit_axes_sd, direct.unit_axes_sd.maxCoeff());
+  EXPECT_DOUBLE_EQ(two_depths.unit_axes_sd,
+                   direct.frame().unit_axes_sd.maxCoeff());
   EXPECT_DOUBLE_EQ(two_depths.axis_angle_sd,
-                   direct.unit_axes_sd.colwise().norm().maxCoeff());
+                   direct.frame().unit_axes_sd.colwise().norm().maxCoeff());
   // A 10 um threshold accepts it.
   ASSERT_TRUE(sim::EvaluateDesign(truth, TwoDepthsWithFriction(),
                                   core::ModelType::kRigid, kPaperSigma, 1e-2,

@@ -99,19 +99,21 @@ const char* const kQuantityNames[kNumQuantities] = {
 
 using Values = Eigen::Matrix<double, kNumQuantities, 1>;
 
-Values Estimates(const CalibrationResult& r) {
+Values Estimates(const CalibrationParameters& p) {
   Values out;
-  for (int e = 0; e < 9; ++e) out(e) = r.machine_from_probe(e / 3, e % 3);
-  out(9) = r.tip_radius;
-  out.tail<3>() = r.sphere_center;
+  for (int e = 0; e < 9; ++e) {
+    out(e) = p.frame().machine_from_probe(e / 3, e % 3);
+  }
+  out(9) = p.frame().tip_radius;
+  out.tail<3>() = p.sphere_center;
   return out;
 }
 
-Values StandardDeviations(const CalibrationResult& r) {
+Values StandardDeviations(const CalibrationUncertainty& u) {
   Values out;
-  for (int e = 0; e < 9; ++e) out(e) = r.matrix_sd(e / 3, e % 3);
-  out(9) = r.tip_radius_sd;
-  out.tail<3>() = r.sphere_center_sd;
+  for (int e = 0; e < 9; ++e) out(e) = u.frame().matrix_sd(e / 3, e % 3);
+  out(9) = u.frame().tip_radius_sd;
+  out.tail<3>() = u.sphere_center_sd;
   return out;
 }
 
@@ -158,10 +160,10 @@ std::vector<Trial> RunTrials(const Design& design, int count,
         CalibrationResult result;
         status = Calibrate(data, options, &result);
         if (status.ok()) {
-          trial.estimate = Estimates(result);
-          trial.reported_sd = StandardDeviations(result);
-          trial.determined = result.determined;
-          for (const Undetermined& u : result.undetermined) {
+          trial.estimate = Estimates(result.parameters);
+          trial.reported_sd = StandardDeviations(result.uncertainty);
+          trial.determined = result.uncertainty.determined;
+          for (const Undetermined& u : result.uncertainty.undetermined) {
             trial.frame_flagged |= sim::IsFrameQuantity(u.quantity);
           }
         }
@@ -184,13 +186,14 @@ Dataset NoiseFree(const Design& design) {
   return data;
 }
 
-CalibrationResult BoundAtTruth(const Design& design) {
+CalibrationUncertainty BoundAtTruth(const Design& design) {
   CalibrationOptions options;
   options.model = design.model;
   options.sphere_radius = design.truth.sphere_radius;
-  CalibrationResult bound;
+  CalibrationUncertainty bound;
   const Status status =
-      CramerRaoBound(NoiseFree(design), options, test::AtTruth(design.truth),
+      CramerRaoBound(NoiseFree(design), options,
+                     sim::ParametersAtTruth(design.truth, design.model),
                      design.Sigma(), &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
@@ -223,7 +226,7 @@ Statistics Summarize(const std::vector<Trial>& trials, const Values& truth) {
   return s;
 }
 
-void PrintTable(const Design& design, const CalibrationResult& bound,
+void PrintTable(const Design& design, const CalibrationUncertainty& bound,
                 const Values& truth, const Statistics& s, double seconds) {
   const Values b = StandardDeviations(bound);
   std::printf(
@@ -307,10 +310,11 @@ class Efficiency : public ::testing::TestWithParam<int> {};
 
 TEST_P(Efficiency, RmsErrorMeetsTheBoundAndReportedSdsTheScatter) {
   const Design design = IdentifiableDesigns()[GetParam()];
-  const CalibrationResult bound = BoundAtTruth(design);
+  const CalibrationUncertainty bound = BoundAtTruth(design);
   ASSERT_EQ(bound.rank, bound.num_unknowns) << design.name;
   const Values b = StandardDeviations(bound);
-  const Values truth = Estimates(bound);  // the bound is filled at the truth
+  const Values truth =
+      Estimates(sim::ParametersAtTruth(design.truth, design.model));
   double seconds = 0.0;
   const std::vector<Trial> trials =
       RunAll(design, 1'000'000ull * (GetParam() + 1), &seconds);
@@ -365,9 +369,10 @@ TEST(ErrorsInVariables, PaperProbeNoiseBiasesTheLinearModelAsPredicted) {
   Design design = IdentifiableDesigns()[3];
   design.name = "linear_3depths_paper_noise";
   design.probe_noise = kPaperProbeNoise;
-  const CalibrationResult bound = BoundAtTruth(design);
+  const CalibrationUncertainty bound = BoundAtTruth(design);
   const Values b = StandardDeviations(bound);
-  const Values truth = Estimates(bound);
+  const Values truth =
+      Estimates(sim::ParametersAtTruth(design.truth, design.model));
 
   Eigen::Matrix<double, 13, 13> jtj;
   Values g_sum;

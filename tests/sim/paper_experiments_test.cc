@@ -79,24 +79,30 @@ CalibrationResult RunExperiment(int experiment, bool noise_reading,
       "rms %.2e mm | %s\n",
       experiment, noise_reading ? "noise" : "positioning",
       core::ModelName(model), SolverTypeName(solver), paper.r,
-      result.tip_radius, truth.tip_radius, paper.x[0], paper.x[1], paper.x[2],
-      result.unit_axes(0, 0), result.unit_axes(1, 0), result.unit_axes(2, 0),
-      paper.y[0], paper.y[1], paper.y[2], result.unit_axes(0, 1),
-      result.unit_axes(1, 1), result.unit_axes(2, 1), truth_axes(0, 0),
+      result.parameters.frame().tip_radius, truth.tip_radius, paper.x[0],
+      paper.x[1], paper.x[2], result.parameters.frame().unit_axes(0, 0),
+      result.parameters.frame().unit_axes(1, 0),
+      result.parameters.frame().unit_axes(2, 0), paper.y[0], paper.y[1],
+      paper.y[2], result.parameters.frame().unit_axes(0, 1),
+      result.parameters.frame().unit_axes(1, 1),
+      result.parameters.frame().unit_axes(2, 1), truth_axes(0, 0),
       truth_axes(1, 0), truth_axes(2, 0), truth_axes(0, 1), truth_axes(1, 1),
       truth_axes(2, 1), result.residuals.rms,
-      result.determined ? "determined" : "FRAME/QUANTITIES UNDETERMINED");
+      result.uncertainty.determined ? "determined"
+                                    : "FRAME/QUANTITIES UNDETERMINED");
   return result;
 }
 
 double AxisError(const CalibrationResult& result) {
   Eigen::Matrix3d truth_axes;
   core::UnitAxes<double>(sim::PaperTruth().machine_from_probe, &truth_axes);
-  return (result.unit_axes - truth_axes).cwiseAbs().maxCoeff();
+  return (result.parameters.frame().unit_axes - truth_axes)
+      .cwiseAbs()
+      .maxCoeff();
 }
 
 bool FrameFlagged(const CalibrationResult& result) {
-  for (const Undetermined& u : result.undetermined) {
+  for (const Undetermined& u : result.uncertainty.undetermined) {
     if (u.quantity.rfind("axes.", 0) == 0) return true;
   }
   return false;
@@ -108,10 +114,10 @@ TEST_P(PaperPositioning, RigidFrameRecoveredToOneMicroradian) {
   const CalibrationResult result =
       RunExperiment(GetParam(), false, core::ModelType::kRigid);
   EXPECT_LE(AxisError(result), kAxisTol);
-  EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
+  EXPECT_NEAR(result.parameters.frame().tip_radius, 5.0, kTipRadiusTol);
   // Exact data, but the frame is a second-order direction at the solution:
   // the covariance cannot vouch for it (docs/physics.md P1, P4).
-  EXPECT_FALSE(result.determined);
+  EXPECT_FALSE(result.uncertainty.determined);
 }
 
 TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
@@ -122,9 +128,9 @@ TEST_P(PaperPositioning, Paper5IsHonestAboutItsValley) {
   // reported undetermined however small the residual and the axis error.
   const CalibrationResult result =
       RunExperiment(GetParam(), false, core::ModelType::kPaper5);
-  EXPECT_NEAR(result.tip_radius, 5.0, kTipRadiusTol);
+  EXPECT_NEAR(result.parameters.frame().tip_radius, 5.0, kTipRadiusTol);
   EXPECT_LT(result.residuals.rms, 1e-12);
-  EXPECT_FALSE(result.determined);
+  EXPECT_FALSE(result.uncertainty.determined);
   std::printf("  paper5 axis error %.2e (rigid reaches < %.0e)\n",
               AxisError(result), kAxisTol);
 }
@@ -138,13 +144,16 @@ TEST_P(PaperPositioning, HybridReachesTheCeresOptimum) {
   const CalibrationResult hybrid =
       RunExperiment(GetParam(), false, core::ModelType::kRigid, nullptr,
                     SolverType::kSimplexGa);
-  EXPECT_EQ(hybrid.summary.solver, "simplex-ga");
+  EXPECT_EQ(hybrid.summary.solver, SolverType::kSimplexGa);
   EXPECT_LE(AxisError(hybrid), kAxisTol);
-  EXPECT_LE((hybrid.unit_axes - ceres.unit_axes).cwiseAbs().maxCoeff(),
-            kAxisTol);
-  EXPECT_NEAR(hybrid.tip_radius, 5.0, kTipRadiusTol);
-  EXPECT_EQ(hybrid.determined, ceres.determined);
-  EXPECT_EQ(hybrid.rank, ceres.rank);
+  EXPECT_LE(
+      (hybrid.parameters.frame().unit_axes - ceres.parameters.frame().unit_axes)
+          .cwiseAbs()
+          .maxCoeff(),
+      kAxisTol);
+  EXPECT_NEAR(hybrid.parameters.frame().tip_radius, 5.0, kTipRadiusTol);
+  EXPECT_EQ(hybrid.uncertainty.determined, ceres.uncertainty.determined);
+  EXPECT_EQ(hybrid.uncertainty.rank, ceres.uncertainty.rank);
 }
 
 INSTANTIATE_TEST_SUITE_P(Experiments1to3, PaperPositioning,
@@ -165,7 +174,7 @@ TEST_P(PaperNoise, FrameReportedUndetermined) {
       EXPECT_EQ(status.code(), StatusCode::kNumericalError);
       continue;
     }
-    EXPECT_FALSE(result.determined) << core::ModelName(model);
+    EXPECT_FALSE(result.uncertainty.determined) << core::ModelName(model);
     EXPECT_TRUE(FrameFlagged(result)) << core::ModelName(model);
   }
 }
@@ -176,7 +185,7 @@ TEST_P(PaperNoise, HybridAlsoReportsTheFrameUndetermined) {
       RunExperiment(GetParam(), true, core::ModelType::kRigid, &status,
                     SolverType::kSimplexGa);
   ASSERT_TRUE(status.ok()) << status.message();
-  EXPECT_FALSE(result.determined);
+  EXPECT_FALSE(result.uncertainty.determined);
   EXPECT_TRUE(FrameFlagged(result));
 }
 
@@ -187,7 +196,7 @@ TEST(PaperExperiment4, HybridOnFormError) {
   const CalibrationResult result = RunExperiment(
       4, false, core::ModelType::kRigid, nullptr, SolverType::kSimplexGa);
   EXPECT_GT(result.residuals.rms, 1e-3);
-  EXPECT_FALSE(result.determined);
+  EXPECT_FALSE(result.uncertainty.determined);
 }
 
 TEST(PaperExperiment4, FormErrorIsReported) {
@@ -196,7 +205,7 @@ TEST(PaperExperiment4, FormErrorIsReported) {
   const CalibrationResult result =
       RunExperiment(4, false, core::ModelType::kRigid);
   EXPECT_GT(result.residuals.rms, 1e-3);  // ~2 um of form error remains
-  EXPECT_FALSE(result.determined);
+  EXPECT_FALSE(result.uncertainty.determined);
 }
 
 }  // namespace

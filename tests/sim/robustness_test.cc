@@ -56,7 +56,6 @@
 namespace probecal {
 namespace {
 
-using test::AtTruth;
 using test::SimulateOrDie;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -138,12 +137,13 @@ CalibrationResult CalibrateOrDie(const Dataset& data,
   return result;
 }
 
-CalibrationResult BoundOrDie(const Dataset& data,
-                             const CalibrationOptions& options,
-                             const sim::Truth& truth, double sigma) {
-  CalibrationResult bound;
-  const Status status =
-      CramerRaoBound(data, options, AtTruth(truth), sigma, &bound);
+CalibrationUncertainty BoundOrDie(const Dataset& data,
+                                  const CalibrationOptions& options,
+                                  const sim::Truth& truth, double sigma) {
+  CalibrationUncertainty bound;
+  const Status status = CramerRaoBound(
+      data, options, sim::ParametersAtTruth(truth, options.model), sigma,
+      &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
 }
@@ -163,14 +163,22 @@ std::vector<double> Flatten(const Eigen::Matrix3d& matrix, double tip_radius,
   return q;
 }
 
+std::vector<double> Quantities(const CalibrationParameters& p) {
+  return Flatten(p.frame().machine_from_probe, p.frame().tip_radius,
+                 p.sphere_center, p.offsets);
+}
+
+std::vector<double> Sds(const CalibrationUncertainty& u) {
+  return Flatten(u.frame().matrix_sd, u.frame().tip_radius_sd,
+                 u.sphere_center_sd, u.offsets_sd);
+}
+
 std::vector<double> Quantities(const CalibrationResult& r) {
-  return Flatten(r.machine_from_probe, r.tip_radius, r.sphere_center,
-                 r.offsets);
+  return Quantities(r.parameters);
 }
 
 std::vector<double> Sds(const CalibrationResult& r) {
-  return Flatten(r.matrix_sd, r.tip_radius_sd, r.sphere_center_sd,
-                 r.offsets_sd);
+  return Sds(r.uncertainty);
 }
 
 std::string QuantityName(std::size_t q) {
@@ -204,7 +212,8 @@ std::vector<double> DataRoundingTolerance(const Dataset& data,
       Scaled(Sds(BoundOrDie(data, options, truth, sigma)), kSdMultiple);
   // No quantity is closer than its own rounding (a rotation's entry of 1 has
   // a zero first-order sd).
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   for (std::size_t q = 0; q < tol.size() && q < exact.size(); ++q) {
     tol[q] += kRoundingUlps * kEps * std::abs(exact[q]);
   }
@@ -219,7 +228,9 @@ double CostRounding(const CalibrationResult& result) {
     sum_sq += e * e;
   }
   const double n = static_cast<double>(result.point_residuals.size());
-  return kRoundingUlps * kEps * (result.sphere_radius + result.tip_radius) *
+  return kRoundingUlps * kEps *
+             (result.parameters.sphere_radius +
+              result.parameters.frame().tip_radius) *
              sum_abs +
          n * kEps * 0.5 * sum_sq;
 }
@@ -257,18 +268,26 @@ double SdRelativeTolerance(const CalibrationResult& a,
     for (double e : r.point_residuals) sum_sq += e * e;
     return CostRounding(r) / (0.5 * sum_sq);
   };
-  double dv = (a.machine_from_probe - b.machine_from_probe).norm() *
+  double dv = (a.parameters.frame().machine_from_probe -
+               b.parameters.frame().machine_from_probe)
+                      .norm() *
                   std::max(a.max_deflection, b.max_deflection) +
-              (a.sphere_center - b.sphere_center).norm();
+              (a.parameters.sphere_center - b.parameters.sphere_center).norm();
   double d_offset = 0.0;
-  for (std::size_t k = 1; k < a.offsets.size() && k < b.offsets.size(); ++k) {
-    d_offset = std::max(d_offset, (a.offsets[k] - b.offsets[k]).norm());
+  for (std::size_t k = 1;
+       k < a.parameters.offsets.size() && k < b.parameters.offsets.size();
+       ++k) {
+    d_offset = std::max(
+        d_offset, (a.parameters.offsets[k] - b.parameters.offsets[k]).norm());
   }
   dv += d_offset;
-  const double dn = dv / (a.sphere_radius + a.tip_radius);
+  const double dn =
+      dv / (a.parameters.sphere_radius + a.parameters.frame().tip_radius);
   return kSdMultiple *
              (relative_cost_resolution(a) + relative_cost_resolution(b)) +
-         std::max(a.condition_number, b.condition_number) * dn;
+         std::max(a.uncertainty.condition_number,
+                  b.uncertainty.condition_number) *
+             dn;
 }
 
 // Largest |a - b| / tol over the quantities (<= 1 passes); prints the worst.
@@ -293,11 +312,12 @@ double WorstRatio(const std::vector<double>& a, const std::vector<double>& b,
 
 // Largest |estimate - truth| / bound; each quantity within kSdMultiple.
 double ExpectWithinBound(const CalibrationResult& result,
-                         const CalibrationResult& bound,
+                         const CalibrationUncertainty& bound,
                          const sim::Truth& truth, const std::string& label) {
   const std::vector<double> b = Sds(bound);
   const std::vector<double> est = Quantities(result);
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   double worst = 0.0;
   for (std::size_t q = 0; q < b.size(); ++q) {
     const double error = std::abs(est[q] - exact[q]);
@@ -317,7 +337,7 @@ double ExpectWithinBound(const CalibrationResult& result,
 constexpr double kFlagMargin = 1.25;
 
 void ExpectFlagsFollowTheBound(const CalibrationResult& result,
-                               const CalibrationResult& bound,
+                               const CalibrationUncertainty& bound,
                                const CalibrationOptions& options,
                                const std::string& label) {
   std::vector<std::pair<std::string, double>> effects;  // name, bound effect
@@ -325,25 +345,26 @@ void ExpectFlagsFollowTheBound(const CalibrationResult& result,
     const int i = e / 3, j = e % 3;
     effects.emplace_back(
         "matrix[" + std::to_string(i) + "][" + std::to_string(j) + "]",
-        bound.matrix_sd(i, j) * bound.max_deflection);
+        bound.frame().matrix_sd(i, j) * result.max_deflection);
     effects.emplace_back(
         std::string("axes.") + "xyz"[j] + "[" + std::to_string(i) + "]",
-        bound.unit_axes_sd(i, j) * bound.max_deflection);
+        bound.frame().unit_axes_sd(i, j) * result.max_deflection);
   }
   for (int j = 0; j < 3; ++j) {
     effects.emplace_back("sphere_center[" + std::to_string(j) + "]",
                          bound.sphere_center_sd(j));
   }
-  effects.emplace_back("tip_radius", bound.tip_radius_sd);
+  effects.emplace_back("tip_radius", bound.frame().tip_radius_sd);
   for (const auto& [name, effect] : effects) {
     bool flagged = false;
-    for (const Undetermined& u : result.undetermined) {
+    for (const Undetermined& u : result.uncertainty.undetermined) {
       flagged |= u.quantity == name;
     }
-    if (effect > kFlagMargin * options.undetermined_threshold) {
+    if (effect > kFlagMargin * options.identifiability.undetermined_threshold) {
       EXPECT_TRUE(flagged) << label << ": " << name << " bound effect "
                            << effect * 1e3 << " um, not flagged";
-    } else if (effect < options.undetermined_threshold / kFlagMargin) {
+    } else if (effect <
+               options.identifiability.undetermined_threshold / kFlagMargin) {
       EXPECT_FALSE(flagged) << label << ": " << name << " bound effect "
                             << effect * 1e3 << " um, flagged";
     }
@@ -360,11 +381,13 @@ double ExpectExactRecovery(const sim::Truth& truth, const sim::ScanPlan& plan,
   const std::vector<double> tol =
       Sum(DataRoundingTolerance(data, options, truth),
           SolverTolerance(data, options, truth, result));
-  const double worst =
-      WorstRatio(Quantities(result), Quantities(AtTruth(truth)), tol, label);
+  const double worst = WorstRatio(
+      Quantities(result),
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear)), tol,
+      label);
   EXPECT_LE(worst, 1.0) << label;
-  EXPECT_TRUE(result.determined) << label;
-  EXPECT_EQ(result.rank, result.num_unknowns) << label;
+  EXPECT_TRUE(result.uncertainty.determined) << label;
+  EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns) << label;
   return worst;
 }
 
@@ -419,7 +442,8 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
       Sum(DataRoundingTolerance(far_data, options, far_truth),
           Sum(SolverTolerance(far_data, options, far_truth, far_result),
               SolverTolerance(near_data, options, near_truth, near_result)));
-  far_result.sphere_center -= kFarCentre;  // compare with the origin's
+  far_result.parameters.sphere_center -=
+      kFarCentre;  // compare with the origin's
   EXPECT_LE(WorstRatio(Quantities(far_result), Quantities(near_result), tol,
                        "noisy, 2 m vs origin (same draws)"),
             1.0);
@@ -430,8 +454,9 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
   for (std::size_t q = 0; q < near_sd.size(); ++q) {
     EXPECT_NEAR(far_sd[q] / near_sd[q], 1.0, sd_rel_tol) << QuantityName(q);
   }
-  EXPECT_EQ(far_result.undetermined.size(), near_result.undetermined.size());
-  EXPECT_EQ(far_result.rank, near_result.rank);
+  EXPECT_EQ(far_result.uncertainty.undetermined.size(),
+            near_result.uncertainty.undetermined.size());
+  EXPECT_EQ(far_result.uncertainty.rank, near_result.uncertainty.rank);
 }
 
 // --- Sphere radii and deflections ------------------------------------------
@@ -474,17 +499,18 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
     const Dataset data = SimulateOrDie(truth, plan, Noise(47));
     const CalibrationOptions options = Options(truth);
     const CalibrationResult result = CalibrateOrDie(data, options);
-    const CalibrationResult bound =
+    const CalibrationUncertainty bound =
         BoundOrDie(data, options, truth, kNoiseSigma);
     std::snprintf(label, sizeof label, "noisy, deflection %g mm", depth);
     const double worst = ExpectWithinBound(result, bound, truth, label);
     std::printf(
         "%-46s largest |error| / bound %.3f; matrix bound %.2e, as an "
         "effect on a point %.3f um; %zu quantities flagged (bound: %zu)\n",
-        label, worst, bound.matrix_sd.maxCoeff(),
-        bound.matrix_sd.maxCoeff() * bound.max_deflection * 1e3,
-        result.undetermined.size(), bound.undetermined.size());
-    EXPECT_EQ(result.rank, result.num_unknowns) << label;
+        label, worst, bound.frame().matrix_sd.maxCoeff(),
+        bound.frame().matrix_sd.maxCoeff() * result.max_deflection * 1e3,
+        result.uncertainty.undetermined.size(), bound.undetermined.size());
+    EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns)
+        << label;
     ExpectFlagsFollowTheBound(result, bound, options, label);
   }
 }
@@ -670,7 +696,9 @@ TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
       EXPECT_NEAR(sd_b[q] / sd_a[q], 1.0, SdRelativeTolerance(a, b))
           << label << " " << QuantityName(q);
     }
-    EXPECT_EQ(a.undetermined.size(), b.undetermined.size()) << label;
+    EXPECT_EQ(a.uncertainty.undetermined.size(),
+              b.uncertainty.undetermined.size())
+        << label;
   }
 }
 
@@ -694,7 +722,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   const CalibrationResult b = CalibrateOrDie(doubled, options);
   ExpectSameOptimum(a, data, b, doubled, options, truth, "duplicated");
   const double n = static_cast<double>(data.size());
-  const double p = static_cast<double>(a.num_unknowns);
+  const double p = static_cast<double>(a.uncertainty.num_unknowns);
   const double expected = std::sqrt((n - p) / (2.0 * n - p));
   const std::vector<double> sd_a = Sds(a), sd_b = Sds(b);
   double worst = 0.0;
@@ -708,8 +736,9 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
       "duplicated: sd ratio %.6f expected sqrt((N-p)/(2N-p)) = %.6f (N = %.0f, "
       "p = %.0f), largest relative deviation %.2e; residual sigma %.4f -> "
       "%.4f um; %zu -> %zu quantities flagged\n",
-      sd_b[9] / sd_a[9], expected, n, p, worst, a.residual_sigma * 1e3,
-      b.residual_sigma * 1e3, a.undetermined.size(), b.undetermined.size());
+      sd_b[9] / sd_a[9], expected, n, p, worst, a.residuals.sigma * 1e3,
+      b.residuals.sigma * 1e3, a.uncertainty.undetermined.size(),
+      b.uncertainty.undetermined.size());
 }
 
 TEST(RobustnessSingleGroup, OneGroupIdCalibratesLikeMany) {
@@ -765,10 +794,11 @@ void ExpectRefusedOrHonest(const Dataset& data,
   std::printf(
       "%s: calibrated, rank %d of %d, %zu quantities flagged, tip radius "
       "%.6f (truth %.6f), centre off by %.3g mm, matrix by %.3g\n",
-      label.c_str(), result.rank, result.num_unknowns,
-      result.undetermined.size(), result.tip_radius, truth.tip_radius,
-      (result.sphere_center - truth.sphere_center).norm(),
-      (result.machine_from_probe - truth.machine_from_probe)
+      label.c_str(), result.uncertainty.rank, result.uncertainty.num_unknowns,
+      result.uncertainty.undetermined.size(),
+      result.parameters.frame().tip_radius, truth.tip_radius,
+      (result.parameters.sphere_center - truth.sphere_center).norm(),
+      (result.parameters.frame().machine_from_probe - truth.machine_from_probe)
           .cwiseAbs()
           .maxCoeff());
   std::vector<std::string> names;
@@ -780,25 +810,26 @@ void ExpectRefusedOrHonest(const Dataset& data,
   for (int j = 0; j < 3; ++j) {
     names.push_back("sphere_center[" + std::to_string(j) + "]");
   }
-  for (std::size_t k = 1; k < result.offsets.size(); ++k) {
+  for (std::size_t k = 1; k < result.parameters.offsets.size(); ++k) {
     for (int j = 0; j < 3; ++j) {
       names.push_back("offsets[" + std::to_string(k) + "][" +
                       std::to_string(j) + "]");
     }
   }
   const std::vector<double> est = Quantities(result);
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   const std::vector<double> sd = Sds(result);
   const std::vector<double> rounding =
       DataRoundingTolerance(data, options, truth);
   ASSERT_EQ(names.size(), est.size());
   bool frame_flagged = false;
-  for (const Undetermined& u : result.undetermined) {
+  for (const Undetermined& u : result.uncertainty.undetermined) {
     frame_flagged |= sim::IsFrameQuantity(u.quantity);
   }
   for (std::size_t q = 0; q < names.size(); ++q) {
     bool flagged = q < 9 && frame_flagged;
-    for (const Undetermined& u : result.undetermined) {
+    for (const Undetermined& u : result.uncertainty.undetermined) {
       flagged |= u.quantity == names[q];
     }
     if (flagged) continue;

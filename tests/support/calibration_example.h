@@ -18,53 +18,57 @@ namespace probecal::test {
 // thirds, tiny and huge magnitudes, a subnormal, a negative zero.
 inline CalibrationResult Example(core::ModelType model, int num_orientations) {
   CalibrationResult r;
-  r.model = model;
+  CalibrationParameters& p = r.parameters;
+  CalibrationUncertainty& u = r.uncertainty;
+  ProbeFrame& frame = p.frame();
+  FrameUncertainty& frame_sd = u.frame();
+  p.model = model;
   switch (model) {
     case core::ModelType::kPaper5:
-      r.model_parameters = {0.99, 0.02, 0.05, 1.0 / 3.0, 0.03};
+      frame.model_parameters = {0.99, 0.02, 0.05, 1.0 / 3.0, 0.03};
       break;
     case core::ModelType::kRigid:
-      r.model_parameters = {0.99, 0.01, -0.02, 0.03};
+      frame.model_parameters = {0.99, 0.01, -0.02, 0.03};
       break;
     case core::ModelType::kLinear:
-      r.model_parameters = {1.01,      -0.02, 0.05,   0.021, 0.99,
-                            1.0 / 3.0, 0.06,  -0.034, 1.002};
+      frame.model_parameters = {1.01,      -0.02, 0.05,   0.021, 0.99,
+                                1.0 / 3.0, 0.06,  -0.034, 1.002};
       break;
   }
-  EXPECT_EQ(core::MatrixFromParameters(model, r.model_parameters.data(),
-                                       &r.machine_from_probe),
+  EXPECT_EQ(core::MatrixFromParameters(model, frame.model_parameters.data(),
+                                       &frame.machine_from_probe),
             core::CoreStatus::kOk);
-  EXPECT_EQ(core::UnitAxes<double>(r.machine_from_probe, &r.unit_axes),
+  EXPECT_EQ(core::UnitAxes<double>(frame.machine_from_probe, &frame.unit_axes),
             core::CoreStatus::kOk);
-  r.sphere_radius = 12.700000000000001;
-  r.tip_radius = 1.0 / 3.0;
-  r.sphere_center = Eigen::Vector3d(312.5 + 1e-7, -148.25, -402.75);
-  r.offsets.assign(1, Eigen::Vector3d::Zero());
-  r.offsets_sd.assign(1, Eigen::Vector3d::Zero());
+  p.sphere_radius = 12.700000000000001;
+  frame.tip_radius = 1.0 / 3.0;
+  p.sphere_center = Eigen::Vector3d(312.5 + 1e-7, -148.25, -402.75);
+  p.offsets.assign(1, Eigen::Vector3d::Zero());
+  u.offsets_sd.assign(1, Eigen::Vector3d::Zero());
   for (int k = 1; k < num_orientations; ++k) {
-    r.offsets.emplace_back(0.1 * k, -0.0, 1.0 / (k + 2));
-    r.offsets_sd.emplace_back(1e-300 * k, 5e-324, 2e-6);
+    p.offsets.emplace_back(0.1 * k, -0.0, 1.0 / (k + 2));
+    u.offsets_sd.emplace_back(1e-300 * k, 5e-324, 2e-6);
   }
   r.residuals.count = 1234;
   r.residuals.rms = 1.4726175493753638e-4;
   r.residuals.max_abs = std::numeric_limits<double>::max();
   r.residuals.form = 1e-17;
-  r.tip_radius_sd = 1.4299421303062207e-05;
-  r.sphere_center_sd = Eigen::Vector3d(1e-5, 2e-5, 3e-5);
-  r.matrix_sd = Eigen::Matrix3d::Constant(1.0 / 7.0);
-  r.matrix_sd(2, 1) = 6e-4;
-  r.unit_axes_sd = Eigen::Matrix3d::Constant(2.0 / 7.0);
-  r.residual_sigma = 0.1;
+  frame_sd.tip_radius_sd = 1.4299421303062207e-05;
+  u.sphere_center_sd = Eigen::Vector3d(1e-5, 2e-5, 3e-5);
+  frame_sd.matrix_sd = Eigen::Matrix3d::Constant(1.0 / 7.0);
+  frame_sd.matrix_sd(2, 1) = 6e-4;
+  frame_sd.unit_axes_sd = Eigen::Matrix3d::Constant(2.0 / 7.0);
+  r.residuals.sigma = 0.1;
   r.max_deflection = 0.3089037879787977;
-  r.num_unknowns = 13;
-  r.rank = 12;
-  r.condition_number = 7.477879641129431e5;
-  r.determined = false;
-  r.undetermined = {{"matrix[0][1]", "sd 2 um > 1 um"},
+  u.num_unknowns = 13;
+  u.rank = 12;
+  u.condition_number = 7.477879641129431e5;
+  u.determined = false;
+  u.undetermined = {{"matrix[0][1]", "sd 2 um > 1 um"},
                     {"tip_radius", "\"quoted\", \xC2\xB5m, tab\there"}};
   r.outliers = {3, 1233};
-  r.summary.solver = "simplex-ga";
-  r.summary.progressive = "spread";
+  r.summary.solver = SolverType::kSimplexGa;
+  r.summary.progressive = ProgressiveOrder::kSpread;
   StageSummary stage;
   stage.points = 64;
   stage.iterations = 7;

@@ -40,16 +40,6 @@ inline sim::Truth TwoOrientationTruth() {
   return truth;
 }
 
-// The truth as a calibration, for CramerRaoBound's `at`.
-inline CalibrationResult AtTruth(const sim::Truth& truth) {
-  CalibrationResult at;
-  at.machine_from_probe = truth.machine_from_probe;
-  at.tip_radius = truth.tip_radius;
-  at.sphere_center = truth.sphere_center;
-  at.offsets = truth.offset_in_machine;
-  return at;
-}
-
 }  // namespace probecal::test
 
 #endif  // PROBECAL_TESTS_SUPPORT_SIM_SUPPORT_H_

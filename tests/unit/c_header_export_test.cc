@@ -25,16 +25,17 @@ using test::TempFile;
 
 CalibrationResult Simple() {
   CalibrationResult r;
-  r.model = core::ModelType::kLinear;
-  r.model_parameters = {0, -1, 0, 1, 0, 0, 0, 0, 1};
-  r.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  r.tip_radius = 2.5;
-  r.sphere_radius = 12.5;
-  r.offsets = {Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, -0.25, 2)};
+  r.parameters.model = core::ModelType::kLinear;
+  r.parameters.frame().model_parameters = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+  r.parameters.frame().machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  r.parameters.frame().tip_radius = 2.5;
+  r.parameters.sphere_radius = 12.5;
+  r.parameters.offsets = {Eigen::Vector3d::Zero(),
+                          Eigen::Vector3d(0.1, -0.25, 2)};
   r.residuals.count = 4;
   r.residuals.rms = 1e-4;
-  r.determined = true;
-  r.summary.solver = "ceres";
+  r.uncertainty.determined = true;
+  r.summary.solver = SolverType::kCeres;
   r.summary.termination = TerminationType::kConvergence;
   return r;
 }
@@ -112,24 +113,27 @@ TEST(CHeaderExportTest, NumbersReadBackBitForBit) {
   // 9 matrix entries, the radius, the count, 3 offsets.
   ASSERT_EQ(values.size(), 9u + 1u + 1u + 9u);
   for (int i = 0; i < 9; ++i) {
-    EXPECT_TRUE(Same(values[i], r.machine_from_probe(i / 3, i % 3))) << i;
+    EXPECT_TRUE(
+        Same(values[i], r.parameters.frame().machine_from_probe(i / 3, i % 3)))
+        << i;
   }
-  EXPECT_TRUE(Same(values[9], r.tip_radius));
+  EXPECT_TRUE(Same(values[9], r.parameters.frame().tip_radius));
   EXPECT_EQ(values[10], 3.0);
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < 3; ++j) {
-      EXPECT_TRUE(Same(values[11 + 3 * k + j], r.offsets[k](j)));
+      EXPECT_TRUE(Same(values[11 + 3 * k + j], r.parameters.offsets[k](j)));
     }
   }
 }
 
 TEST(CHeaderExportTest, AtMostTheCApisOrientations) {
   CalibrationResult r = Simple();
-  r.offsets.resize(PROBECAL_C_MAX_ORIENTATIONS, Eigen::Vector3d(1, 2, 3));
-  r.offsets[0].setZero();
+  r.parameters.offsets.resize(PROBECAL_C_MAX_ORIENTATIONS,
+                              Eigen::Vector3d(1, 2, 3));
+  r.parameters.offsets[0].setZero();
   std::string text;
   EXPECT_TRUE(CalibrationToCHeader(r, "cal.json", "probe_cal.h", &text).ok());
-  r.offsets.emplace_back(4, 5, 6);
+  r.parameters.offsets.emplace_back(4, 5, 6);
   text = "unchanged";
   const Status status =
       CalibrationToCHeader(r, "cal.json", "probe_cal.h", &text);
@@ -144,8 +148,8 @@ TEST(CHeaderExportTest, AtMostTheCApisOrientations) {
 
 TEST(CHeaderExportTest, UndeterminedAndUnsafeNamesInTheComment) {
   CalibrationResult r = Simple();
-  r.determined = false;
-  r.undetermined = {{"tip_radius", ""}, {"matrix*/[0][1]", ""}};
+  r.uncertainty.determined = false;
+  r.uncertainty.undetermined = {{"tip_radius", ""}, {"matrix*/[0][1]", ""}};
   std::string text;
   ASSERT_TRUE(
       CalibrationToCHeader(r, "dir/na*me\n.json", "9 lives.h", &text).ok());
@@ -174,7 +178,7 @@ TEST(CHeaderExportTest, SameCalibrationSameBytes) {
 
 TEST(CHeaderExportTest, WriteIsWholeOrNothing) {
   CalibrationResult r = Simple();
-  r.tip_radius = -1.0;
+  r.parameters.frame().tip_radius = -1.0;
   TempFile file;
   ASSERT_TRUE(WriteFileAtomically(file.path(), "before").ok());
   EXPECT_FALSE(WriteCalibrationCHeader(file.path(), r, "cal.json").ok());

@@ -41,21 +41,21 @@ TEST(CalibrateOnce, TheResultIsTheSolutionEvaluatedOnTheData) {
   CalibrationResult result;
   const Status status = CalibrateOnce(data, options, &result);
   ASSERT_TRUE(status.ok()) << status.message();
-  EXPECT_EQ(result.model, core::ModelType::kLinear);
-  EXPECT_EQ(result.model_parameters.size(), 9u);
-  ASSERT_EQ(result.offsets.size(), 2u);
-  EXPECT_EQ(result.offsets[0], Eigen::Vector3d::Zero());
+  EXPECT_EQ(result.parameters.model, core::ModelType::kLinear);
+  EXPECT_EQ(result.parameters.frame().model_parameters.size(), 9u);
+  ASSERT_EQ(result.parameters.offsets.size(), 2u);
+  EXPECT_EQ(result.parameters.offsets[0], Eigen::Vector3d::Zero());
   // Residuals as evaluate.h computes them for a saved calibration.
   std::vector<double> e;
-  ASSERT_TRUE(ComputePointResiduals(data, result, &e).ok());
+  ASSERT_TRUE(ComputePointResiduals(data, result.parameters, &e).ok());
   EXPECT_EQ(e, result.point_residuals);
   double max_deflection = 0.0;
   for (const Eigen::Vector3d& p : data.deflection_in_probe) {
     max_deflection = std::max(max_deflection, p.norm());
   }
   EXPECT_EQ(result.max_deflection, max_deflection);
-  EXPECT_EQ(result.num_unknowns, 16);
-  EXPECT_EQ(result.rank, 16);
+  EXPECT_EQ(result.uncertainty.num_unknowns, 16);
+  EXPECT_EQ(result.uncertainty.rank, 16);
   EXPECT_GE(result.summary.seconds, 0.0);
 }
 
@@ -109,7 +109,7 @@ TEST(CalibrateOnce, TheHybridsCostIsTheProblemsAtItsSolution) {
   CalibrationResult result;
   const Status status = CalibrateOnce(data, options, &result);
   ASSERT_TRUE(status.ok()) << status.message();
-  EXPECT_EQ(result.summary.solver, "simplex-ga");
+  EXPECT_EQ(result.summary.solver, SolverType::kSimplexGa);
   double cost = 0.0;
   for (const double e : result.point_residuals) cost += 0.5 * e * e;
   const double n = static_cast<double>(data.size());

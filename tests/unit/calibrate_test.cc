@@ -88,17 +88,20 @@ TEST_P(NoiseFreeRecovery, RandomTruths) {
     ASSERT_TRUE(status.ok()) << status.message();
     SCOPED_TRACE("trial " + std::to_string(trial) + ", start " +
                  StartKindName(result.summary.start));
-    EXPECT_LE(MaxAbs(result.machine_from_probe - a), kExactMatrixTol);
-    EXPECT_NEAR(result.tip_radius, truth.tip_radius, kExactLengthTol);
-    EXPECT_LE(MaxAbs(result.sphere_center - truth.sphere_center),
+    EXPECT_LE(MaxAbs(result.parameters.frame().machine_from_probe - a),
+              kExactMatrixTol);
+    EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+                kExactLengthTol);
+    EXPECT_LE(MaxAbs(result.parameters.sphere_center - truth.sphere_center),
               kExactLengthTol);
     for (int k = 1; k < c.orientations; ++k) {
-      EXPECT_LE(MaxAbs(result.offsets[k] - truth.offset_in_machine[k]),
-                kExactLengthTol);
+      EXPECT_LE(
+          MaxAbs(result.parameters.offsets[k] - truth.offset_in_machine[k]),
+          kExactLengthTol);
     }
     EXPECT_LT(result.residuals.rms, 1e-12);
-    EXPECT_TRUE(result.determined);
-    EXPECT_EQ(result.rank, result.num_unknowns);
+    EXPECT_TRUE(result.uncertainty.determined);
+    EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns);
     EXPECT_TRUE(result.outliers.empty());
   }
 }
@@ -123,10 +126,12 @@ TEST(Calibrate, Paper5RecoversAFrameNearTheMachineAxes) {
   options.sphere_radius = truth.sphere_radius;
   CalibrationResult result;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
-  EXPECT_LE(MaxAbs(result.machine_from_probe - truth.machine_from_probe),
+  EXPECT_LE(MaxAbs(result.parameters.frame().machine_from_probe -
+                   truth.machine_from_probe),
             kExactMatrixTol);
-  EXPECT_NEAR(result.tip_radius, truth.tip_radius, kExactLengthTol);
-  EXPECT_TRUE(result.determined);
+  EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+              kExactLengthTol);
+  EXPECT_TRUE(result.uncertainty.determined);
 }
 
 TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
@@ -144,7 +149,8 @@ TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
     ASSERT_TRUE(Calibrate(data, options, &result).ok())
         << core::ModelName(model);
     EXPECT_EQ(result.summary.start, StartKind::kClosedForm);
-    EXPECT_LE(MaxAbs(result.machine_from_probe - truth.machine_from_probe),
+    EXPECT_LE(MaxAbs(result.parameters.frame().machine_from_probe -
+                     truth.machine_from_probe),
               kExactMatrixTol)
         << core::ModelName(model);
   }
@@ -174,22 +180,22 @@ TEST(Calibrate, NoisyEstimatesAgreeWithTheirStandardDeviations) {
   options.sphere_radius = truth.sphere_radius;
   CalibrationResult result;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
-  EXPECT_TRUE(result.determined);
+  EXPECT_TRUE(result.uncertainty.determined);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      EXPECT_GT(result.matrix_sd(i, j), 0.0);
-      EXPECT_NEAR(result.machine_from_probe(i, j),
+      EXPECT_GT(result.uncertainty.frame().matrix_sd(i, j), 0.0);
+      EXPECT_NEAR(result.parameters.frame().machine_from_probe(i, j),
                   truth.machine_from_probe(i, j),
-                  kSdMultiple * result.matrix_sd(i, j));
+                  kSdMultiple * result.uncertainty.frame().matrix_sd(i, j));
     }
-    EXPECT_NEAR(result.sphere_center(i), truth.sphere_center(i),
-                kSdMultiple * result.sphere_center_sd(i));
+    EXPECT_NEAR(result.parameters.sphere_center(i), truth.sphere_center(i),
+                kSdMultiple * result.uncertainty.sphere_center_sd(i));
   }
-  EXPECT_NEAR(result.tip_radius, truth.tip_radius,
-              kSdMultiple * result.tip_radius_sd);
+  EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+              kSdMultiple * result.uncertainty.frame().tip_radius_sd);
   // The residual sigma estimates the noise projected on the normal:
   // sqrt(0.5^2 + 0.2^2) um within 10% (N ~ 1000 points: 2.2% rms).
-  EXPECT_NEAR(result.residual_sigma, std::hypot(0.5e-3, 0.2e-3),
+  EXPECT_NEAR(result.residuals.sigma, std::hypot(0.5e-3, 0.2e-3),
               0.1 * std::hypot(0.5e-3, 0.2e-3));
 }
 
@@ -215,9 +221,9 @@ TEST(Calibrate, PaperPlanWithNoiseFlagsTheFrame) {
       EXPECT_NE(status.message().find("non-physical"), std::string::npos);
       continue;
     }
-    EXPECT_FALSE(result.determined) << core::ModelName(model);
+    EXPECT_FALSE(result.uncertainty.determined) << core::ModelName(model);
     bool frame_flagged = false;
-    for (const Undetermined& u : result.undetermined) {
+    for (const Undetermined& u : result.uncertainty.undetermined) {
       frame_flagged |= u.quantity.rfind("axes.", 0) == 0;
     }
     EXPECT_TRUE(frame_flagged) << core::ModelName(model);
@@ -246,8 +252,8 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
   ASSERT_EQ(result.outliers.size(), 5u);
   for (int j = 0; j < 5; ++j) EXPECT_EQ(result.outliers[j], bad[j]);
-  EXPECT_NEAR(result.tip_radius, truth.tip_radius,
-              kSdMultiple * result.tip_radius_sd);
+  EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+              kSdMultiple * result.uncertainty.frame().tip_radius_sd);
   // Without the robust loss the same outliers are still listed.
   options.loss = LossType::kNone;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
@@ -349,7 +355,7 @@ TEST(CalibrateBadInput, BadOptions) {
   ExpectInvalid(GoodData(), options, "loss scale");
   for (double radius : {0.0, -1.0, 1e17, std::nan("")}) {
     options = Options();
-    options.initial_trust_region_radius = radius;
+    options.stopping.initial_trust_region_radius = radius;
     ExpectInvalid(GoodData(), options, "initial trust region radius");
   }
 }

@@ -28,42 +28,58 @@ constexpr char kSource[] = "cal.json";
 
 void ExpectSameCalibration(const CalibrationResult& a,
                            const CalibrationResult& b) {
-  EXPECT_EQ(a.model, b.model);
-  EXPECT_TRUE(Same(a.sphere_radius, b.sphere_radius));
-  EXPECT_TRUE(Same(a.tip_radius, b.tip_radius));
-  EXPECT_TRUE(Same(a.sphere_center, b.sphere_center));
-  EXPECT_TRUE(Same(a.machine_from_probe, b.machine_from_probe));
-  EXPECT_TRUE(Same(a.unit_axes, b.unit_axes));
-  ASSERT_EQ(a.offsets.size(), b.offsets.size());
-  for (std::size_t k = 0; k < a.offsets.size(); ++k) {
-    EXPECT_TRUE(Same(a.offsets[k], b.offsets[k])) << k;
+  EXPECT_EQ(a.parameters.model, b.parameters.model);
+  EXPECT_TRUE(Same(a.parameters.sphere_radius, b.parameters.sphere_radius));
+  EXPECT_TRUE(
+      Same(a.parameters.frame().tip_radius, b.parameters.frame().tip_radius));
+  EXPECT_TRUE(Same(a.parameters.sphere_center, b.parameters.sphere_center));
+  EXPECT_TRUE(Same(a.parameters.frame().machine_from_probe,
+                   b.parameters.frame().machine_from_probe));
+  EXPECT_TRUE(
+      Same(a.parameters.frame().unit_axes, b.parameters.frame().unit_axes));
+  ASSERT_EQ(a.parameters.offsets.size(), b.parameters.offsets.size());
+  for (std::size_t k = 0; k < a.parameters.offsets.size(); ++k) {
+    EXPECT_TRUE(Same(a.parameters.offsets[k], b.parameters.offsets[k])) << k;
   }
-  ASSERT_EQ(a.model_parameters.size(), b.model_parameters.size());
-  for (std::size_t i = 0; i < a.model_parameters.size(); ++i) {
-    EXPECT_TRUE(Same(a.model_parameters[i], b.model_parameters[i])) << i;
+  ASSERT_EQ(a.parameters.frame().model_parameters.size(),
+            b.parameters.frame().model_parameters.size());
+  for (std::size_t i = 0; i < a.parameters.frame().model_parameters.size();
+       ++i) {
+    EXPECT_TRUE(Same(a.parameters.frame().model_parameters[i],
+                     b.parameters.frame().model_parameters[i]))
+        << i;
   }
   EXPECT_EQ(a.residuals.count, b.residuals.count);
   EXPECT_TRUE(Same(a.residuals.rms, b.residuals.rms));
   EXPECT_TRUE(Same(a.residuals.max_abs, b.residuals.max_abs));
   EXPECT_TRUE(Same(a.residuals.form, b.residuals.form));
-  EXPECT_TRUE(Same(a.tip_radius_sd, b.tip_radius_sd));
-  EXPECT_TRUE(Same(a.sphere_center_sd, b.sphere_center_sd));
-  EXPECT_TRUE(Same(a.matrix_sd, b.matrix_sd));
-  EXPECT_TRUE(Same(a.unit_axes_sd, b.unit_axes_sd));
-  ASSERT_EQ(a.offsets_sd.size(), b.offsets_sd.size());
-  for (std::size_t k = 0; k < a.offsets_sd.size(); ++k) {
-    EXPECT_TRUE(Same(a.offsets_sd[k], b.offsets_sd[k])) << k;
+  EXPECT_TRUE(Same(a.uncertainty.frame().tip_radius_sd,
+                   b.uncertainty.frame().tip_radius_sd));
+  EXPECT_TRUE(
+      Same(a.uncertainty.sphere_center_sd, b.uncertainty.sphere_center_sd));
+  EXPECT_TRUE(
+      Same(a.uncertainty.frame().matrix_sd, b.uncertainty.frame().matrix_sd));
+  EXPECT_TRUE(Same(a.uncertainty.frame().unit_axes_sd,
+                   b.uncertainty.frame().unit_axes_sd));
+  ASSERT_EQ(a.uncertainty.offsets_sd.size(), b.uncertainty.offsets_sd.size());
+  for (std::size_t k = 0; k < a.uncertainty.offsets_sd.size(); ++k) {
+    EXPECT_TRUE(Same(a.uncertainty.offsets_sd[k], b.uncertainty.offsets_sd[k]))
+        << k;
   }
-  EXPECT_TRUE(Same(a.residual_sigma, b.residual_sigma));
+  EXPECT_TRUE(Same(a.residuals.sigma, b.residuals.sigma));
   EXPECT_TRUE(Same(a.max_deflection, b.max_deflection));
-  EXPECT_EQ(a.num_unknowns, b.num_unknowns);
-  EXPECT_EQ(a.rank, b.rank);
-  EXPECT_TRUE(Same(a.condition_number, b.condition_number));
-  EXPECT_EQ(a.determined, b.determined);
-  ASSERT_EQ(a.undetermined.size(), b.undetermined.size());
-  for (std::size_t i = 0; i < a.undetermined.size(); ++i) {
-    EXPECT_EQ(a.undetermined[i].quantity, b.undetermined[i].quantity);
-    EXPECT_EQ(a.undetermined[i].reason, b.undetermined[i].reason);
+  EXPECT_EQ(a.uncertainty.num_unknowns, b.uncertainty.num_unknowns);
+  EXPECT_EQ(a.uncertainty.rank, b.uncertainty.rank);
+  EXPECT_TRUE(
+      Same(a.uncertainty.condition_number, b.uncertainty.condition_number));
+  EXPECT_EQ(a.uncertainty.determined, b.uncertainty.determined);
+  ASSERT_EQ(a.uncertainty.undetermined.size(),
+            b.uncertainty.undetermined.size());
+  for (std::size_t i = 0; i < a.uncertainty.undetermined.size(); ++i) {
+    EXPECT_EQ(a.uncertainty.undetermined[i].quantity,
+              b.uncertainty.undetermined[i].quantity);
+    EXPECT_EQ(a.uncertainty.undetermined[i].reason,
+              b.uncertainty.undetermined[i].reason);
   }
   EXPECT_EQ(a.outliers, b.outliers);
   const SolverSummary& s = a.summary;
@@ -138,16 +154,19 @@ TEST(CalibrationJsonTest, RoundTripOfARealCalibration) {
 
 TEST(CalibrationJsonTest, NullStatisticsReadAsNaN) {
   CalibrationResult written = Example(core::ModelType::kRigid, 2);
-  written.tip_radius_sd = std::numeric_limits<double>::infinity();
-  written.condition_number = std::numeric_limits<double>::quiet_NaN();
-  written.matrix_sd(1, 2) = std::numeric_limits<double>::infinity();
+  written.uncertainty.frame().tip_radius_sd =
+      std::numeric_limits<double>::infinity();
+  written.uncertainty.condition_number =
+      std::numeric_limits<double>::quiet_NaN();
+  written.uncertainty.frame().matrix_sd(1, 2) =
+      std::numeric_limits<double>::infinity();
   const std::string text = CalibrationToJson(written);
   CalibrationResult read;
   const Status status = ParseCalibrationJson(text, kSource, &read);
   ASSERT_TRUE(status.ok()) << status.message();
-  EXPECT_TRUE(std::isnan(read.tip_radius_sd));
-  EXPECT_TRUE(std::isnan(read.condition_number));
-  EXPECT_TRUE(std::isnan(read.matrix_sd(1, 2)));
+  EXPECT_TRUE(std::isnan(read.uncertainty.frame().tip_radius_sd));
+  EXPECT_TRUE(std::isnan(read.uncertainty.condition_number));
+  EXPECT_TRUE(std::isnan(read.uncertainty.frame().matrix_sd(1, 2)));
   EXPECT_EQ(CalibrationToJson(read), text);
 }
 
@@ -156,7 +175,7 @@ TEST(CalibrationJsonTest, NullStatisticsReadAsNaN) {
 // A sentinel the reader must leave untouched when it fails.
 CalibrationResult Sentinel() {
   CalibrationResult r;
-  r.tip_radius = 99.0;
+  r.parameters.frame().tip_radius = 99.0;
   r.summary.message = "sentinel";
   return r;
 }
@@ -164,7 +183,8 @@ CalibrationResult Sentinel() {
 Status ParseText(const std::string& text) {
   CalibrationResult result = Sentinel();
   Status status = ParseCalibrationJson(text, kSource, &result);
-  EXPECT_EQ(result.tip_radius, 99.0) << "result changed on error";
+  EXPECT_EQ(result.parameters.frame().tip_radius, 99.0)
+      << "result changed on error";
   EXPECT_EQ(result.summary.message, "sentinel") << "result changed on error";
   return status;
 }
@@ -295,6 +315,14 @@ INSTANTIATE_TEST_SUITE_P(
                 [](json& d) { d["solver"]["termination"] = "DONE"; },
                 "key 'solver.termination': unknown termination 'DONE'; "
                 "expected CONVERGENCE, NO_CONVERGENCE, FAILURE"},
+        BadCase{"unknown_solver",
+                [](json& d) { d["solver"]["name"] = "cramer-rao"; },
+                "key 'solver.name': unknown solver 'cramer-rao'; expected "
+                "ceres, simplex-ga"},
+        BadCase{"unknown_progressive",
+                [](json& d) { d["solver"]["progressive"] = "all"; },
+                "key 'solver.progressive': unknown progressive order 'all'; "
+                "expected none, paper, spread"},
         BadCase{"unknown_start",
                 [](json& d) { d["solver"]["start"] = "random"; },
                 "key 'solver.start': unknown start 'random'"},

@@ -23,7 +23,7 @@ struct PaperSolve {
                                sim::PaperErrors(3, false, 2013));
     options.model = core::ModelType::kRigid;
     options.sphere_radius = truth.sphere_radius;
-    options.max_iterations = max_iterations;
+    options.stopping.max_iterations = max_iterations;
     EXPECT_TRUE(ComputeStartValues(data, 1, options, &start).ok());
     EXPECT_TRUE(SetParameters(options.model, start.machine_from_probe,
                               start.sphere_center, start.tip_radius,
@@ -54,7 +54,7 @@ struct PaperSolve {
 TEST(SolveWithCeres, FillsTheSummaryAndLeavesTheSolution) {
   const PaperSolve solve(1000);
   const SolverSummary& s = solve.summary;
-  EXPECT_EQ(s.solver, "ceres");
+  EXPECT_EQ(s.solver, SolverType::kCeres);
   EXPECT_EQ(s.termination, TerminationType::kConvergence);
   EXPECT_GT(s.iterations, 0);
   EXPECT_GE(s.evaluations, s.iterations);

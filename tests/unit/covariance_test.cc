@@ -57,8 +57,9 @@ struct AtTruth {
   }
 
   void Fill(std::optional<double> sigma) {
-    FillUncertainty(options, 1, data.size(), &params, &problem, sigma,
-                    &result);
+    result.residuals.sigma =
+        FillUncertainty(options, 1, data.size(), result.max_deflection, &params,
+                        &problem, sigma, &result.uncertainty);
   }
 
   Dataset data;
@@ -83,11 +84,11 @@ TEST(FillUncertainty, StandardDeviationsAreSigmaSquaredTimesTheInverse) {
   constexpr double kSigma = 1e-5;
   at.Fill(kSigma);
   const CalibrationResult& r = at.result;
-  ASSERT_EQ(r.num_unknowns, 13);
-  EXPECT_EQ(r.rank, 13);
-  EXPECT_TRUE(r.determined);
-  EXPECT_TRUE(r.undetermined.empty());
-  EXPECT_EQ(r.residual_sigma, kSigma);
+  ASSERT_EQ(r.uncertainty.num_unknowns, 13);
+  EXPECT_EQ(r.uncertainty.rank, 13);
+  EXPECT_TRUE(r.uncertainty.determined);
+  EXPECT_TRUE(r.uncertainty.undetermined.empty());
+  EXPECT_EQ(r.residuals.sigma, kSigma);
   // J^T J (normal_matrix_test checks it) inverted by Cholesky, columns:
   // A row-major, center, tip radius.
   const std::vector<BlockColumns> columns = {{at.params.model, 0, 9, 9},
@@ -105,20 +106,20 @@ TEST(FillUncertainty, StandardDeviationsAreSigmaSquaredTimesTheInverse) {
   // column-scaled matrix (condition_number^2: Cholesky's error does not
   // depend on a column scaling, van der Sluis): 100 p kappa u bounds it on
   // the variance, the sd's is half that.
-  ASSERT_TRUE(std::isfinite(r.condition_number));
-  const double tol =
-      100.0 * 13.0 * r.condition_number * r.condition_number * kU;
+  ASSERT_TRUE(std::isfinite(r.uncertainty.condition_number));
+  const double tol = 100.0 * 13.0 * r.uncertainty.condition_number *
+                     r.uncertainty.condition_number * kU;
   ASSERT_LT(tol, 1e-6);
   for (int e = 0; e < 9; ++e) {
-    EXPECT_NEAR(r.matrix_sd(e / 3, e % 3), std::sqrt(cov(e, e)),
-                tol * std::sqrt(cov(e, e)))
+    EXPECT_NEAR(r.uncertainty.frame().matrix_sd(e / 3, e % 3),
+                std::sqrt(cov(e, e)), tol * std::sqrt(cov(e, e)))
         << "matrix entry " << e;
   }
   for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(r.sphere_center_sd(j), std::sqrt(cov(9 + j, 9 + j)),
+    EXPECT_NEAR(r.uncertainty.sphere_center_sd(j), std::sqrt(cov(9 + j, 9 + j)),
                 tol * std::sqrt(cov(9 + j, 9 + j)));
   }
-  EXPECT_NEAR(r.tip_radius_sd, std::sqrt(cov(12, 12)),
+  EXPECT_NEAR(r.uncertainty.frame().tip_radius_sd, std::sqrt(cov(12, 12)),
               tol * std::sqrt(cov(12, 12)));
 }
 
@@ -131,7 +132,7 @@ TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {
   at.Fill(std::nullopt);
   const double n = static_cast<double>(at.data.size());
   const double expected = 1e-3 * std::sqrt(n / (n - 13.0));
-  EXPECT_NEAR(at.result.residual_sigma, expected, 1e-9 * expected);
+  EXPECT_NEAR(at.result.residuals.sigma, expected, 1e-9 * expected);
   // The sds scale with it: the same as with that sigma known, but for the
   // rounding of sigma^2 = residual_sigma^2 against 2 cost / (N - p) (2 u)
   // carried through one product per covariance entry and the square root:
@@ -139,18 +140,20 @@ TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {
   const CalibrationResult fitted = at.result;
   at.result = CalibrationResult();
   at.result.max_deflection = fitted.max_deflection;
-  at.Fill(fitted.residual_sigma);
-  EXPECT_NEAR(at.result.tip_radius_sd, fitted.tip_radius_sd,
-              8.0 * kU * fitted.tip_radius_sd);
+  at.Fill(fitted.residuals.sigma);
+  EXPECT_NEAR(at.result.uncertainty.frame().tip_radius_sd,
+              fitted.uncertainty.frame().tip_radius_sd,
+              8.0 * kU * fitted.uncertainty.frame().tip_radius_sd);
   for (int e = 0; e < 9; ++e) {
-    const double sd = fitted.matrix_sd(e / 3, e % 3);
-    EXPECT_NEAR(at.result.matrix_sd(e / 3, e % 3), sd, 8.0 * kU * sd);
+    const double sd = fitted.uncertainty.frame().matrix_sd(e / 3, e % 3);
+    EXPECT_NEAR(at.result.uncertainty.frame().matrix_sd(e / 3, e % 3), sd,
+                8.0 * kU * sd);
   }
 }
 
 bool Lists(const CalibrationResult& r, const std::string& quantity,
            const std::string& reason) {
-  for (const Undetermined& u : r.undetermined) {
+  for (const Undetermined& u : r.uncertainty.undetermined) {
     if (u.quantity == quantity) {
       return u.reason.find(reason) != std::string::npos;
     }
@@ -167,9 +170,9 @@ TEST(FillUncertainty, NamesTheQuantitiesOfANullSpace) {
       [](int, const Eigen::Vector3d&) { return Eigen::Vector3d(0.1, 0, 0); }));
   at.Fill(1e-4);
   const CalibrationResult& r = at.result;
-  EXPECT_EQ(r.rank, 4);
-  EXPECT_FALSE(r.determined);
-  EXPECT_TRUE(std::isinf(r.condition_number));
+  EXPECT_EQ(r.uncertainty.rank, 4);
+  EXPECT_FALSE(r.uncertainty.determined);
+  EXPECT_TRUE(std::isinf(r.uncertainty.condition_number));
   const std::string kNull = "rank-deficient direction";
   for (int e = 0; e < 9; ++e) {
     const std::string name = "matrix[" + std::to_string(e / 3) + "][" +
@@ -178,10 +181,10 @@ TEST(FillUncertainty, NamesTheQuantitiesOfANullSpace) {
   }
   EXPECT_TRUE(Lists(r, "axes.y[0]", kNull));
   EXPECT_TRUE(Lists(r, "sphere_center[2]", kNull));
-  for (const Undetermined& u : r.undetermined) {
+  for (const Undetermined& u : r.uncertainty.undetermined) {
     EXPECT_NE(u.quantity, "tip_radius") << u.reason;
   }
-  EXPECT_LT(r.tip_radius_sd, 1e-4);
+  EXPECT_LT(r.uncertainty.frame().tip_radius_sd, 1e-4);
 }
 
 TEST(FillUncertainty, AboveTheThresholdEveryQuantityIsListed) {
@@ -190,19 +193,20 @@ TEST(FillUncertainty, AboveTheThresholdEveryQuantityIsListed) {
   // their sd. At A = I a unit axis' own component has a zero gradient (its
   // length is 1 to first order), so a zero sd: axes.x[0], y[1], z[2].
   AtTruth at(OnTheSphere(Observable));
-  at.options.undetermined_threshold = 1e-30;
+  at.options.identifiability.undetermined_threshold = 1e-30;
   at.Fill(1e-4);
-  EXPECT_EQ(at.result.rank, 13);
-  EXPECT_FALSE(at.result.determined);
-  EXPECT_EQ(at.result.undetermined.size(), 19u);
-  for (const Undetermined& u : at.result.undetermined) {
+  EXPECT_EQ(at.result.uncertainty.rank, 13);
+  EXPECT_FALSE(at.result.uncertainty.determined);
+  EXPECT_EQ(at.result.uncertainty.undetermined.size(), 19u);
+  for (const Undetermined& u : at.result.uncertainty.undetermined) {
     EXPECT_NE(u.reason.find("exceeds the threshold"), std::string::npos)
         << u.quantity << ": " << u.reason;
     EXPECT_NE(u.quantity, "axes.x[0]");
     EXPECT_NE(u.quantity, "axes.y[1]");
     EXPECT_NE(u.quantity, "axes.z[2]");
   }
-  EXPECT_EQ(at.result.unit_axes_sd.diagonal(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(at.result.uncertainty.frame().unit_axes_sd.diagonal(),
+            Eigen::Vector3d::Zero());
 }
 
 }  // namespace

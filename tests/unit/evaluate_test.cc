@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/simulation/design_study.h"
 #include "probecal/simulation/simulate.h"
 #include "support/sim_support.h"
 #include "test_tolerances.h"
@@ -45,7 +46,7 @@ TEST(ComputePointResidualsTest, SameBitsAsTheCalibration) {
   CalibrationResult result;
   ASSERT_TRUE(Calibrate(data, options, &result).ok());
   std::vector<double> e;
-  ASSERT_TRUE(ComputePointResiduals(data, result, &e).ok());
+  ASSERT_TRUE(ComputePointResiduals(data, result.parameters, &e).ok());
   ASSERT_EQ(e.size(), data.size());
   for (std::size_t i = 0; i < e.size(); ++i) {
     ASSERT_EQ(e[i], result.point_residuals[i]) << "point " << i;
@@ -67,13 +68,13 @@ TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
   const Dataset data = Exact();
   const sim::Truth truth = test::TwoOrientationTruth();
   CalibrationResult at;
-  at.sphere_radius = truth.sphere_radius;
-  at.tip_radius = truth.tip_radius;
-  at.sphere_center = truth.sphere_center;
-  at.machine_from_probe = truth.machine_from_probe;
-  at.offsets = truth.offset_in_machine;
+  at.parameters.sphere_radius = truth.sphere_radius;
+  at.parameters.frame().tip_radius = truth.tip_radius;
+  at.parameters.sphere_center = truth.sphere_center;
+  at.parameters.frame().machine_from_probe = truth.machine_from_probe;
+  at.parameters.offsets = truth.offset_in_machine;
   std::vector<double> e;
-  ASSERT_TRUE(ComputePointResiduals(data, at, &e).ok());
+  ASSERT_TRUE(ComputePointResiduals(data, at.parameters, &e).ok());
   for (double v : e) {
     EXPECT_LE(std::abs(v), testing::RoundingTolAt(500.0));
   }
@@ -82,11 +83,12 @@ TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
 TEST(ComputePointResidualsTest, RefusesAnOrientationWithoutOffset) {
   const Dataset data = Exact();  // orientations 0 and 1
   CalibrationResult one_orientation;
-  one_orientation.sphere_radius = 25.0;
-  one_orientation.tip_radius = 5.0;
-  one_orientation.offsets = {Eigen::Vector3d::Zero()};
+  one_orientation.parameters.sphere_radius = 25.0;
+  one_orientation.parameters.frame().tip_radius = 5.0;
+  one_orientation.parameters.offsets = {Eigen::Vector3d::Zero()};
   std::vector<double> e = {42.0};
-  const Status status = ComputePointResiduals(data, one_orientation, &e);
+  const Status status =
+      ComputePointResiduals(data, one_orientation.parameters, &e);
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("orientation 1"), std::string::npos)
       << status.message();
@@ -96,11 +98,43 @@ TEST(ComputePointResidualsTest, RefusesAnOrientationWithoutOffset) {
       EvaluateCalibration(data, CalibrationOptions(), &untouched).ok());
   EXPECT_TRUE(untouched.point_residuals.empty());
   std::vector<double> angles;
-  EXPECT_FALSE(ComputeGroupAngles(data, one_orientation, &angles).ok());
+  EXPECT_FALSE(
+      ComputeGroupAngles(data, one_orientation.parameters, &angles).ok());
 
   CalibrationResult non_finite = one_orientation;
-  non_finite.offsets.push_back(Eigen::Vector3d(NAN, 0, 0));
-  EXPECT_FALSE(ComputePointResiduals(data, non_finite, &e).ok());
+  non_finite.parameters.offsets.push_back(Eigen::Vector3d(NAN, 0, 0));
+  EXPECT_FALSE(ComputePointResiduals(data, non_finite.parameters, &e).ok());
+}
+
+// With a frame per orientation, each point is evaluated with its own
+// orientation's matrix and tip radius; the same frame twice gives the bits of
+// the shared one, and too few frames are refused.
+TEST(ComputePointResidualsTest, EachOrientationWithItsFrame) {
+  const Dataset data = Exact();  // orientations 0 and 1
+  CalibrationParameters per_orientation =
+      sim::ParametersAtTruth(test::TwoOrientationTruth(),
+                             core::ModelType::kLinear);
+  CalibrationResult result;
+  result.parameters = per_orientation;
+  per_orientation.frames.push_back(per_orientation.frame());
+  std::vector<double> shared, own;
+  ASSERT_TRUE(ComputePointResiduals(data, result.parameters, &shared).ok());
+  ASSERT_TRUE(ComputePointResiduals(data, per_orientation, &own).ok());
+  EXPECT_EQ(own, shared);
+  per_orientation.frames[1].tip_radius += 1e-3;
+  ASSERT_TRUE(ComputePointResiduals(data, per_orientation, &own).ok());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (data.orientation[i] == 1) {
+      EXPECT_NEAR(own[i], shared[i] - 1e-3, testing::RoundingTolAt(500.0))
+          << "point " << i;
+    } else {
+      EXPECT_EQ(own[i], shared[i]) << "point " << i;
+    }
+  }
+  CalibrationParameters too_few = per_orientation;
+  too_few.offsets.push_back(Eigen::Vector3d(1, 2, 3));  // three orientations
+  EXPECT_EQ(ComputePointResiduals(data, too_few, &own).code(),
+            StatusCode::kInvalidArgument);
 }
 
 // Points on two circles, 10 degrees apart, of known azimuth: a latitude
@@ -131,11 +165,11 @@ TEST(ComputeGroupAnglesTest, AzimuthAboutTheCircleAxis) {
   data.Add(c + Eigen::Vector3d(rho, 0, 0), Eigen::Vector3d::Zero(), 11);
   expected.push_back(0.0);  // a group of one point has no plane
   CalibrationResult cal;
-  cal.sphere_center = c;
-  cal.sphere_radius = rho;
-  cal.tip_radius = 0.0;
+  cal.parameters.sphere_center = c;
+  cal.parameters.sphere_radius = rho;
+  cal.parameters.frame().tip_radius = 0.0;
   std::vector<double> angles;
-  ASSERT_TRUE(ComputeGroupAngles(data, cal, &angles).ok());
+  ASSERT_TRUE(ComputeGroupAngles(data, cal.parameters, &angles).ok());
   ASSERT_EQ(angles.size(), expected.size());
   for (std::size_t i = 0; i < angles.size(); ++i) {
     EXPECT_NEAR(angles[i], expected[i], kAngleTolDeg) << "point " << i;
@@ -157,9 +191,9 @@ TEST(EvaluateCalibrationTest, StatisticsOfTheResiduals) {
     data.Add(c + (30.0 + e[i]) * directions[i], Eigen::Vector3d::Zero());
   }
   CalibrationResult cal;
-  cal.sphere_center = c;
-  cal.sphere_radius = 25.0;
-  cal.tip_radius = 5.0;
+  cal.parameters.sphere_center = c;
+  cal.parameters.sphere_radius = 25.0;
+  cal.parameters.frame().tip_radius = 5.0;
   ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &cal).ok());
   const double tol = testing::RoundingTolAt(30.0);
   ASSERT_EQ(cal.point_residuals.size(), 3u);

@@ -135,18 +135,20 @@ TEST(CalibrateProgressive, AllDriversAndSolversAgree) {
       SCOPED_TRACE(std::string(SolverTypeName(solver)) + " / " +
                    ProgressiveOrderName(order));
       ASSERT_TRUE(status.ok()) << status.message();
-      EXPECT_LE((result.machine_from_probe - truth.machine_from_probe)
+      EXPECT_LE((result.parameters.frame().machine_from_probe -
+                 truth.machine_from_probe)
                     .cwiseAbs()
                     .maxCoeff(),
                 kSameOptimumTol);
-      EXPECT_NEAR(result.tip_radius, truth.tip_radius, kSameOptimumTol);
-      EXPECT_EQ(result.summary.solver, SolverTypeName(solver));
+      EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+                  kSameOptimumTol);
+      EXPECT_EQ(result.summary.solver, solver);
       if (order == ProgressiveOrder::kNone) {
         EXPECT_TRUE(result.summary.stages.empty());
       } else {
         ASSERT_GE(result.summary.stages.size(), 2u);
         EXPECT_EQ(result.summary.stages.back().points, data.size());
-        EXPECT_EQ(result.summary.progressive, ProgressiveOrderName(order));
+        EXPECT_EQ(result.summary.progressive, order);
         for (std::size_t j = 1; j < result.summary.stages.size(); ++j) {
           EXPECT_GT(result.summary.stages[j].points,
                     result.summary.stages[j - 1].points);

@@ -267,9 +267,10 @@ CostRounding RoundingOf(const Dataset& data, const CalibrationResult& r) {
   for (std::size_t i = 0; i < data.size(); ++i) {
     const int k = data.orientation[i];
     const Eigen::Vector3d offset =
-        k == 0 ? Eigen::Vector3d::Zero() : r.offsets[k];
-    const double m = (data.scale_in_machine[i] + offset).norm() +
-                     2.0 * (r.sphere_radius + r.tip_radius);
+        k == 0 ? Eigen::Vector3d::Zero() : r.parameters.offsets[k];
+    const double m =
+        (data.scale_in_machine[i] + offset).norm() +
+        2.0 * (r.parameters.sphere_radius + r.parameters.frame().tip_radius);
     c.sum_m2 += m * m;
     c.sum_m4 += m * m * m * m;
   }
@@ -278,13 +279,13 @@ CostRounding RoundingOf(const Dataset& data, const CalibrationResult& r) {
 
 // Calibrate with an option on (its default) and off.
 bool SolveOnAndOff(const Dataset& data, core::ModelType model,
-                   double sphere_radius, bool CalibrationOptions::*option,
+                   double sphere_radius, bool StoppingOptions::*option,
                    CalibrationResult* on, CalibrationResult* off) {
   CalibrationOptions options;
   options.model = model;
   options.sphere_radius = sphere_radius;
   if (!Calibrate(data, options, on).ok()) return false;
-  options.*option = false;
+  options.stopping.*option = false;
   return Calibrate(data, options, off).ok();
 }
 
@@ -294,15 +295,17 @@ void ExpectWithinSds(const CalibrationResult& a, const CalibrationResult& b,
                      double bound_in_sd) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      EXPECT_LE(
-          std::abs(a.machine_from_probe(i, j) - b.machine_from_probe(i, j)),
-          bound_in_sd * a.matrix_sd(i, j));
+      EXPECT_LE(std::abs(a.parameters.frame().machine_from_probe(i, j) -
+                         b.parameters.frame().machine_from_probe(i, j)),
+                bound_in_sd * a.uncertainty.frame().matrix_sd(i, j));
     }
-    EXPECT_LE(std::abs(a.sphere_center(i) - b.sphere_center(i)),
-              bound_in_sd * a.sphere_center_sd(i));
+    EXPECT_LE(
+        std::abs(a.parameters.sphere_center(i) - b.parameters.sphere_center(i)),
+        bound_in_sd * a.uncertainty.sphere_center_sd(i));
   }
-  EXPECT_LE(std::abs(a.tip_radius - b.tip_radius),
-            bound_in_sd * a.tip_radius_sd);
+  EXPECT_LE(std::abs(a.parameters.frame().tip_radius -
+                     b.parameters.frame().tip_radius),
+            bound_in_sd * a.uncertainty.frame().tip_radius_sd);
 }
 
 TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
@@ -319,13 +322,15 @@ TEST(RoundingFloor, ExactDataEndsThereAtTheSameAccuracy) {
       SimulateOrDie(truth, plan, sim::PaperErrors(3, false, 2013));
   CalibrationResult floor, ceres_rules;
   ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kLinear, truth.sphere_radius,
-                            &CalibrationOptions::stop_at_rounding_floor, &floor,
+                            &StoppingOptions::stop_at_rounding_floor, &floor,
                             &ceres_rules));
   for (const CalibrationResult* r : {&floor, &ceres_rules}) {
     EXPECT_EQ(r->summary.termination, TerminationType::kConvergence);
-    EXPECT_LE(MaxAbs(r->machine_from_probe - truth.machine_from_probe),
+    EXPECT_LE(MaxAbs(r->parameters.frame().machine_from_probe -
+                     truth.machine_from_probe),
               kExactMatrixTol);
-    EXPECT_NEAR(r->tip_radius, truth.tip_radius, kExactLengthTol);
+    EXPECT_NEAR(r->parameters.frame().tip_radius, truth.tip_radius,
+                kExactLengthTol);
   }
   EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
       << floor.summary.message;
@@ -352,14 +357,14 @@ TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
   const Dataset data = SimulateOrDie(truth, ObservablePlan(100), errors);
   CalibrationResult floor, ceres_rules;
   ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
-                            &CalibrationOptions::stop_at_rounding_floor, &floor,
+                            &StoppingOptions::stop_at_rounding_floor, &floor,
                             &ceres_rules));
-  ASSERT_TRUE(floor.determined);
+  ASSERT_TRUE(floor.uncertainty.determined);
   EXPECT_NE(floor.summary.message.find("rounding floor"), std::string::npos)
       << floor.summary.message;
   const double noise = RoundingOf(data, floor).Noise(floor.summary.final_cost);
   const double bound_in_sd =
-      2.0 * std::sqrt(2.0 * noise) / floor.residual_sigma;
+      2.0 * std::sqrt(2.0 * noise) / floor.residuals.sigma;
   EXPECT_LT(bound_in_sd, 1e-3);  // the rule can cost nothing measurable
   ExpectWithinSds(floor, ceres_rules, bound_in_sd);
   EXPECT_LE(floor.summary.iterations, ceres_rules.summary.iterations);
@@ -369,9 +374,10 @@ TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
 double AxisError(const CalibrationResult& r, const sim::Truth& truth) {
   double error = 0.0;
   for (int c = 0; c < 2; ++c) {
-    error =
-        std::max(error, MaxAbs(r.machine_from_probe.col(c).normalized() -
-                               truth.machine_from_probe.col(c).normalized()));
+    error = std::max(
+        error,
+        MaxAbs(r.parameters.frame().machine_from_probe.col(c).normalized() -
+               truth.machine_from_probe.col(c).normalized()));
   }
   return error;
 }
@@ -390,7 +396,7 @@ TEST(ValleyExtrapolation, PaperExactDataSameLimitInFewerIterations) {
     SCOPED_TRACE(core::ModelName(model));
     CalibrationResult jumps, plain;
     ASSERT_TRUE(SolveOnAndOff(data, model, truth.sphere_radius,
-                              &CalibrationOptions::extrapolate_valleys, &jumps,
+                              &StoppingOptions::extrapolate_valleys, &jumps,
                               &plain));
     EXPECT_NE(jumps.summary.message.find("valley extrapolation"),
               std::string::npos)
@@ -399,7 +405,8 @@ TEST(ValleyExtrapolation, PaperExactDataSameLimitInFewerIterations) {
     EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
     EXPECT_LE(AxisError(jumps, truth), kAxisTol);
     EXPECT_LE(AxisError(plain, truth), kAxisTol);
-    EXPECT_NEAR(jumps.tip_radius, truth.tip_radius, kExactLengthTol);
+    EXPECT_NEAR(jumps.parameters.frame().tip_radius, truth.tip_radius,
+                kExactLengthTol);
   }
 }
 
@@ -412,12 +419,12 @@ TEST(ValleyExtrapolation, NoisyDataSameOptimumWithinTheFloorsBound) {
       SimulateOrDie(truth, sim::PaperPlan(), sim::PaperErrors(2, true, 2013));
   CalibrationResult jumps, plain;
   ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
-                            &CalibrationOptions::extrapolate_valleys, &jumps,
+                            &StoppingOptions::extrapolate_valleys, &jumps,
                             &plain));
   EXPECT_LT(jumps.summary.iterations, plain.summary.iterations);
   const double noise = RoundingOf(data, jumps).Noise(jumps.summary.final_cost);
   const double bound_in_sd =
-      2.0 * std::sqrt(2.0 * noise) / jumps.residual_sigma;
+      2.0 * std::sqrt(2.0 * noise) / jumps.residuals.sigma;
   ExpectWithinSds(jumps, plain, bound_in_sd);
 }
 

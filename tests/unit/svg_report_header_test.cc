@@ -35,7 +35,7 @@ std::vector<Element> Header(const Dataset& data, const CalibrationResult& r,
 TEST(DrawReportHeaderTest, DeterminedHasNoRed) {
   const Dataset data = Simulated(3, 0.5e-3);
   const CalibrationResult result = CalibrateOrFail(data);
-  ASSERT_TRUE(result.determined);
+  ASSERT_TRUE(result.uncertainty.determined);
   double bottom = 0.0;
   const std::vector<Element> elements = Header(data, result, &bottom);
   EXPECT_GT(bottom, 10.0);
@@ -54,22 +54,28 @@ TEST(DrawReportHeaderTest, DeterminedHasNoRed) {
 TEST(DrawReportHeaderTest, UndeterminedQuantitiesInRed) {
   const Dataset data = Simulated(3, 0.5e-3);
   CalibrationResult result = CalibrateOrFail(data);
-  result.determined = false;
-  result.undetermined.push_back({"matrix[0][1]", "sd 4.27 um exceeds 1 um"});
-  result.undetermined.push_back({"tip_radius", "rank-deficient direction"});
-  result.undetermined.push_back({"offsets[1][2]", "sd 2 um exceeds 1 um"});
+  result.uncertainty.determined = false;
+  result.uncertainty.undetermined.push_back(
+      {"matrix[0][1]", "sd 4.27 um exceeds 1 um"});
+  result.uncertainty.undetermined.push_back(
+      {"tip_radius", "rank-deficient direction"});
+  result.uncertainty.undetermined.push_back(
+      {"offsets[1][2]", "sd 2 um exceeds 1 um"});
   const std::vector<Element> elements = Header(data, result);
   const std::vector<std::string> red = TextsFilled(elements, kRed);
   char buffer[64];
   // The quantities' values in the table...
-  std::snprintf(buffer, sizeof buffer, "%.8f", result.machine_from_probe(0, 1));
+  std::snprintf(buffer, sizeof buffer, "%.8f",
+                result.parameters.frame().machine_from_probe(0, 1));
   EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
-  std::snprintf(buffer, sizeof buffer, "%.6f", result.tip_radius);
+  std::snprintf(buffer, sizeof buffer, "%.6f",
+                result.parameters.frame().tip_radius);
   EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
-  std::snprintf(buffer, sizeof buffer, "%.6f", result.offsets[1](2));
+  std::snprintf(buffer, sizeof buffer, "%.6f", result.parameters.offsets[1](2));
   EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
   // ...and not a determined one beside them.
-  std::snprintf(buffer, sizeof buffer, "%.8f", result.machine_from_probe(0, 0));
+  std::snprintf(buffer, sizeof buffer, "%.8f",
+                result.parameters.frame().machine_from_probe(0, 0));
   EXPECT_FALSE(AnyContains(red, buffer)) << buffer;
   // The list with the reasons, and "determined NO".
   for (const char* s :
@@ -90,7 +96,7 @@ TEST(DrawReportHeaderTest, UndeterminedQuantitiesInRed) {
 TEST(DrawReportHeaderTest, AtMostTwelveOffsetsListed) {
   const Dataset data = Simulated(3, 0.5e-3);
   CalibrationResult result = CalibrateOrFail(data);
-  result.offsets.resize(15, Eigen::Vector3d(1, 2, 3));
+  result.parameters.offsets.resize(15, Eigen::Vector3d(1, 2, 3));
   const std::vector<Element> elements = Header(data, result);
   bool twelve = false, thirteen = false, more = false;
   for (const Element& e : elements) {

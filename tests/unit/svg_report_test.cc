@@ -41,7 +41,7 @@ std::set<int> GroupIds(const Dataset& data) {
 TEST(CalibrationReportSvgTest, WellFormedSelfContainedOneTracePerGroup) {
   const Dataset data = Simulated(3, 0.5e-3);
   const CalibrationResult result = CalibrateOrFail(data);
-  ASSERT_TRUE(result.determined);
+  ASSERT_TRUE(result.uncertainty.determined);
   const std::string svg = CalibrationReportSvg(data, result, "scan.csv");
   const std::vector<Element> elements = ParseXmlOrFail(svg);
   ASSERT_FALSE(elements.empty());
@@ -150,8 +150,8 @@ TEST(CalibrationReportSvgTest, DenseGroupsStayBounded) {
              Eigen::Vector3d::Zero(), 0);
   }
   CalibrationResult cal;
-  cal.sphere_radius = 25.0;
-  cal.tip_radius = 0.0;
+  cal.parameters.sphere_radius = 25.0;
+  cal.parameters.frame().tip_radius = 0.0;
   ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &cal).ok());
   const std::string svg = CalibrationReportSvg(data, cal);
   const std::vector<Element> elements = ParseXmlOrFail(svg);

@@ -4,7 +4,7 @@
 // (docs/physics.md P1-P4).
 //
 // Unknowns: the model's frame parameters (paper5, rigid, linear), the sphere
-// centre c, the tip radius r, one offset per head orientation k >= 1
+// center c, the tip radius r, one offset per head orientation k >= 1
 // (orientation 0 is the reference, docs/method.md M4). Known: the certified
 // sphere radius R. Residual per point (docs/method.md M3):
 //
@@ -39,7 +39,7 @@ bool ParseModelType(const std::string& name, core::ModelType* model);
 enum class SolverType {
   kCeres,      // Levenberg-Marquardt on all unknowns, autodiff Jacobians.
   kSimplexGa,  // The paper's hybrid Nelder-Mead / GA over the frame
-               // parameters (docs/method.md M7); centre, tip radius and offsets
+               // parameters (docs/method.md M7); center, tip radius and offsets
                // from sphere fits of each trial frame.
 };
 bool ParseSolverType(const std::string& name, SolverType* solver);
@@ -65,6 +65,63 @@ enum class StartKind {
 };
 const char* StartKindName(StartKind start);
 
+// When Levenberg-Marquardt stops. The frame enters the residual at second
+// order on radial data (docs/physics.md P1, P3), so the cost is quartic in
+// the orientation error near the optimum and the gradient vanishes as its
+// cube: gradient and function tolerances must be far below Ceres' defaults or
+// the solve stops early.
+struct StoppingOptions {
+  int max_iterations = 1000;
+  double function_tolerance = 1e-20;
+  double gradient_tolerance = 1e-40;
+  double parameter_tolerance = 1e-15;
+  // Levenberg-Marquardt's first trust region (Ceres'
+  // initial_trust_region_radius): its damping is 1/radius of the
+  // column-scaled J^T J's unit diagonal. The start values are already close
+  // (closed form, src/calibration/initial_guess.h), so the first steps should
+  // be Gauss-Newton in every direction the data see: 1e8 damps only scaled
+  // singular values below 1e-4, below what any usable scan plan gives (10-1000
+  // condition, see IdentifiabilityOptions::rank_tolerance). Ceres' default 1e4
+  // assumes a poor start and spends its first iterations growing the region.
+  double initial_trust_region_radius = 1e8;
+  // End the solve at the cost's rounding floor: once an undamped step's
+  // predicted and actual change of the cost are both below the rounding
+  // noise of the cost itself, Levenberg-Marquardt accepts or rejects steps by
+  // rounding, and the tolerances above would wait until its trust region
+  // collapses under parameter_tolerance, at the accuracy the double-precision
+  // cost already had (docs/solvers.md, "The rounding floor";
+  // src/calibration/stopping_rules.h). false: Ceres' rules alone.
+  bool stop_at_rounding_floor = true;
+  // Where Gauss-Newton converges linearly down a valley (each step half the
+  // last, docs/physics.md P3's second-order frame), jump to the limit of that
+  // geometric series and restart Ceres from there if the cost is lower
+  // (src/calibration/stopping_rules.h, ValleyExtrapolation). Where the solve
+  // converges is still decided by the tolerances. false: one plain solve.
+  bool extrapolate_valleys = true;
+};
+
+// What counts as determined by the data (docs/physics.md P4).
+struct IdentifiabilityOptions {
+  // A quantity is undetermined when its standard deviation, as its effect on
+  // a measured point (a matrix entry's sd times the largest |p|; the tip
+  // radius', center's and offsets' as they are), exceeds this, mm.
+  double undetermined_threshold = 1e-3;
+  // Directions of the problem whose singular value, relative to the largest
+  // of the column-scaled Jacobian, is below this are rank deficient. Good
+  // scan plans give condition numbers of 10-1000; a frame direction seen 1e6
+  // times more weakly than the tip radius is one that enters only at second
+  // order (docs/physics.md P1), where the linearised covariance means nothing.
+  double rank_tolerance = 1e-6;
+};
+
+// A point is an outlier when |e_i - median| exceeds `sigmas` robust standard
+// deviations (1.4826 MAD) and also `min_residual` (mm; keeps rounding-level
+// scatter of exact data from flagging points).
+struct OutlierOptions {
+  double sigmas = 5.0;
+  double min_residual = 1e-4;
+};
+
 struct CalibrationOptions {
   // The frame model (docs/method.md M2 for paper5).
   core::ModelType model = core::ModelType::kLinear;
@@ -83,59 +140,14 @@ struct CalibrationOptions {
   // Robust loss on each point's residual, with its scale in mm.
   LossType loss = LossType::kNone;
   double loss_scale = 1e-3;
-  // Stopping rules. The frame enters the residual at second order on radial
-  // data (docs/physics.md P1, P3), so the cost is quartic in the orientation
-  // error near the optimum and the gradient vanishes as its cube: gradient
-  // and function tolerances must be far below Ceres' defaults or the solve
-  // stops early (docs/physics.md P3).
-  int max_iterations = 1000;
-  double function_tolerance = 1e-20;
-  double gradient_tolerance = 1e-40;
-  double parameter_tolerance = 1e-15;
-  // Levenberg-Marquardt's first trust region (Ceres'
-  // initial_trust_region_radius): its damping is 1/radius of the
-  // column-scaled J^T J's unit diagonal. The start values are already close
-  // (closed form, src/calibration/initial_guess.h), so the first steps should
-  // be Gauss-Newton in every direction the data see: 1e8 damps only scaled
-  // singular values below 1e-4, below what any usable scan plan gives (10-1000
-  // condition, see rank_tolerance). Ceres' default 1e4 assumes a poor start
-  // and spends its first iterations growing the region; from 1e8 the solve
-  // reaches the same optimum in fewer iterations (docs/performance.md). The
-  // stopping rules above are unchanged.
-  double initial_trust_region_radius = 1e8;
-  // End the solve at the cost's rounding floor: once an undamped step's
-  // predicted and actual change of the cost are both below the rounding
-  // noise of the cost itself, Levenberg-Marquardt accepts or rejects steps by
-  // rounding, and the rules above would wait until its trust region
-  // collapses under parameter_tolerance, iterations later, at the accuracy
-  // the double-precision cost already had (docs/solvers.md, "The rounding
-  // floor"; src/calibration/stopping_rules.h). false: Ceres' rules alone.
-  bool stop_at_rounding_floor = true;
-  // Where Gauss-Newton converges linearly down a valley (each step half the
-  // last, docs/physics.md P3's second-order frame), jump to the limit of that
-  // geometric series and restart Ceres from there if the cost is lower
-  // (src/calibration/stopping_rules.h, ValleyExtrapolation). Where the solve
-  // converges is still decided by the rules above. false: one plain solve.
-  bool extrapolate_valleys = true;
   // Threads for Ceres' residual evaluation and for the covariance's normal
   // matrix.
   int num_threads = 1;
-  // A quantity is undetermined when its standard deviation, as its effect on
-  // a measured point (a matrix entry's sd times the largest |p|; the tip
-  // radius', centre's and offsets' as they are), exceeds this, mm (P4).
-  double undetermined_threshold = 1e-3;
-  // Directions of the problem whose singular value, relative to the largest
-  // of the column-scaled Jacobian, is below this are rank deficient. Good
-  // scan plans give condition numbers of 10-1000; a frame direction seen 1e6
-  // times more weakly than the tip radius is one that enters only at second
-  // order (docs/physics.md P1), where the linearised covariance means nothing.
-  double rank_tolerance = 1e-6;
-  // A point is an outlier when |e_i - median| exceeds outlier_sigmas robust
-  // standard deviations (1.4826 MAD) and also outlier_min_residual (mm; keeps
-  // rounding-level scatter of exact data from flagging points).
-  double outlier_sigmas = 5.0;
-  double outlier_min_residual = 1e-4;
+  StoppingOptions stopping;
+  IdentifiabilityOptions identifiability;
+  OutlierOptions outliers;
 
+  // Checks every option, the groups' included.
   bool IsValid(std::string* error) const;
 };
 
@@ -144,6 +156,8 @@ struct ResidualStatistics {
   double rms = 0.0;      // mm
   double max_abs = 0.0;  // mm
   double form = 0.0;     // max - min, mm
+  // sqrt(sum e^2 / (N - dof)) of the fit the covariance is scaled by, mm.
+  double sigma = 0.0;
 };
 
 enum class TerminationType { kConvergence, kNoConvergence, kFailure };
@@ -159,8 +173,8 @@ struct StageSummary {
 };
 
 struct SolverSummary {
-  std::string solver = "ceres";
-  std::string progressive = "none";
+  SolverType solver = SolverType::kCeres;
+  ProgressiveOrder progressive = ProgressiveOrder::kNone;
   std::vector<StageSummary> stages;  // empty without the progressive driver
   StartKind start = StartKind::kIdentity;
   TerminationType termination = TerminationType::kFailure;
@@ -184,37 +198,68 @@ struct Undetermined {
   std::string reason;
 };
 
-struct CalibrationResult {
-  core::ModelType model = core::ModelType::kLinear;
-  double sphere_radius = 0.0;
-  double tip_radius = 0.0;
-  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
+// One probe frame and stylus tip: what maps a deflection into the machine
+// frame (tip_in_machine = scale + machine_from_probe * deflection + offset).
+struct ProbeFrame {
   Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d unit_axes = Eigen::Matrix3d::Identity();  // columns
-  std::vector<Eigen::Vector3d> offsets;  // index = orientation, [0] = 0
   std::vector<double> model_parameters;
+  double tip_radius = 0.0;  // mm
+};
 
-  ResidualStatistics residuals;
-  std::vector<double> point_residuals;  // e_i, mm, dataset order
+// What was estimated (or, for the Cramer-Rao bound and the simulator, the
+// truth).
+struct CalibrationParameters {
+  core::ModelType model = core::ModelType::kLinear;
+  double sphere_radius = 0.0;  // certified R, mm (given)
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
+  // One frame shared by every head orientation (size 1), or one per
+  // orientation. Today every calibration has one; FrameOf() hides which.
+  std::vector<ProbeFrame> frames = std::vector<ProbeFrame>(1);
+  std::vector<Eigen::Vector3d> offsets;  // index = orientation, [0] = 0
 
-  // Standard deviations (1 sigma, from the covariance at the solution scaled
-  // by the residual variance).
-  double tip_radius_sd = 0.0;
-  Eigen::Vector3d sphere_center_sd = Eigen::Vector3d::Zero();
+  // The frame of `orientation`: frames[0] when shared.
+  const ProbeFrame& FrameOf(int orientation) const {
+    return frames.size() == 1 ? frames[0]
+                              : frames[static_cast<std::size_t>(orientation)];
+  }
+  // Orientation 0's frame (the reference).
+  ProbeFrame& frame() { return frames[0]; }
+  const ProbeFrame& frame() const { return frames[0]; }
+};
+
+// The standard deviations of one ProbeFrame.
+struct FrameUncertainty {
   Eigen::Matrix3d matrix_sd = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d unit_axes_sd = Eigen::Matrix3d::Zero();
-  std::vector<Eigen::Vector3d> offsets_sd;
-  double residual_sigma = 0.0;  // sqrt(sum e^2 / (N - dof)), mm
-  double max_deflection = 0.0;  // max |p| in the data, mm
+  double tip_radius_sd = 0.0;  // mm
+};
 
-  // Identifiability.
+// How well the parameters are known: 1 sigma standard deviations (from the
+// covariance at the parameters) and identifiability.
+struct CalibrationUncertainty {
+  std::vector<FrameUncertainty> frames =
+      std::vector<FrameUncertainty>(1);  // as CalibrationParameters::frames
+  Eigen::Vector3d sphere_center_sd = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> offsets_sd;  // index = orientation
   int num_unknowns = 0;  // degrees of freedom of the problem
   int rank = 0;
   double condition_number = 0.0;  // of the column-scaled Jacobian
   bool determined = false;
   std::vector<Undetermined> undetermined;
-  std::vector<std::size_t> outliers;  // point indices
 
+  // Orientation 0's frame (the reference).
+  FrameUncertainty& frame() { return frames[0]; }
+  const FrameUncertainty& frame() const { return frames[0]; }
+};
+
+struct CalibrationResult {
+  CalibrationParameters parameters;
+  CalibrationUncertainty uncertainty;
+  ResidualStatistics residuals;
+  std::vector<double> point_residuals;  // e_i, mm, dataset order
+  std::vector<std::size_t> outliers;    // point indices
+  double max_deflection = 0.0;          // max |p| in the data, mm
   SolverSummary summary;
 };
 
@@ -231,15 +276,15 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
 
 // The Cramer-Rao bound (docs/physics.md P2): for the dataset's points, the
 // options' model and sphere radius, the parameters `at` (a calibration or the
-// simulation truth: machine_from_probe, tip_radius, sphere_center, offsets;
-// the matrix must be of the model's form) and independent Gaussian residual
-// noise `sigma` (mm), fills `bound` with sigma^2 (J^T J)^-1 at `at`: the *_sd
-// fields are the bound's standard deviations, with rank, condition number and
+// simulation truth: the frame's machine_from_probe, which must be of the
+// model's form, and tip_radius, sphere_center, offsets) and independent
+// Gaussian residual noise `sigma` (mm), fills `bound` with the standard
+// deviations of sigma^2 (J^T J)^-1 at `at`, its rank, condition number and
 // the quantities in rank-deficient directions (or above the undetermined
-// threshold) listed in `undetermined`.
+// threshold).
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
-                      const CalibrationResult& at, double sigma,
-                      CalibrationResult* bound);
+                      const CalibrationParameters& at, double sigma,
+                      CalibrationUncertainty* bound);
 
 }  // namespace probecal
 

@@ -14,20 +14,21 @@
 
 namespace probecal {
 
-// The residual e_i of each point of `dataset` under `calibration` (its
-// machine_from_probe, offsets, sphere_center, sphere_radius and tip_radius),
-// mm, in dataset order, computed exactly as Calibrate computes
+// The residual e_i of each point of `dataset` under `parameters` (each
+// orientation's frame matrix and tip radius, the offsets, sphere_center and
+// sphere_radius), mm, in dataset order, computed exactly as Calibrate computes
 // point_residuals. Fails with kInvalidArgument, leaving `residuals`
 // untouched, when a point's orientation has no offset in the calibration, the
 // dataset's arrays differ in length or a value is not finite.
 Status ComputePointResiduals(const Dataset& dataset,
-                             const CalibrationResult& calibration,
+                             const CalibrationParameters& parameters,
                              std::vector<double>* residuals);
 
 // Evaluates `calibration` on `dataset`: replaces its point_residuals,
-// residual statistics and outliers with those of these data (outliers by
-// Calibrate's rule, with `options`' outlier_sigmas and outlier_min_residual).
-// Everything else, the standard deviations included, is left as it is. On
+// residual statistics (count, rms, max_abs, form) and outliers with those of
+// these data (outliers by Calibrate's rule, with `options.outliers`).
+// Everything else, the fit's residuals.sigma and the uncertainty included, is
+// left as it is. On
 // failure (see ComputePointResiduals) `calibration` is untouched.
 Status EvaluateCalibration(const Dataset& dataset,
                            const CalibrationOptions& options,
@@ -44,7 +45,7 @@ Status EvaluateCalibration(const Dataset& dataset,
 // three points, or whose points coincide, have no plane: their angles are 0.
 // Fails as ComputePointResiduals.
 Status ComputeGroupAngles(const Dataset& dataset,
-                          const CalibrationResult& calibration,
+                          const CalibrationParameters& parameters,
                           std::vector<double>* angles_deg);
 
 // Outliers: points whose |e_i - median| exceeds max(sigmas * 1.4826 MAD,

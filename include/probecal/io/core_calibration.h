@@ -1,4 +1,4 @@
-// A calibration as the firmware-safe core holds it: CalibrationResult
+// A calibration as the firmware-safe core holds it: CalibrationParameters
 // converted to core::ProbeCalibration, the struct `probecal apply` computes
 // with (ProbeCalibration::TipCenter / SurfacePoint). The C header export
 // (io/c_header_export.h) checks a calibration the same way.
@@ -20,10 +20,11 @@ inline constexpr int kMaxCalibrationOrientations = kMaxOrientationId + 1;
 using FullProbeCalibration =
     core::ProbeCalibration<double, kMaxCalibrationOrientations>;
 
-// Fills the core's apply struct. Rejects a result that holds no usable
-// calibration: non-finite values, a tip radius not positive, no offsets,
-// more than kMaxCalibrationOrientations, offsets[0] not zero.
-Status ToProbeCalibration(const CalibrationResult& result,
+// Fills the core's apply struct. Rejects parameters that hold no usable
+// calibration: not one frame shared by every orientation (the core holds
+// one), non-finite values, a tip radius not positive, no offsets, more than
+// kMaxCalibrationOrientations, offsets[0] not zero.
+Status ToProbeCalibration(const CalibrationParameters& parameters,
                           FullProbeCalibration* calibration);
 
 namespace internal {
@@ -31,8 +32,8 @@ namespace internal {
 // What ToProbeCalibration rejects, with at most `max_orientations`
 // orientations; a message for too many says "the calibration has N head
 // orientations; <capacity_note> <max_orientations>".
-Status CheckApplicable(const CalibrationResult& result, int max_orientations,
-                       const std::string& capacity_note);
+Status CheckApplicable(const CalibrationParameters& parameters,
+                       int max_orientations, const std::string& capacity_note);
 
 }  // namespace internal
 }  // namespace probecal

@@ -39,6 +39,13 @@ namespace sim {
 // errors (docs/method.md M8, 2 um scale + 2 um probe): sqrt(2) * 2 um = 2.83 um.
 double NoiseAlongNormal(double scale_noise_mm, double probe_noise_mm);
 
+// The truth as `model`'s parameters: the point a Cramer-Rao bound of
+// simulated data is taken at (CramerRaoBound's `at`). The model parameters
+// are left empty where the matrix is not of the model's form (CramerRaoBound
+// then refuses it).
+CalibrationParameters ParametersAtTruth(const Truth& truth,
+                                        core::ModelType model);
+
 // Is an undetermined quantity a frame quantity ("matrix[..]" or "axes.*")?
 bool IsFrameQuantity(const std::string& quantity);
 
@@ -73,13 +80,13 @@ struct DesignBound {
   Determination frame = Determination::kDetermined;
   Determination tip_radius = Determination::kDetermined;
   std::vector<Undetermined> undetermined;  // as CramerRaoBound lists them
-  CalibrationResult bound;                 // the full bound
+  CalibrationUncertainty bound;            // the full bound
 };
 
 // The bound of `plan` for `truth` (noise-free simulated points at the truth),
 // `model` and residual noise `sigma_mm`. Quantities whose bound sd, as an
 // effect on a point, exceeds `undetermined_threshold` mm are above threshold
-// (CalibrationOptions::undetermined_threshold, docs/physics.md P4).
+// (IdentifiabilityOptions::undetermined_threshold, docs/physics.md P4).
 Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
                       core::ModelType model, double sigma_mm,
                       double undetermined_threshold, DesignBound* out);
@@ -98,7 +105,8 @@ struct DesignSweep {
   std::vector<double> friction_ratios = {0.0, 0.1, 0.2, 0.4};
   std::vector<int> points_per_circle = {32, 128, 512};
   ScanPlan base = PaperPlan();
-  double undetermined_threshold = CalibrationOptions().undetermined_threshold;
+  double undetermined_threshold =
+      IdentifiabilityOptions().undetermined_threshold;
 
   bool IsValid(std::string* error) const;
 };
