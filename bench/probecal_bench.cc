@@ -112,11 +112,8 @@ sim::Truth RealisticTruth() {
 }
 
 Dataset MakeRealisticData(long long n) {
-  sim::ScanPlan plan;
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = static_cast<int>(std::max(1LL, n / 10));
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   sim::ErrorModel errors;
   errors.seed = 11;
   errors.scale_noise_mm = 0.5e-3;

@@ -155,12 +155,10 @@ void StartTable(int seeds, bool paper_plan) {
         truth.machine_from_probe =
             Rotation(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
                      std::abs(normal(rng)) * 2.0);
-        sim::ScanPlan plan = sim::PaperPlan();
+        sim::ScanPlan plan =
+            paper_plan ? sim::PaperPlan() : sim::ObservablePlan();
         if (!paper_plan) {
           plan.points_per_circle = 32;
-          plan.latitude_elevations_deg = {30.0, 60.0};
-          plan.depths_mm = {0.05, 0.3};
-          plan.friction_ratio = 0.2;
           plan.stem_half_angle_deg = 30.0;
         }
         sim::ErrorModel errors;
@@ -215,11 +213,8 @@ int main(int argc, char** argv) {
     sim::Truth truth = sim::PaperTruth();
     truth.machine_from_probe *= 1.01;
     truth.sphere_center = Eigen::Vector3d(250, -120, -380);
-    sim::ScanPlan plan;
+    sim::ScanPlan plan = sim::ObservablePlan();
     plan.points_per_circle = points_per_circle;
-    plan.latitude_elevations_deg = {30.0, 60.0};
-    plan.depths_mm = {0.05, 0.3};
-    plan.friction_ratio = 0.2;
     plan.stem_half_angle_deg = 30.0;
     sim::ErrorModel errors;
     errors.seed = 11;

@@ -380,6 +380,17 @@ ScanPlan PaperPlan() {
   return plan;
 }
 
+ScanPlan ObservablePlan() {
+  ScanPlan plan;
+  plan.points_per_circle = 36;
+  plan.great_circles = true;
+  plan.latitude_elevations_deg = {30.0, 60.0};
+  plan.depths_mm = {0.05, 0.3};
+  plan.friction_ratio = 0.2;
+  plan.stem_half_angle_deg = 0.0;
+  return plan;
+}
+
 ErrorModel PaperErrors(int experiment, bool measurement_noise_reading,
                        std::uint64_t seed) {
   ErrorModel errors;

@@ -280,22 +280,17 @@ sim::Truth LinearTruth() {
   return truth;
 }
 
-sim::ScanPlan Plan(std::vector<double> depths, double friction,
-                   std::vector<double> latitudes, int points_per_circle) {
-  sim::ScanPlan plan;
-  plan.points_per_circle = points_per_circle;
-  plan.depths_mm = std::move(depths);
-  plan.friction_ratio = friction;
-  plan.latitude_elevations_deg = std::move(latitudes);
-  return plan;
-}
-
 // Identifiable designs (docs/physics.md P1): several depths, a tangential
 // deflection and latitude circles (the linear model needs them).
 std::vector<Design> IdentifiableDesigns() {
-  const sim::ScanPlan two_depths = Plan({0.05, 0.3}, 0.4, {30.0, 60.0}, 48);
-  const sim::ScanPlan three_depths =
-      Plan({0.1, 0.2, 0.3}, 0.3, {-30.0, 30.0, 60.0}, 32);
+  sim::ScanPlan two_depths = sim::ObservablePlan();
+  two_depths.friction_ratio = 0.4;
+  two_depths.points_per_circle = 48;
+  sim::ScanPlan three_depths = sim::ObservablePlan();
+  three_depths.depths_mm = {0.1, 0.2, 0.3};
+  three_depths.friction_ratio = 0.3;
+  three_depths.latitude_elevations_deg = {-30.0, 30.0, 60.0};
+  three_depths.points_per_circle = 32;
   return {
       {"rigid_2depths", core::ModelType::kRigid, RigidTruth(), two_depths},
       {"rigid_3depths", core::ModelType::kRigid, RigidTruth(), three_depths},

@@ -109,18 +109,6 @@ sim::Truth LinearTruth(const Eigen::Vector3d& centre,
   return truth;
 }
 
-// Determines every unknown of the linear model (docs/physics.md P1): great and
-// latitude circles, two depths, tangential deflection.
-sim::ScanPlan ObservablePlan(std::vector<double> depths = {0.05, 0.3},
-                             int points_per_circle = 36) {
-  sim::ScanPlan plan;
-  plan.points_per_circle = points_per_circle;
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = std::move(depths);
-  plan.friction_ratio = 0.2;
-  return plan;
-}
-
 CalibrationOptions Options(const sim::Truth& truth,
                            core::ModelType model = core::ModelType::kLinear) {
   CalibrationOptions options;
@@ -407,7 +395,7 @@ TEST(RobustnessFarFromOrigin, ExactDataRecoveredToRounding) {
       char label[96];
       std::snprintf(label, sizeof label, "exact, |c| = %.0f mm, %s",
                     centre.norm(), core::ModelName(model));
-      ExpectExactRecovery(truth, ObservablePlan(), model, label);
+      ExpectExactRecovery(truth, sim::ObservablePlan(), model, label);
     }
   }
 }
@@ -421,9 +409,9 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
   const sim::Truth near_truth = LinearTruth(Eigen::Vector3d::Zero());
   const sim::Truth far_truth = LinearTruth(kFarCentre);
   const Dataset near_data =
-      SimulateOrDie(near_truth, ObservablePlan(), Noise(2024));
+      SimulateOrDie(near_truth, sim::ObservablePlan(), Noise(2024));
   const Dataset far_data =
-      SimulateOrDie(far_truth, ObservablePlan(), Noise(2024));
+      SimulateOrDie(far_truth, sim::ObservablePlan(), Noise(2024));
   const CalibrationOptions options = Options(far_truth);
   const CalibrationResult near_result = CalibrateOrDie(near_data, options);
   CalibrationResult far_result = CalibrateOrDie(far_data, options);
@@ -470,10 +458,10 @@ TEST(RobustnessSphereRadius, OneToHundredMillimetres) {
     char label[96];
     std::snprintf(label, sizeof label, "exact, R = %g mm, r = %g mm", radius,
                   tip);
-    ExpectExactRecovery(truth, ObservablePlan(), core::ModelType::kLinear,
+    ExpectExactRecovery(truth, sim::ObservablePlan(), core::ModelType::kLinear,
                         label);
 
-    const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(31));
+    const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(31));
     const CalibrationOptions options = Options(truth);
     const CalibrationResult result = CalibrateOrDie(data, options);
     std::snprintf(label, sizeof label, "noisy, R = %g mm", radius);
@@ -490,7 +478,8 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
   // follow the bound, the tolerances follow d.
   for (double depth : {0.01, 0.1, 1.0}) {
     const sim::Truth truth = LinearTruth(kTableCentre);
-    const sim::ScanPlan plan = ObservablePlan({0.5 * depth, depth});
+    sim::ScanPlan plan = sim::ObservablePlan();
+    plan.depths_mm = {0.5 * depth, depth};
     char label[96];
     std::snprintf(label, sizeof label, "exact, deflection %g-%g mm",
                   0.5 * depth, depth);
@@ -605,7 +594,7 @@ FloatApplyFigures CompareFloatApply(const sim::Truth& truth,
 
 TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
   const sim::Truth truth = LinearTruth(kFarCentre);
-  const sim::ScanPlan plan = ObservablePlan();
+  const sim::ScanPlan plan = sim::ObservablePlan();
   const Dataset data = SimulateOrDie(truth, plan, Exact(3, plan));
 
   const FloatApplyFigures absolute =
@@ -664,7 +653,7 @@ void ExpectSameOptimum(const CalibrationResult& a, const Dataset& data_a,
 
 TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
   const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(5));
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(5));
   const std::vector<std::size_t> order = Permutation(data.size(), 99);
   const Dataset shuffled = data.Select(order);
   for (ProgressiveOrder progressive :
@@ -710,7 +699,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   // 1 / sqrt(2). That is what the library does (pinned here); it is not
   // honest, copies are not new information, and nothing warns yet.
   const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(8));
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(8));
   std::vector<std::size_t> twice;
   for (std::size_t i = 0; i < data.size(); ++i) {
     twice.push_back(i);
@@ -747,7 +736,7 @@ TEST(RobustnessSingleGroup, OneGroupIdCalibratesLikeMany) {
   // (the paper order then takes the first 2^j points of the whole scan: the
   // early stages are one circle, coplanar, and are skipped).
   const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(13));
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(13));
   Dataset one_group = data;
   std::fill(one_group.group.begin(), one_group.group.end(), 0);
   for (ProgressiveOrder progressive :
@@ -870,7 +859,7 @@ void ExpectRefusedOrHonestForAllOptions(const Dataset& data,
 TEST(RobustnessSingleGroup, OneCircleIsRefusedOrFlagged) {
   // The equator at two depths: every scale reading in one plane, refused
   // before any solve.
-  sim::ScanPlan plan = ObservablePlan();
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.great_circles = false;
   plan.latitude_elevations_deg = {0.0};
   const sim::Truth table = LinearTruth(kTableCentre);
@@ -904,7 +893,7 @@ TEST(RobustnessSingleGroup, SecondOrientationOnOneCircle) {
   // R + r from orientation 0: locally determined on a latitude circle (but
   // the sphere mirrored through the circle's plane fits too), not along the
   // axis of a great circle (first order zero there).
-  const sim::ScanPlan plan = ObservablePlan();
+  const sim::ScanPlan plan = sim::ObservablePlan();
   const int circles = plan.NumCircles();
   const int depths = static_cast<int>(plan.depths_mm.size());
   for (const auto& [frame_name, frame] : Frames()) {

@@ -18,15 +18,11 @@ inline Dataset SimulateOrDie(const sim::Truth& truth, const sim::ScanPlan& plan,
   return data;
 }
 
-// A plan that determines every unknown of the linear model (docs/physics.md
-// P1): great circles plus latitude circles, two depths, tangential
-// deflection.
-inline sim::ScanPlan ObservablePlan(int points_per_circle = 36) {
-  sim::ScanPlan plan;
+// sim::ObservablePlan with `points_per_circle` points a circle and a stem
+// blocking the points within 30 degrees of -Z.
+inline sim::ScanPlan ObservablePlanWithStem(int points_per_circle = 36) {
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = points_per_circle;
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   plan.stem_half_angle_deg = 30.0;
   return plan;
 }

@@ -17,11 +17,8 @@ namespace probecal::test {
 // Five circles at two depths and two head orientations: 20 groups, every
 // unknown of the linear model determined.
 inline sim::ScanPlan SmallPlan() {
-  sim::ScanPlan plan;
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = 24;
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   return plan;
 }
 

@@ -20,7 +20,7 @@
 namespace probecal::internal {
 namespace {
 
-using test::ObservablePlan;
+using test::ObservablePlanWithStem;
 using test::SimulateOrDie;
 
 constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
@@ -31,7 +31,7 @@ Dataset Noisy(std::uint64_t seed, int points_per_circle) {
   errors.seed = seed;
   errors.scale_noise_mm = 0.5e-3;
   return SimulateOrDie(test::TwoOrientationTruth(),
-                       ObservablePlan(points_per_circle), errors);
+                       ObservablePlanWithStem(points_per_circle), errors);
 }
 
 TEST(CalibrateOnce, TheResultIsTheSolutionEvaluatedOnTheData) {
@@ -63,7 +63,7 @@ TEST(CalibrateOnce, Paper5RefusesAStartItCannotRepresent) {
   // A probe turned 90 degrees about z (X -> machine Y): Xi = 0.
   sim::Truth truth;
   truth.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(12));
+  const Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(12));
   CalibrationOptions options;
   options.model = core::ModelType::kPaper5;
   options.sphere_radius = truth.sphere_radius;

@@ -18,7 +18,7 @@
 namespace probecal {
 namespace {
 
-using test::ObservablePlan;
+using test::ObservablePlanWithStem;
 using test::SimulateOrDie;
 
 // Exact data: residuals are computed to ~2 eps |x| ~ 2e-13 mm (coordinates up
@@ -78,7 +78,7 @@ TEST_P(NoiseFreeRecovery, RandomTruths) {
     errors.seed = 77 + trial;
     errors.path_sigma_mm = 0.002;  // positioning error: data stay exact
     errors.touch_sigma_mm = 0.002;
-    const Dataset data = SimulateOrDie(truth, ObservablePlan(), errors);
+    const Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(), errors);
 
     CalibrationOptions options;
     options.model = c.model;
@@ -120,7 +120,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Calibrate, Paper5RecoversAFrameNearTheMachineAxes) {
   sim::Truth truth = sim::PaperTruth();
   truth.sphere_center = Eigen::Vector3d(250, -120, -380);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), {});
+  const Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(), {});
   CalibrationOptions options;
   options.model = core::ModelType::kPaper5;
   options.sphere_radius = truth.sphere_radius;
@@ -139,7 +139,7 @@ TEST(Calibrate, ProbeTurned90DegreesAboutZ) {
   sim::Truth truth;
   truth.machine_from_probe << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   truth.sphere_center = Eigen::Vector3d(100, 200, -300);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), {});
+  const Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(), {});
   for (core::ModelType model :
        {core::ModelType::kRigid, core::ModelType::kLinear}) {
     CalibrationOptions options;
@@ -174,7 +174,7 @@ TEST(Calibrate, NoisyEstimatesAgreeWithTheirStandardDeviations) {
   errors.seed = 5;
   errors.scale_noise_mm = 0.5e-3;
   errors.probe_noise_mm = 0.2e-3;
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(96), errors);
+  const Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(96), errors);
   CalibrationOptions options;
   options.model = core::ModelType::kLinear;
   options.sphere_radius = truth.sphere_radius;
@@ -235,7 +235,7 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
   sim::ErrorModel errors;
   errors.seed = 9;
   errors.scale_noise_mm = 0.2e-3;
-  Dataset data = SimulateOrDie(truth, ObservablePlan(), errors);
+  Dataset data = SimulateOrDie(truth, ObservablePlanWithStem(), errors);
   // Five gross errors of 50 um (dust on the sphere) along the normal.
   const std::size_t bad[] = {3, 50, 101, 222, 300};
   for (std::size_t i : bad) {
@@ -263,7 +263,7 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
 // --- Bad input, rejected before solving. ----------------------------------
 
 Dataset GoodData() {
-  return SimulateOrDie(sim::PaperTruth(), ObservablePlan(12), {});
+  return SimulateOrDie(sim::PaperTruth(), ObservablePlanWithStem(12), {});
 }
 
 void ExpectInvalid(const Dataset& data, const CalibrationOptions& options,
@@ -326,7 +326,7 @@ TEST(CalibrateBadInput, CoincidentPoints) {
 
 TEST(CalibrateBadInput, CoplanarPoints) {
   // One great circle only.
-  sim::ScanPlan plan = ObservablePlan(64);
+  sim::ScanPlan plan = ObservablePlanWithStem(64);
   plan.great_circles = false;
   plan.latitude_elevations_deg = {0.0};
   const Dataset data = SimulateOrDie(sim::PaperTruth(), plan, {});

@@ -29,14 +29,14 @@ constexpr double kAngleTolDeg = 1e-9;
 // exact, or with 0.5 um noise on the scales.
 Dataset Exact() {
   return test::SimulateOrDie(test::TwoOrientationTruth(),
-                             test::ObservablePlan(24));
+                             test::ObservablePlanWithStem(24));
 }
 Dataset Noisy() {
   sim::ErrorModel errors;
   errors.seed = 3;
   errors.scale_noise_mm = 0.5e-3;
   return test::SimulateOrDie(test::TwoOrientationTruth(),
-                             test::ObservablePlan(24), errors);
+                             test::ObservablePlanWithStem(24), errors);
 }
 
 TEST(ComputePointResidualsTest, SameBitsAsTheCalibration) {

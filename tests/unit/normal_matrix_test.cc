@@ -37,7 +37,7 @@ struct Fixture {
     sim::ErrorModel errors;
     errors.seed = 4;
     errors.scale_noise_mm = 0.5e-3;  // beyond the loss scale: rho' < 1
-    data = test::SimulateOrDie(truth, test::ObservablePlan(24), errors);
+    data = test::SimulateOrDie(truth, test::ObservablePlanWithStem(24), errors);
     CalibrationOptions options;
     options.model = model;
     options.sphere_radius = truth.sphere_radius;

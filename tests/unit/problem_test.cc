@@ -187,7 +187,8 @@ TEST(BuildProblem, ZeroCostAtTheTruthOfExactData) {
   // 500 mm (u = 2^-53), i.e. below 1e-13 mm; 1/2 sum e^2 over the points is
   // then below N * 1e-26 mm^2.
   const sim::Truth truth = test::TwoOrientationTruth();
-  const Dataset data = test::SimulateOrDie(truth, test::ObservablePlan(12));
+  const Dataset data =
+      test::SimulateOrDie(truth, test::ObservablePlanWithStem(12));
   CalibrationOptions options;
   options.sphere_radius = truth.sphere_radius;
   Parameters params;

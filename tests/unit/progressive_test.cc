@@ -112,11 +112,9 @@ constexpr double kSameOptimumTol = 1e-6;
 TEST(CalibrateProgressive, AllDriversAndSolversAgree) {
   sim::Truth truth = sim::PaperTruth();
   truth.sphere_center = Eigen::Vector3d(30, 40, -60);
-  sim::ScanPlan plan;
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = 40;
   plan.latitude_elevations_deg = {30.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   sim::ErrorModel errors;
   errors.path_sigma_mm = 0.002;
   Dataset data;

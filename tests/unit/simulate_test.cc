@@ -13,9 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "probecal/calibration/calibration.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/csv.h"
 #include "probecal/io/truth_json.h"
+#include "probecal/simulation/design_study.h"
 #include "test_tolerances.h"
 
 namespace probecal::sim {
@@ -159,6 +161,33 @@ TEST(SimulateTest, PaperPlanCounts) {
     EXPECT_EQ(data.group[i], static_cast<int>(i / 128));
     EXPECT_EQ(data.orientation[i], 0);
     EXPECT_NEAR(data.deflection_in_probe[i].norm(), 0.05, kRoundingTol<double>);
+  }
+}
+
+// The observable plan: 5 circles at 2 depths, 36 points each, and it
+// determines every unknown of the linear model (docs/physics.md P1): the
+// Cramer-Rao bound at the paper's truth has full rank, no quantity in a
+// rank-deficient direction.
+TEST(SimulateTest, ObservablePlanDeterminesTheLinearModel) {
+  const ScanPlan plan = ObservablePlan();
+  EXPECT_EQ(plan.NumCircles(), 5);
+  EXPECT_EQ(plan.stem_half_angle_deg, 0.0);
+  Dataset data;
+  ASSERT_TRUE(Simulate(PaperTruth(), plan, ErrorModel(), &data).ok());
+  ASSERT_EQ(data.size(), 5u * 2u * 36u);
+  CalibrationOptions options;
+  options.model = core::ModelType::kLinear;
+  options.sphere_radius = PaperTruth().sphere_radius;
+  CalibrationUncertainty bound;
+  ASSERT_TRUE(CramerRaoBound(data, options,
+                             ParametersAtTruth(PaperTruth(), options.model),
+                             NoiseAlongNormal(0.002, 0.002), &bound)
+                  .ok());
+  EXPECT_EQ(bound.num_unknowns, 13);
+  EXPECT_EQ(bound.rank, bound.num_unknowns);
+  for (const Undetermined& u : bound.undetermined) {
+    EXPECT_EQ(u.reason.find("rank-deficient"), std::string::npos)
+        << u.quantity << ": " << u.reason;
   }
 }
 

@@ -19,7 +19,7 @@
 namespace probecal::internal {
 namespace {
 
-using test::ObservablePlan;
+using test::ObservablePlanWithStem;
 using test::SimulateOrDie;
 
 constexpr double kU = 0.5 * std::numeric_limits<double>::epsilon();
@@ -354,7 +354,8 @@ TEST(RoundingFloor, NoisyDataSameOptimumWithinTheFloorsBound) {
   sim::ErrorModel errors;
   errors.seed = 11;
   errors.scale_noise_mm = 0.5e-3;
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(100), errors);
+  const Dataset data =
+      SimulateOrDie(truth, ObservablePlanWithStem(100), errors);
   CalibrationResult floor, ceres_rules;
   ASSERT_TRUE(SolveOnAndOff(data, core::ModelType::kRigid, truth.sphere_radius,
                             &StoppingOptions::stop_at_rounding_floor, &floor,

@@ -221,6 +221,10 @@ Truth PaperTruth();
 // Three great circles, 128 points each (384 in all), depth 0.05, no
 // friction, no stem.
 ScanPlan PaperPlan();
+// A plan that determines every unknown of the linear model (docs/physics.md
+// P1): the three great circles and latitude circles at 30 and 60 degrees,
+// each at depths 0.05 and 0.3 mm, friction 0.2, 36 points a circle, no stem.
+ScanPlan ObservablePlan();
 // Experiment 1: no error; 2: 2.0 um machine error; 3: + 2.0 um probe error;
 // 4: + 2.0 um sphere error. The paper says only "random": 2.0 um is taken as
 // one standard deviation. measurement_noise_reading = false (positioning,
