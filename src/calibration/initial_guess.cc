@@ -85,7 +85,7 @@ Dataset StartSubsample(const Dataset& dataset, int num_orientations) {
   return sub;
 }
 
-std::vector<Eigen::Vector3d> TipCentres(
+std::vector<Eigen::Vector3d> TipCenters(
     const Dataset& dataset, const Eigen::Matrix3d& a,
     const std::vector<Eigen::Vector3d>& offsets) {
   std::vector<Eigen::Vector3d> x(dataset.size());
@@ -106,7 +106,7 @@ bool IsPlausibleProbeMatrix(const Eigen::Matrix3d& machine_from_probe) {
   return true;
 }
 
-Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
+Status FitCenterRadiusOffsets(const Dataset& dataset, int num_orientations,
                               const Eigen::Matrix3d& machine_from_probe,
                               double sphere_radius,
                               const std::optional<double>& tip_radius,
@@ -161,7 +161,7 @@ Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
   }
   const double rho = sphere_radius + start->tip_radius;
   const std::vector<Eigen::Vector3d> x =
-      TipCentres(dataset, machine_from_probe, start->offsets);
+      TipCenters(dataset, machine_from_probe, start->offsets);
   double ssr = 0.0;
   for (const Eigen::Vector3d& xi : x) {
     const double e = (xi - start->sphere_center).norm() - rho;
@@ -207,7 +207,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
   const Dataset& dataset = subsample.empty() ? full_dataset : subsample;
   const double big_r = options.sphere_radius;
   if (options.initial_matrix) {
-    Status status = FitCentreRadiusOffsets(
+    Status status = FitCenterRadiusOffsets(
         dataset, num_orientations,
         ProjectToModel(options.model, *options.initial_matrix), big_r,
         options.tip_radius, start);
@@ -216,7 +216,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
   }
 
   StartValues identity;
-  Status status = FitCentreRadiusOffsets(dataset, num_orientations,
+  Status status = FitCenterRadiusOffsets(dataset, num_orientations,
                                          Eigen::Matrix3d::Identity(), big_r,
                                          options.tip_radius, &identity);
   if (!status.ok()) return status;
@@ -289,7 +289,7 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
         delta.head<9>().cwiseAbs().maxCoeff() <= kClosedFormConverged;
     if (!a.allFinite() || !IsPlausibleProbeMatrix(a)) break;
     StartValues next;
-    status = FitCentreRadiusOffsets(dataset, num_orientations,
+    status = FitCenterRadiusOffsets(dataset, num_orientations,
                                     ProjectToModel(options.model, a), big_r,
                                     options.tip_radius, &next, &closed);
     // On radial data the linearised equation is also solved exactly by the

@@ -40,7 +40,7 @@ struct StartValues {
 // Centre, tip radius (unless given) and offsets for a fixed matrix A. With
 // `near` (start values of the same data at a nearby A, whose sphere fits
 // succeeded), the free-radius fits start from its spheres (RefineSphere).
-Status FitCentreRadiusOffsets(const Dataset& dataset, int num_orientations,
+Status FitCenterRadiusOffsets(const Dataset& dataset, int num_orientations,
                               const Eigen::Matrix3d& machine_from_probe,
                               double sphere_radius,
                               const std::optional<double>& tip_radius,

@@ -64,9 +64,9 @@ constexpr double kSolverStepTolerance = 1e-15;  // CalibrationOptions default
 constexpr double kSdMultiple = 5.0;
 
 // A sphere 2 m from the machine origin (|c| = 2.01 m).
-const Eigen::Vector3d kFarCentre(1500.0, -1200.0, -600.0);
+const Eigen::Vector3d kFarCenter(1500.0, -1200.0, -600.0);
 // Where the other tests put the sphere: off the origin, as on a machine.
-const Eigen::Vector3d kTableCentre(120.0, -80.0, -250.0);
+const Eigen::Vector3d kTableCenter(120.0, -80.0, -250.0);
 
 // Measurement noise (docs/physics.md P3 reading 2) for the noisy cases: 1 um
 // per machine axis, 0.5 um per probe axis (a probe quieter than the scales,
@@ -95,7 +95,7 @@ sim::ErrorModel Exact(std::uint64_t seed, const sim::ScanPlan& plan) {
 
 // The paper's frame with gains within 0.4% and cross-talk within 0.2%
 // (as monte_carlo_test): every entry of the linear model matters.
-sim::Truth LinearTruth(const Eigen::Vector3d& centre,
+sim::Truth LinearTruth(const Eigen::Vector3d& center,
                        double sphere_radius = 25.0, double tip_radius = 5.0) {
   sim::Truth truth = sim::PaperTruth();
   Eigen::Matrix3d gains;
@@ -103,7 +103,7 @@ sim::Truth LinearTruth(const Eigen::Vector3d& centre,
       -0.0015, 0.997, 0.002,      //
       0.001, -0.002, 1.002;
   truth.machine_from_probe = truth.machine_from_probe * gains;
-  truth.sphere_center = centre;
+  truth.sphere_center = center;
   truth.sphere_radius = sphere_radius;
   truth.tip_radius = tip_radius;
   return truth;
@@ -139,12 +139,12 @@ CalibrationUncertainty BoundOrDie(const Dataset& data,
 // The compared quantities: matrix entries (row-major), tip radius, centre,
 // offsets of orientations >= 1; their values or their sds.
 std::vector<double> Flatten(const Eigen::Matrix3d& matrix, double tip_radius,
-                            const Eigen::Vector3d& centre,
+                            const Eigen::Vector3d& center,
                             const std::vector<Eigen::Vector3d>& offsets) {
   std::vector<double> q;
   for (int e = 0; e < 9; ++e) q.push_back(matrix(e / 3, e % 3));
   q.push_back(tip_radius);
-  for (int j = 0; j < 3; ++j) q.push_back(centre(j));
+  for (int j = 0; j < 3; ++j) q.push_back(center(j));
   for (std::size_t k = 1; k < offsets.size(); ++k) {
     for (int j = 0; j < 3; ++j) q.push_back(offsets[k](j));
   }
@@ -384,17 +384,17 @@ double ExpectExactRecovery(const sim::Truth& truth, const sim::ScanPlan& plan,
 TEST(RobustnessFarFromOrigin, ExactDataRecoveredToRounding) {
   // The data's rounding at 2 m is 2000 / 30 times that at the origin; the
   // tolerance grows with it and nothing else may.
-  for (const Eigen::Vector3d& centre :
-       {Eigen::Vector3d::Zero().eval(), kFarCentre}) {
+  for (const Eigen::Vector3d& center :
+       {Eigen::Vector3d::Zero().eval(), kFarCenter}) {
     for (core::ModelType model :
          {core::ModelType::kRigid, core::ModelType::kLinear}) {
-      sim::Truth truth = LinearTruth(centre);
+      sim::Truth truth = LinearTruth(center);
       if (model == core::ModelType::kRigid) {
         truth.machine_from_probe = sim::PaperTruth().machine_from_probe;
       }
       char label[96];
       std::snprintf(label, sizeof label, "exact, |c| = %.0f mm, %s",
-                    centre.norm(), core::ModelName(model));
+                    center.norm(), core::ModelName(model));
       ExpectExactRecovery(truth, sim::ObservablePlan(), model, label);
     }
   }
@@ -407,7 +407,7 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
   // the resolution of each solve, lie within kSdMultiple bounds of the
   // truth, and report the same uncertainty.
   const sim::Truth near_truth = LinearTruth(Eigen::Vector3d::Zero());
-  const sim::Truth far_truth = LinearTruth(kFarCentre);
+  const sim::Truth far_truth = LinearTruth(kFarCenter);
   const Dataset near_data =
       SimulateOrDie(near_truth, sim::ObservablePlan(), Noise(2024));
   const Dataset far_data =
@@ -431,7 +431,7 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
           Sum(SolverTolerance(far_data, options, far_truth, far_result),
               SolverTolerance(near_data, options, near_truth, near_result)));
   far_result.parameters.sphere_center -=
-      kFarCentre;  // compare with the origin's
+      kFarCenter;  // compare with the origin's
   EXPECT_LE(WorstRatio(Quantities(far_result), Quantities(near_result), tol,
                        "noisy, 2 m vs origin (same draws)"),
             1.0);
@@ -454,7 +454,7 @@ TEST(RobustnessSphereRadius, OneToHundredMillimetres) {
   // need r > 0.3).
   for (double radius : {1.0, 5.0, 25.0, 100.0}) {
     const double tip = std::min(5.0, 0.5 * radius);
-    const sim::Truth truth = LinearTruth(kTableCentre, radius, tip);
+    const sim::Truth truth = LinearTruth(kTableCenter, radius, tip);
     char label[96];
     std::snprintf(label, sizeof label, "exact, R = %g mm, r = %g mm", radius,
                   tip);
@@ -477,7 +477,7 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
   // depends on d (gains and cross-talk add a weaker dependence): the flags
   // follow the bound, the tolerances follow d.
   for (double depth : {0.01, 0.1, 1.0}) {
-    const sim::Truth truth = LinearTruth(kTableCentre);
+    const sim::Truth truth = LinearTruth(kTableCenter);
     sim::ScanPlan plan = sim::ObservablePlan();
     plan.depths_mm = {0.5 * depth, depth};
     char label[96];
@@ -593,7 +593,7 @@ FloatApplyFigures CompareFloatApply(const sim::Truth& truth,
 }
 
 TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
-  const sim::Truth truth = LinearTruth(kFarCentre);
+  const sim::Truth truth = LinearTruth(kFarCenter);
   const sim::ScanPlan plan = sim::ObservablePlan();
   const Dataset data = SimulateOrDie(truth, plan, Exact(3, plan));
 
@@ -615,7 +615,7 @@ TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
 
   // Relative to a datum near the sphere (a workpiece or machine-zone origin,
   // subtracted in double): coordinates within 32 mm, ulp_f 3.8e-6 mm.
-  const FloatApplyFigures relative = CompareFloatApply(truth, data, kFarCentre);
+  const FloatApplyFigures relative = CompareFloatApply(truth, data, kFarCenter);
   std::printf(
       "float apply, relative to a datum at the sphere: tip error up to %.5f "
       "um per coordinate (%.5f um in 3D), surface %.5f um; bound %.5f um\n",
@@ -652,7 +652,7 @@ void ExpectSameOptimum(const CalibrationResult& a, const Dataset& data_a,
 }
 
 TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
-  const sim::Truth truth = LinearTruth(kTableCentre);
+  const sim::Truth truth = LinearTruth(kTableCenter);
   const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(5));
   const std::vector<std::size_t> order = Permutation(data.size(), 99);
   const Dataset shuffled = data.Select(order);
@@ -698,7 +698,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   // doubles, so every sd shrinks by sqrt((N - p) / (2N - p)), about
   // 1 / sqrt(2). That is what the library does (pinned here); it is not
   // honest, copies are not new information, and nothing warns yet.
-  const sim::Truth truth = LinearTruth(kTableCentre);
+  const sim::Truth truth = LinearTruth(kTableCenter);
   const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(8));
   std::vector<std::size_t> twice;
   for (std::size_t i = 0; i < data.size(); ++i) {
@@ -735,7 +735,7 @@ TEST(RobustnessSingleGroup, OneGroupIdCalibratesLikeMany) {
   // every point in group 0 must give the same optimum, progressive or not
   // (the paper order then takes the first 2^j points of the whole scan: the
   // early stages are one circle, coplanar, and are skipped).
-  const sim::Truth truth = LinearTruth(kTableCentre);
+  const sim::Truth truth = LinearTruth(kTableCenter);
   const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(13));
   Dataset one_group = data;
   std::fill(one_group.group.begin(), one_group.group.end(), 0);
@@ -862,7 +862,7 @@ TEST(RobustnessSingleGroup, OneCircleIsRefusedOrFlagged) {
   sim::ScanPlan plan = sim::ObservablePlan();
   plan.great_circles = false;
   plan.latitude_elevations_deg = {0.0};
-  const sim::Truth table = LinearTruth(kTableCentre);
+  const sim::Truth table = LinearTruth(kTableCenter);
   const Dataset equator = SimulateOrDie(table, plan, Noise(17));
   CalibrationResult result;
   const Status status = Calibrate(equator, Options(table), &result);
@@ -897,7 +897,7 @@ TEST(RobustnessSingleGroup, SecondOrientationOnOneCircle) {
   const int circles = plan.NumCircles();
   const int depths = static_cast<int>(plan.depths_mm.size());
   for (const auto& [frame_name, frame] : Frames()) {
-    sim::Truth truth = LinearTruth(kTableCentre);
+    sim::Truth truth = LinearTruth(kTableCenter);
     truth.machine_from_probe = frame;
     truth.offset_in_machine.push_back(Eigen::Vector3d(12.0, -7.0, 40.0));
     for (int circle : {0, 3}) {  // about X (great), 30 degrees latitude

@@ -76,7 +76,7 @@ INSTANTIATE_TEST_SUITE_P(Caps, FixedRadiusNoisySphereTest,
 
 // --- One circle: coplanar points and a fixed radius -----------------------
 
-TEST(SphereFitTest, FixedRadiusOnOneCircleTakesTheInitialCentresSide) {
+TEST(SphereFitTest, FixedRadiusOnOneCircleTakesTheInitialCentersSide) {
   const Eigen::Vector3d center(-310.0, 455.0, 120.0);
   const double radius = 12.5;
   const Eigen::Vector3d normal = Eigen::Vector3d(0.2, -0.3, 1.0).normalized();
@@ -155,7 +155,7 @@ TEST(SphereFitBadInputTest, NonPositiveFixedRadius) {
   }
 }
 
-TEST(SphereFitBadInputTest, NonFiniteInitialCentre) {
+TEST(SphereFitBadInputTest, NonFiniteInitialCenter) {
   SphereFit fit;
   const Status status = FitSphereFixedRadius(
       GoodPoints(), 10.0,
