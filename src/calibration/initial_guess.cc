@@ -12,9 +12,9 @@
 namespace probecal::internal {
 namespace {
 
-// Rounds of the closed-form estimate, each refitting c and r: measured on a
-// probe turned 90 degrees (linear model, two depths, friction 0.2), round 3
-// is 3e-2 from the truth and round 8 is 7e-5; O(N) each, so 8 is cheap.
+// Rounds of the closed-form estimate, each refitting c and r: enough to
+// bring even a probe turned 90 degrees close to the truth
+// (docs/performance.md); O(N) each, so 8 is cheap.
 constexpr int kClosedFormRounds = 8;
 // Eigen-directions of the 9x9 normal matrix weaker than this, relative to the
 // strongest, are left at the previous estimate (the data do not fix them).
@@ -251,10 +251,8 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
       misfits(i_row) = target - v.dot(ap);
     }
     // The normal equations as 55 vectorised column dot products, mirrored
-    // into the upper triangle: a 10x10 outer product per point was most of
-    // this function's own 1.0M instructions in a 384-point paper5
-    // calibration of 8.9M, Eigen's GEMM on ten columns not much less
-    // (callgrind).
+    // into the upper triangle, rather than a 10x10 outer product per point
+    // (docs/performance.md).
     Matrix10 normal;
     Vector10 rhs;
     for (int c = 0; c < 10; ++c) {

@@ -184,9 +184,9 @@ double FrameFitter::Fit(const Eigen::Matrix3d& machine_from_probe,
   }
   long double ssr = 0.0L;
   for (int k = 0; k < num_orientations; ++k) {
-    // long double (x87 on x86-64): see the header. A double-double pass
-    // (TwoSum, Dekker products) vectorised on SSE2 was measured slower: 88
-    // instructions a point against ~30, 87 ms against 66 ms CPU a solve.
+    // long double (x87 on x86-64): see the header; it is cheaper here than
+    // a double-double pass (TwoSum, Dekker products) on SSE2
+    // (docs/performance.md).
     for (std::size_t i = begin_[k]; i < begin_[k + 1]; ++i) {
       const long double dx = static_cast<long double>(x_[i]) - centers[k](0);
       const long double dy = static_cast<long double>(y_[i]) - centers[k](1);

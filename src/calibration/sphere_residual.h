@@ -30,9 +30,8 @@ namespace probecal::internal {
 template <typename Model, bool kHasOffset>
 class SphereRadiusResidual {
  public:
-  // Ceres' own work per residual block falls with the batch: per Calibrate
-  // at 100,000 points 630M instructions with 64, 606M with 256, 601M with
-  // 1024 (callgrind). 256 keeps a block's Jets (28 KB) on the stack and
+  // Ceres' own work per residual block falls with the batch, little past 256
+  // (docs/performance.md). 256 keeps a block's Jets (28 KB) on the stack and
   // leaves 40 blocks at 10,000 points for Ceres' threads to share.
   static constexpr int kMaxBatch = 256;
 

@@ -35,10 +35,8 @@
 //    bound (efficiency bound / RMS at least 0.9). The RMS of n Gaussian
 //    errors has a relative sd of 1 / sqrt(2 n); 200 trials give 5%, so 10%
 //    would be two sds and some of the 13 quantities of each design would
-//    fail by chance (at 800 trials a centre coordinate came out 10.5% below
-//    its bound, at 3200 2% below). With kTrials = 2000 the sd is 1.6% and
-//    10% is six of them. The rest of the
-//    budget covers what makes the estimator not exactly efficient: second-
+//    fail by chance. With kTrials = 2000 the sd is 1.6% and 10% is six of
+//    them. The rest of the budget covers what makes the estimator not exactly efficient: second-
 //    order terms of the rotation (a rotation entry's error has a -|w|^2 / 2
 //    part: under 1% on the diagonal entries at the rotation bounds of these
 //    designs, 2-5e-3 rad), the errors-in-variables bias above (0.2% in the
