@@ -134,7 +134,7 @@ TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {
   const double expected = 1e-3 * std::sqrt(n / (n - 13.0));
   EXPECT_NEAR(at.result.residuals.sigma, expected, 1e-9 * expected);
   // The sds scale with it: the same as with that sigma known, but for the
-  // rounding of sigma^2 = residual_sigma^2 against 2 cost / (N - p) (2 u)
+  // rounding of sigma^2 = residuals.sigma^2 against 2 cost / (N - p) (2 u)
   // carried through one product per covariance entry and the square root:
   // 8 u relative.
   const CalibrationResult fitted = at.result;

@@ -1,7 +1,7 @@
 // The rounding-floor stop and the valley extrapolation
 // (calibration/stopping_rules.h): each rule on hand-made iteration
 // summaries and iterates, then both in whole calibrations with the rule on
-// and off (CalibrationOptions::stop_at_rounding_floor, extrapolate_valleys).
+// and off (StoppingOptions::stop_at_rounding_floor, extrapolate_valleys).
 #include "calibration/stopping_rules.h"
 
 #include <gtest/gtest.h>
