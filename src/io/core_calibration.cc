@@ -6,14 +6,14 @@
 namespace probecal {
 namespace internal {
 
-Status CheckApplicable(const CalibrationParameters& r, int max_orientations,
-                       const std::string& capacity_note) {
-  if (r.frames.size() != 1) {
+Status CheckApplicable(const CalibrationParameters& parameters,
+                       int max_orientations, const std::string& capacity_note) {
+  if (parameters.frames.size() != 1) {
     return Status::InvalidArgument(
-        "the calibration has " + std::to_string(r.frames.size()) +
+        "the calibration has " + std::to_string(parameters.frames.size()) +
         " probe frames; the core holds one, shared by every orientation");
   }
-  const ProbeFrame& frame = r.frame();
+  const ProbeFrame& frame = parameters.frame();
   if (!frame.machine_from_probe.allFinite()) {
     return Status::InvalidArgument("the calibration matrix is not finite");
   }
@@ -21,23 +21,23 @@ Status CheckApplicable(const CalibrationParameters& r, int max_orientations,
     return Status::InvalidArgument(
         "the calibration's tip radius is not a positive number");
   }
-  if (r.offsets.empty()) {
+  if (parameters.offsets.empty()) {
     return Status::InvalidArgument(
         "the calibration has no orientation (offsets is empty)");
   }
-  if (r.offsets.size() > static_cast<std::size_t>(max_orientations)) {
+  if (parameters.offsets.size() > static_cast<std::size_t>(max_orientations)) {
     return Status::InvalidArgument("the calibration has " +
-                                   std::to_string(r.offsets.size()) +
+                                   std::to_string(parameters.offsets.size()) +
                                    " head orientations; " + capacity_note +
                                    " " + std::to_string(max_orientations));
   }
-  for (std::size_t k = 0; k < r.offsets.size(); ++k) {
-    if (!r.offsets[k].allFinite()) {
+  for (std::size_t k = 0; k < parameters.offsets.size(); ++k) {
+    if (!parameters.offsets[k].allFinite()) {
       return Status::InvalidArgument("the offset of orientation " +
                                      std::to_string(k) + " is not finite");
     }
   }
-  if (r.offsets[0] != Eigen::Vector3d::Zero()) {
+  if (parameters.offsets[0] != Eigen::Vector3d::Zero()) {
     return Status::InvalidArgument(
         "the reference orientation's offset (offsets[0]) is not zero");
   }
@@ -46,20 +46,20 @@ Status CheckApplicable(const CalibrationParameters& r, int max_orientations,
 
 }  // namespace internal
 
-Status ToProbeCalibration(const CalibrationParameters& result,
+Status ToProbeCalibration(const CalibrationParameters& parameters,
                           FullProbeCalibration* calibration) {
   if (calibration == nullptr) {
     return Status::InvalidArgument("ToProbeCalibration: calibration is null");
   }
   const Status status = internal::CheckApplicable(
-      result, kMaxCalibrationOrientations, "a calibration holds at most");
+      parameters, kMaxCalibrationOrientations, "a calibration holds at most");
   if (!status.ok()) return status;
   calibration->SetIdentity();
-  calibration->machine_from_probe = result.frame().machine_from_probe;
-  calibration->tip_radius = result.frame().tip_radius;
-  calibration->num_orientations = static_cast<int>(result.offsets.size());
-  for (std::size_t k = 0; k < result.offsets.size(); ++k) {
-    calibration->offset_in_machine[k] = result.offsets[k];
+  calibration->machine_from_probe = parameters.frame().machine_from_probe;
+  calibration->tip_radius = parameters.frame().tip_radius;
+  calibration->num_orientations = static_cast<int>(parameters.offsets.size());
+  for (std::size_t k = 0; k < parameters.offsets.size(); ++k) {
+    calibration->offset_in_machine[k] = parameters.offsets[k];
   }
   return Status::Ok();
 }
