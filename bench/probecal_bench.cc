@@ -112,11 +112,8 @@ sim::Truth RealisticTruth() {
 }
 
 Dataset MakeRealisticData(long long n) {
-  sim::ScanPlan plan;
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = static_cast<int>(std::max(1LL, n / 10));
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   sim::ErrorModel errors;
   errors.seed = 11;
   errors.scale_noise_mm = 0.5e-3;
@@ -133,7 +130,9 @@ const Dataset& RealisticData(long long n) {
 }
 
 double AxisDifference(const CalibrationResult& a, const CalibrationResult& b) {
-  return (a.unit_axes - b.unit_axes).cwiseAbs().maxCoeff();
+  return (a.parameters.frame().unit_axes - b.parameters.frame().unit_axes)
+      .cwiseAbs()
+      .maxCoeff();
 }
 
 // Times Calibrate per iteration; reports the per-call counters.
@@ -151,7 +150,7 @@ void RunCalibration(benchmark::State& state, const Dataset& data,
       state.SkipWithError(("calibration failed: " + status.message()).c_str());
       return;
     }
-    benchmark::DoNotOptimize(r.machine_from_probe.data());
+    benchmark::DoNotOptimize(r.parameters.frame().machine_from_probe.data());
     result = std::move(r);
   }
   const double n = static_cast<double>(data.size());
@@ -363,7 +362,8 @@ void BM_Paper384_HybridSimplexGa(benchmark::State& state) {
   RunCalibration(state, PaperData(), options, &hybrid);
   state.counters["axis_diff_vs_ceres"] = AxisDifference(hybrid, ceres_result);
   state.counters["tip_radius_diff_vs_ceres_mm"] =
-      std::abs(hybrid.tip_radius - ceres_result.tip_radius);
+      std::abs(hybrid.parameters.frame().tip_radius -
+               ceres_result.parameters.frame().tip_radius);
   state.counters["ceres_final_cost"] = ceres_result.summary.final_cost;
 }
 BENCHMARK(BM_Paper384_HybridSimplexGa)->Unit(benchmark::kMillisecond)

@@ -49,7 +49,7 @@ const Config kConfigs[] = {
 double AxisError(const CalibrationResult& r, const Eigen::Matrix3d& truth) {
   Eigen::Matrix3d axes;
   core::UnitAxes<double>(truth, &axes);
-  return (r.unit_axes - axes).cwiseAbs().maxCoeff();
+  return (r.parameters.frame().unit_axes - axes).cwiseAbs().maxCoeff();
 }
 
 struct Run {
@@ -76,7 +76,8 @@ Run Calibrate(const Dataset& data, const sim::Truth& truth,
     if (!run.ok) return run;
     run.evaluations = result.summary.evaluations;
     run.axis_error = AxisError(result, truth.machine_from_probe);
-    run.tip_error = std::abs(result.tip_radius - truth.tip_radius);
+    run.tip_error =
+        std::abs(result.parameters.frame().tip_radius - truth.tip_radius);
     run.cost = result.summary.final_cost;
   }
   std::nth_element(times.begin(), times.begin() + times.size() / 2,
@@ -154,12 +155,10 @@ void StartTable(int seeds, bool paper_plan) {
         truth.machine_from_probe =
             Rotation(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
                      std::abs(normal(rng)) * 2.0);
-        sim::ScanPlan plan = sim::PaperPlan();
+        sim::ScanPlan plan =
+            paper_plan ? sim::PaperPlan() : sim::ObservablePlan();
         if (!paper_plan) {
           plan.points_per_circle = 32;
-          plan.latitude_elevations_deg = {30.0, 60.0};
-          plan.depths_mm = {0.05, 0.3};
-          plan.friction_ratio = 0.2;
           plan.stem_half_angle_deg = 30.0;
         }
         sim::ErrorModel errors;
@@ -214,11 +213,8 @@ int main(int argc, char** argv) {
     sim::Truth truth = sim::PaperTruth();
     truth.machine_from_probe *= 1.01;
     truth.sphere_center = Eigen::Vector3d(250, -120, -380);
-    sim::ScanPlan plan;
+    sim::ScanPlan plan = sim::ObservablePlan();
     plan.points_per_circle = points_per_circle;
-    plan.latitude_elevations_deg = {30.0, 60.0};
-    plan.depths_mm = {0.05, 0.3};
-    plan.friction_ratio = 0.2;
     plan.stem_half_angle_deg = 30.0;
     sim::ErrorModel errors;
     errors.seed = 11;

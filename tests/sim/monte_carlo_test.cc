@@ -35,10 +35,8 @@
 //    bound (efficiency bound / RMS at least 0.9). The RMS of n Gaussian
 //    errors has a relative sd of 1 / sqrt(2 n); 200 trials give 5%, so 10%
 //    would be two sds and some of the 13 quantities of each design would
-//    fail by chance (at 800 trials a centre coordinate came out 10.5% below
-//    its bound, at 3200 2% below). With kTrials = 2000 the sd is 1.6% and
-//    10% is six of them. The rest of the
-//    budget covers what makes the estimator not exactly efficient: second-
+//    fail by chance. With kTrials = 2000 the sd is 1.6% and 10% is six of
+//    them. The rest of the budget covers what makes the estimator not exactly efficient: second-
 //    order terms of the rotation (a rotation entry's error has a -|w|^2 / 2
 //    part: under 1% on the diagonal entries at the rotation bounds of these
 //    designs, 2-5e-3 rad), the errors-in-variables bias above (0.2% in the
@@ -99,19 +97,21 @@ const char* const kQuantityNames[kNumQuantities] = {
 
 using Values = Eigen::Matrix<double, kNumQuantities, 1>;
 
-Values Estimates(const CalibrationResult& r) {
+Values Estimates(const CalibrationParameters& p) {
   Values out;
-  for (int e = 0; e < 9; ++e) out(e) = r.machine_from_probe(e / 3, e % 3);
-  out(9) = r.tip_radius;
-  out.tail<3>() = r.sphere_center;
+  for (int e = 0; e < 9; ++e) {
+    out(e) = p.frame().machine_from_probe(e / 3, e % 3);
+  }
+  out(9) = p.frame().tip_radius;
+  out.tail<3>() = p.sphere_center;
   return out;
 }
 
-Values StandardDeviations(const CalibrationResult& r) {
+Values StandardDeviations(const CalibrationUncertainty& u) {
   Values out;
-  for (int e = 0; e < 9; ++e) out(e) = r.matrix_sd(e / 3, e % 3);
-  out(9) = r.tip_radius_sd;
-  out.tail<3>() = r.sphere_center_sd;
+  for (int e = 0; e < 9; ++e) out(e) = u.frame().matrix_sd(e / 3, e % 3);
+  out(9) = u.frame().tip_radius_sd;
+  out.tail<3>() = u.sphere_center_sd;
   return out;
 }
 
@@ -158,10 +158,10 @@ std::vector<Trial> RunTrials(const Design& design, int count,
         CalibrationResult result;
         status = Calibrate(data, options, &result);
         if (status.ok()) {
-          trial.estimate = Estimates(result);
-          trial.reported_sd = StandardDeviations(result);
-          trial.determined = result.determined;
-          for (const Undetermined& u : result.undetermined) {
+          trial.estimate = Estimates(result.parameters);
+          trial.reported_sd = StandardDeviations(result.uncertainty);
+          trial.determined = result.uncertainty.determined;
+          for (const Undetermined& u : result.uncertainty.undetermined) {
             trial.frame_flagged |= sim::IsFrameQuantity(u.quantity);
           }
         }
@@ -184,13 +184,14 @@ Dataset NoiseFree(const Design& design) {
   return data;
 }
 
-CalibrationResult BoundAtTruth(const Design& design) {
+CalibrationUncertainty BoundAtTruth(const Design& design) {
   CalibrationOptions options;
   options.model = design.model;
   options.sphere_radius = design.truth.sphere_radius;
-  CalibrationResult bound;
+  CalibrationUncertainty bound;
   const Status status =
-      CramerRaoBound(NoiseFree(design), options, test::AtTruth(design.truth),
+      CramerRaoBound(NoiseFree(design), options,
+                     sim::ParametersAtTruth(design.truth, design.model),
                      design.Sigma(), &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
@@ -223,7 +224,7 @@ Statistics Summarize(const std::vector<Trial>& trials, const Values& truth) {
   return s;
 }
 
-void PrintTable(const Design& design, const CalibrationResult& bound,
+void PrintTable(const Design& design, const CalibrationUncertainty& bound,
                 const Values& truth, const Statistics& s, double seconds) {
   const Values b = StandardDeviations(bound);
   std::printf(
@@ -277,22 +278,17 @@ sim::Truth LinearTruth() {
   return truth;
 }
 
-sim::ScanPlan Plan(std::vector<double> depths, double friction,
-                   std::vector<double> latitudes, int points_per_circle) {
-  sim::ScanPlan plan;
-  plan.points_per_circle = points_per_circle;
-  plan.depths_mm = std::move(depths);
-  plan.friction_ratio = friction;
-  plan.latitude_elevations_deg = std::move(latitudes);
-  return plan;
-}
-
 // Identifiable designs (docs/physics.md P1): several depths, a tangential
 // deflection and latitude circles (the linear model needs them).
 std::vector<Design> IdentifiableDesigns() {
-  const sim::ScanPlan two_depths = Plan({0.05, 0.3}, 0.4, {30.0, 60.0}, 48);
-  const sim::ScanPlan three_depths =
-      Plan({0.1, 0.2, 0.3}, 0.3, {-30.0, 30.0, 60.0}, 32);
+  sim::ScanPlan two_depths = sim::ObservablePlan();
+  two_depths.friction_ratio = 0.4;
+  two_depths.points_per_circle = 48;
+  sim::ScanPlan three_depths = sim::ObservablePlan();
+  three_depths.depths_mm = {0.1, 0.2, 0.3};
+  three_depths.friction_ratio = 0.3;
+  three_depths.latitude_elevations_deg = {-30.0, 30.0, 60.0};
+  three_depths.points_per_circle = 32;
   return {
       {"rigid_2depths", core::ModelType::kRigid, RigidTruth(), two_depths},
       {"rigid_3depths", core::ModelType::kRigid, RigidTruth(), three_depths},
@@ -307,10 +303,11 @@ class Efficiency : public ::testing::TestWithParam<int> {};
 
 TEST_P(Efficiency, RmsErrorMeetsTheBoundAndReportedSdsTheScatter) {
   const Design design = IdentifiableDesigns()[GetParam()];
-  const CalibrationResult bound = BoundAtTruth(design);
+  const CalibrationUncertainty bound = BoundAtTruth(design);
   ASSERT_EQ(bound.rank, bound.num_unknowns) << design.name;
   const Values b = StandardDeviations(bound);
-  const Values truth = Estimates(bound);  // the bound is filled at the truth
+  const Values truth =
+      Estimates(sim::ParametersAtTruth(design.truth, design.model));
   double seconds = 0.0;
   const std::vector<Trial> trials =
       RunAll(design, 1'000'000ull * (GetParam() + 1), &seconds);
@@ -365,9 +362,10 @@ TEST(ErrorsInVariables, PaperProbeNoiseBiasesTheLinearModelAsPredicted) {
   Design design = IdentifiableDesigns()[3];
   design.name = "linear_3depths_paper_noise";
   design.probe_noise = kPaperProbeNoise;
-  const CalibrationResult bound = BoundAtTruth(design);
+  const CalibrationUncertainty bound = BoundAtTruth(design);
   const Values b = StandardDeviations(bound);
-  const Values truth = Estimates(bound);
+  const Values truth =
+      Estimates(sim::ParametersAtTruth(design.truth, design.model));
 
   Eigen::Matrix<double, 13, 13> jtj;
   Values g_sum;

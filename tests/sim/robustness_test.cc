@@ -56,7 +56,6 @@
 namespace probecal {
 namespace {
 
-using test::AtTruth;
 using test::SimulateOrDie;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -65,9 +64,9 @@ constexpr double kSolverStepTolerance = 1e-15;  // CalibrationOptions default
 constexpr double kSdMultiple = 5.0;
 
 // A sphere 2 m from the machine origin (|c| = 2.01 m).
-const Eigen::Vector3d kFarCentre(1500.0, -1200.0, -600.0);
+const Eigen::Vector3d kFarCenter(1500.0, -1200.0, -600.0);
 // Where the other tests put the sphere: off the origin, as on a machine.
-const Eigen::Vector3d kTableCentre(120.0, -80.0, -250.0);
+const Eigen::Vector3d kTableCenter(120.0, -80.0, -250.0);
 
 // Measurement noise (docs/physics.md P3 reading 2) for the noisy cases: 1 um
 // per machine axis, 0.5 um per probe axis (a probe quieter than the scales,
@@ -96,7 +95,7 @@ sim::ErrorModel Exact(std::uint64_t seed, const sim::ScanPlan& plan) {
 
 // The paper's frame with gains within 0.4% and cross-talk within 0.2%
 // (as monte_carlo_test): every entry of the linear model matters.
-sim::Truth LinearTruth(const Eigen::Vector3d& centre,
+sim::Truth LinearTruth(const Eigen::Vector3d& center,
                        double sphere_radius = 25.0, double tip_radius = 5.0) {
   sim::Truth truth = sim::PaperTruth();
   Eigen::Matrix3d gains;
@@ -104,22 +103,10 @@ sim::Truth LinearTruth(const Eigen::Vector3d& centre,
       -0.0015, 0.997, 0.002,      //
       0.001, -0.002, 1.002;
   truth.machine_from_probe = truth.machine_from_probe * gains;
-  truth.sphere_center = centre;
+  truth.sphere_center = center;
   truth.sphere_radius = sphere_radius;
   truth.tip_radius = tip_radius;
   return truth;
-}
-
-// Determines every unknown of the linear model (docs/physics.md P1): great and
-// latitude circles, two depths, tangential deflection.
-sim::ScanPlan ObservablePlan(std::vector<double> depths = {0.05, 0.3},
-                             int points_per_circle = 36) {
-  sim::ScanPlan plan;
-  plan.points_per_circle = points_per_circle;
-  plan.latitude_elevations_deg = {30.0, 60.0};
-  plan.depths_mm = std::move(depths);
-  plan.friction_ratio = 0.2;
-  return plan;
 }
 
 CalibrationOptions Options(const sim::Truth& truth,
@@ -138,12 +125,13 @@ CalibrationResult CalibrateOrDie(const Dataset& data,
   return result;
 }
 
-CalibrationResult BoundOrDie(const Dataset& data,
-                             const CalibrationOptions& options,
-                             const sim::Truth& truth, double sigma) {
-  CalibrationResult bound;
-  const Status status =
-      CramerRaoBound(data, options, AtTruth(truth), sigma, &bound);
+CalibrationUncertainty BoundOrDie(const Dataset& data,
+                                  const CalibrationOptions& options,
+                                  const sim::Truth& truth, double sigma) {
+  CalibrationUncertainty bound;
+  const Status status = CramerRaoBound(
+      data, options, sim::ParametersAtTruth(truth, options.model), sigma,
+      &bound);
   EXPECT_TRUE(status.ok()) << status.message();
   return bound;
 }
@@ -151,26 +139,34 @@ CalibrationResult BoundOrDie(const Dataset& data,
 // The compared quantities: matrix entries (row-major), tip radius, centre,
 // offsets of orientations >= 1; their values or their sds.
 std::vector<double> Flatten(const Eigen::Matrix3d& matrix, double tip_radius,
-                            const Eigen::Vector3d& centre,
+                            const Eigen::Vector3d& center,
                             const std::vector<Eigen::Vector3d>& offsets) {
   std::vector<double> q;
   for (int e = 0; e < 9; ++e) q.push_back(matrix(e / 3, e % 3));
   q.push_back(tip_radius);
-  for (int j = 0; j < 3; ++j) q.push_back(centre(j));
+  for (int j = 0; j < 3; ++j) q.push_back(center(j));
   for (std::size_t k = 1; k < offsets.size(); ++k) {
     for (int j = 0; j < 3; ++j) q.push_back(offsets[k](j));
   }
   return q;
 }
 
+std::vector<double> Quantities(const CalibrationParameters& p) {
+  return Flatten(p.frame().machine_from_probe, p.frame().tip_radius,
+                 p.sphere_center, p.offsets);
+}
+
+std::vector<double> Sds(const CalibrationUncertainty& u) {
+  return Flatten(u.frame().matrix_sd, u.frame().tip_radius_sd,
+                 u.sphere_center_sd, u.offsets_sd);
+}
+
 std::vector<double> Quantities(const CalibrationResult& r) {
-  return Flatten(r.machine_from_probe, r.tip_radius, r.sphere_center,
-                 r.offsets);
+  return Quantities(r.parameters);
 }
 
 std::vector<double> Sds(const CalibrationResult& r) {
-  return Flatten(r.matrix_sd, r.tip_radius_sd, r.sphere_center_sd,
-                 r.offsets_sd);
+  return Sds(r.uncertainty);
 }
 
 std::string QuantityName(std::size_t q) {
@@ -204,7 +200,8 @@ std::vector<double> DataRoundingTolerance(const Dataset& data,
       Scaled(Sds(BoundOrDie(data, options, truth, sigma)), kSdMultiple);
   // No quantity is closer than its own rounding (a rotation's entry of 1 has
   // a zero first-order sd).
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   for (std::size_t q = 0; q < tol.size() && q < exact.size(); ++q) {
     tol[q] += kRoundingUlps * kEps * std::abs(exact[q]);
   }
@@ -219,7 +216,9 @@ double CostRounding(const CalibrationResult& result) {
     sum_sq += e * e;
   }
   const double n = static_cast<double>(result.point_residuals.size());
-  return kRoundingUlps * kEps * (result.sphere_radius + result.tip_radius) *
+  return kRoundingUlps * kEps *
+             (result.parameters.sphere_radius +
+              result.parameters.frame().tip_radius) *
              sum_abs +
          n * kEps * 0.5 * sum_sq;
 }
@@ -257,18 +256,26 @@ double SdRelativeTolerance(const CalibrationResult& a,
     for (double e : r.point_residuals) sum_sq += e * e;
     return CostRounding(r) / (0.5 * sum_sq);
   };
-  double dv = (a.machine_from_probe - b.machine_from_probe).norm() *
+  double dv = (a.parameters.frame().machine_from_probe -
+               b.parameters.frame().machine_from_probe)
+                      .norm() *
                   std::max(a.max_deflection, b.max_deflection) +
-              (a.sphere_center - b.sphere_center).norm();
+              (a.parameters.sphere_center - b.parameters.sphere_center).norm();
   double d_offset = 0.0;
-  for (std::size_t k = 1; k < a.offsets.size() && k < b.offsets.size(); ++k) {
-    d_offset = std::max(d_offset, (a.offsets[k] - b.offsets[k]).norm());
+  for (std::size_t k = 1;
+       k < a.parameters.offsets.size() && k < b.parameters.offsets.size();
+       ++k) {
+    d_offset = std::max(
+        d_offset, (a.parameters.offsets[k] - b.parameters.offsets[k]).norm());
   }
   dv += d_offset;
-  const double dn = dv / (a.sphere_radius + a.tip_radius);
+  const double dn =
+      dv / (a.parameters.sphere_radius + a.parameters.frame().tip_radius);
   return kSdMultiple *
              (relative_cost_resolution(a) + relative_cost_resolution(b)) +
-         std::max(a.condition_number, b.condition_number) * dn;
+         std::max(a.uncertainty.condition_number,
+                  b.uncertainty.condition_number) *
+             dn;
 }
 
 // Largest |a - b| / tol over the quantities (<= 1 passes); prints the worst.
@@ -293,11 +300,12 @@ double WorstRatio(const std::vector<double>& a, const std::vector<double>& b,
 
 // Largest |estimate - truth| / bound; each quantity within kSdMultiple.
 double ExpectWithinBound(const CalibrationResult& result,
-                         const CalibrationResult& bound,
+                         const CalibrationUncertainty& bound,
                          const sim::Truth& truth, const std::string& label) {
   const std::vector<double> b = Sds(bound);
   const std::vector<double> est = Quantities(result);
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   double worst = 0.0;
   for (std::size_t q = 0; q < b.size(); ++q) {
     const double error = std::abs(est[q] - exact[q]);
@@ -317,7 +325,7 @@ double ExpectWithinBound(const CalibrationResult& result,
 constexpr double kFlagMargin = 1.25;
 
 void ExpectFlagsFollowTheBound(const CalibrationResult& result,
-                               const CalibrationResult& bound,
+                               const CalibrationUncertainty& bound,
                                const CalibrationOptions& options,
                                const std::string& label) {
   std::vector<std::pair<std::string, double>> effects;  // name, bound effect
@@ -325,25 +333,26 @@ void ExpectFlagsFollowTheBound(const CalibrationResult& result,
     const int i = e / 3, j = e % 3;
     effects.emplace_back(
         "matrix[" + std::to_string(i) + "][" + std::to_string(j) + "]",
-        bound.matrix_sd(i, j) * bound.max_deflection);
+        bound.frame().matrix_sd(i, j) * result.max_deflection);
     effects.emplace_back(
         std::string("axes.") + "xyz"[j] + "[" + std::to_string(i) + "]",
-        bound.unit_axes_sd(i, j) * bound.max_deflection);
+        bound.frame().unit_axes_sd(i, j) * result.max_deflection);
   }
   for (int j = 0; j < 3; ++j) {
     effects.emplace_back("sphere_center[" + std::to_string(j) + "]",
                          bound.sphere_center_sd(j));
   }
-  effects.emplace_back("tip_radius", bound.tip_radius_sd);
+  effects.emplace_back("tip_radius", bound.frame().tip_radius_sd);
   for (const auto& [name, effect] : effects) {
     bool flagged = false;
-    for (const Undetermined& u : result.undetermined) {
+    for (const Undetermined& u : result.uncertainty.undetermined) {
       flagged |= u.quantity == name;
     }
-    if (effect > kFlagMargin * options.undetermined_threshold) {
+    if (effect > kFlagMargin * options.identifiability.undetermined_threshold) {
       EXPECT_TRUE(flagged) << label << ": " << name << " bound effect "
                            << effect * 1e3 << " um, not flagged";
-    } else if (effect < options.undetermined_threshold / kFlagMargin) {
+    } else if (effect <
+               options.identifiability.undetermined_threshold / kFlagMargin) {
       EXPECT_FALSE(flagged) << label << ": " << name << " bound effect "
                             << effect * 1e3 << " um, flagged";
     }
@@ -360,11 +369,13 @@ double ExpectExactRecovery(const sim::Truth& truth, const sim::ScanPlan& plan,
   const std::vector<double> tol =
       Sum(DataRoundingTolerance(data, options, truth),
           SolverTolerance(data, options, truth, result));
-  const double worst =
-      WorstRatio(Quantities(result), Quantities(AtTruth(truth)), tol, label);
+  const double worst = WorstRatio(
+      Quantities(result),
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear)), tol,
+      label);
   EXPECT_LE(worst, 1.0) << label;
-  EXPECT_TRUE(result.determined) << label;
-  EXPECT_EQ(result.rank, result.num_unknowns) << label;
+  EXPECT_TRUE(result.uncertainty.determined) << label;
+  EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns) << label;
   return worst;
 }
 
@@ -373,18 +384,18 @@ double ExpectExactRecovery(const sim::Truth& truth, const sim::ScanPlan& plan,
 TEST(RobustnessFarFromOrigin, ExactDataRecoveredToRounding) {
   // The data's rounding at 2 m is 2000 / 30 times that at the origin; the
   // tolerance grows with it and nothing else may.
-  for (const Eigen::Vector3d& centre :
-       {Eigen::Vector3d::Zero().eval(), kFarCentre}) {
+  for (const Eigen::Vector3d& center :
+       {Eigen::Vector3d::Zero().eval(), kFarCenter}) {
     for (core::ModelType model :
          {core::ModelType::kRigid, core::ModelType::kLinear}) {
-      sim::Truth truth = LinearTruth(centre);
+      sim::Truth truth = LinearTruth(center);
       if (model == core::ModelType::kRigid) {
         truth.machine_from_probe = sim::PaperTruth().machine_from_probe;
       }
       char label[96];
       std::snprintf(label, sizeof label, "exact, |c| = %.0f mm, %s",
-                    centre.norm(), core::ModelName(model));
-      ExpectExactRecovery(truth, ObservablePlan(), model, label);
+                    center.norm(), core::ModelName(model));
+      ExpectExactRecovery(truth, sim::ObservablePlan(), model, label);
     }
   }
 }
@@ -396,11 +407,11 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
   // the resolution of each solve, lie within kSdMultiple bounds of the
   // truth, and report the same uncertainty.
   const sim::Truth near_truth = LinearTruth(Eigen::Vector3d::Zero());
-  const sim::Truth far_truth = LinearTruth(kFarCentre);
+  const sim::Truth far_truth = LinearTruth(kFarCenter);
   const Dataset near_data =
-      SimulateOrDie(near_truth, ObservablePlan(), Noise(2024));
+      SimulateOrDie(near_truth, sim::ObservablePlan(), Noise(2024));
   const Dataset far_data =
-      SimulateOrDie(far_truth, ObservablePlan(), Noise(2024));
+      SimulateOrDie(far_truth, sim::ObservablePlan(), Noise(2024));
   const CalibrationOptions options = Options(far_truth);
   const CalibrationResult near_result = CalibrateOrDie(near_data, options);
   CalibrationResult far_result = CalibrateOrDie(far_data, options);
@@ -419,7 +430,8 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
       Sum(DataRoundingTolerance(far_data, options, far_truth),
           Sum(SolverTolerance(far_data, options, far_truth, far_result),
               SolverTolerance(near_data, options, near_truth, near_result)));
-  far_result.sphere_center -= kFarCentre;  // compare with the origin's
+  far_result.parameters.sphere_center -=
+      kFarCenter;  // compare with the origin's
   EXPECT_LE(WorstRatio(Quantities(far_result), Quantities(near_result), tol,
                        "noisy, 2 m vs origin (same draws)"),
             1.0);
@@ -430,8 +442,9 @@ TEST(RobustnessFarFromOrigin, NoisyCalibrationAsGoodAsAtTheOrigin) {
   for (std::size_t q = 0; q < near_sd.size(); ++q) {
     EXPECT_NEAR(far_sd[q] / near_sd[q], 1.0, sd_rel_tol) << QuantityName(q);
   }
-  EXPECT_EQ(far_result.undetermined.size(), near_result.undetermined.size());
-  EXPECT_EQ(far_result.rank, near_result.rank);
+  EXPECT_EQ(far_result.uncertainty.undetermined.size(),
+            near_result.uncertainty.undetermined.size());
+  EXPECT_EQ(far_result.uncertainty.rank, near_result.uncertainty.rank);
 }
 
 // --- Sphere radii and deflections ------------------------------------------
@@ -441,14 +454,14 @@ TEST(RobustnessSphereRadius, OneToHundredMillimetres) {
   // need r > 0.3).
   for (double radius : {1.0, 5.0, 25.0, 100.0}) {
     const double tip = std::min(5.0, 0.5 * radius);
-    const sim::Truth truth = LinearTruth(kTableCentre, radius, tip);
+    const sim::Truth truth = LinearTruth(kTableCenter, radius, tip);
     char label[96];
     std::snprintf(label, sizeof label, "exact, R = %g mm, r = %g mm", radius,
                   tip);
-    ExpectExactRecovery(truth, ObservablePlan(), core::ModelType::kLinear,
+    ExpectExactRecovery(truth, sim::ObservablePlan(), core::ModelType::kLinear,
                         label);
 
-    const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(31));
+    const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(31));
     const CalibrationOptions options = Options(truth);
     const CalibrationResult result = CalibrateOrDie(data, options);
     std::snprintf(label, sizeof label, "noisy, R = %g mm", radius);
@@ -464,8 +477,9 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
   // depends on d (gains and cross-talk add a weaker dependence): the flags
   // follow the bound, the tolerances follow d.
   for (double depth : {0.01, 0.1, 1.0}) {
-    const sim::Truth truth = LinearTruth(kTableCentre);
-    const sim::ScanPlan plan = ObservablePlan({0.5 * depth, depth});
+    const sim::Truth truth = LinearTruth(kTableCenter);
+    sim::ScanPlan plan = sim::ObservablePlan();
+    plan.depths_mm = {0.5 * depth, depth};
     char label[96];
     std::snprintf(label, sizeof label, "exact, deflection %g-%g mm",
                   0.5 * depth, depth);
@@ -474,17 +488,18 @@ TEST(RobustnessDeflection, TenMicrometresToOneMillimetre) {
     const Dataset data = SimulateOrDie(truth, plan, Noise(47));
     const CalibrationOptions options = Options(truth);
     const CalibrationResult result = CalibrateOrDie(data, options);
-    const CalibrationResult bound =
+    const CalibrationUncertainty bound =
         BoundOrDie(data, options, truth, kNoiseSigma);
     std::snprintf(label, sizeof label, "noisy, deflection %g mm", depth);
     const double worst = ExpectWithinBound(result, bound, truth, label);
     std::printf(
         "%-46s largest |error| / bound %.3f; matrix bound %.2e, as an "
         "effect on a point %.3f um; %zu quantities flagged (bound: %zu)\n",
-        label, worst, bound.matrix_sd.maxCoeff(),
-        bound.matrix_sd.maxCoeff() * bound.max_deflection * 1e3,
-        result.undetermined.size(), bound.undetermined.size());
-    EXPECT_EQ(result.rank, result.num_unknowns) << label;
+        label, worst, bound.frame().matrix_sd.maxCoeff(),
+        bound.frame().matrix_sd.maxCoeff() * result.max_deflection * 1e3,
+        result.uncertainty.undetermined.size(), bound.undetermined.size());
+    EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns)
+        << label;
     ExpectFlagsFollowTheBound(result, bound, options, label);
   }
 }
@@ -578,8 +593,8 @@ FloatApplyFigures CompareFloatApply(const sim::Truth& truth,
 }
 
 TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
-  const sim::Truth truth = LinearTruth(kFarCentre);
-  const sim::ScanPlan plan = ObservablePlan();
+  const sim::Truth truth = LinearTruth(kFarCenter);
+  const sim::ScanPlan plan = sim::ObservablePlan();
   const Dataset data = SimulateOrDie(truth, plan, Exact(3, plan));
 
   const FloatApplyFigures absolute =
@@ -600,7 +615,7 @@ TEST(RobustnessFloatApply, TwoMetresFromTheOriginIsLimitedByFloatResolution) {
 
   // Relative to a datum near the sphere (a workpiece or machine-zone origin,
   // subtracted in double): coordinates within 32 mm, ulp_f 3.8e-6 mm.
-  const FloatApplyFigures relative = CompareFloatApply(truth, data, kFarCentre);
+  const FloatApplyFigures relative = CompareFloatApply(truth, data, kFarCenter);
   std::printf(
       "float apply, relative to a datum at the sphere: tip error up to %.5f "
       "um per coordinate (%.5f um in 3D), surface %.5f um; bound %.5f um\n",
@@ -637,8 +652,8 @@ void ExpectSameOptimum(const CalibrationResult& a, const Dataset& data_a,
 }
 
 TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
-  const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(5));
+  const sim::Truth truth = LinearTruth(kTableCenter);
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(5));
   const std::vector<std::size_t> order = Permutation(data.size(), 99);
   const Dataset shuffled = data.Select(order);
   for (ProgressiveOrder progressive :
@@ -670,7 +685,9 @@ TEST(RobustnessPointOrder, ShuffledDataGiveTheSameCalibration) {
       EXPECT_NEAR(sd_b[q] / sd_a[q], 1.0, SdRelativeTolerance(a, b))
           << label << " " << QuantityName(q);
     }
-    EXPECT_EQ(a.undetermined.size(), b.undetermined.size()) << label;
+    EXPECT_EQ(a.uncertainty.undetermined.size(),
+              b.uncertainty.undetermined.size())
+        << label;
   }
 }
 
@@ -681,8 +698,8 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   // doubles, so every sd shrinks by sqrt((N - p) / (2N - p)), about
   // 1 / sqrt(2). That is what the library does (pinned here); it is not
   // honest, copies are not new information, and nothing warns yet.
-  const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(8));
+  const sim::Truth truth = LinearTruth(kTableCenter);
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(8));
   std::vector<std::size_t> twice;
   for (std::size_t i = 0; i < data.size(); ++i) {
     twice.push_back(i);
@@ -694,7 +711,7 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
   const CalibrationResult b = CalibrateOrDie(doubled, options);
   ExpectSameOptimum(a, data, b, doubled, options, truth, "duplicated");
   const double n = static_cast<double>(data.size());
-  const double p = static_cast<double>(a.num_unknowns);
+  const double p = static_cast<double>(a.uncertainty.num_unknowns);
   const double expected = std::sqrt((n - p) / (2.0 * n - p));
   const std::vector<double> sd_a = Sds(a), sd_b = Sds(b);
   double worst = 0.0;
@@ -708,8 +725,9 @@ TEST(RobustnessDuplicatedPoints, SameOptimumAndSdsShrinkAsIfIndependent) {
       "duplicated: sd ratio %.6f expected sqrt((N-p)/(2N-p)) = %.6f (N = %.0f, "
       "p = %.0f), largest relative deviation %.2e; residual sigma %.4f -> "
       "%.4f um; %zu -> %zu quantities flagged\n",
-      sd_b[9] / sd_a[9], expected, n, p, worst, a.residual_sigma * 1e3,
-      b.residual_sigma * 1e3, a.undetermined.size(), b.undetermined.size());
+      sd_b[9] / sd_a[9], expected, n, p, worst, a.residuals.sigma * 1e3,
+      b.residuals.sigma * 1e3, a.uncertainty.undetermined.size(),
+      b.uncertainty.undetermined.size());
 }
 
 TEST(RobustnessSingleGroup, OneGroupIdCalibratesLikeMany) {
@@ -717,8 +735,8 @@ TEST(RobustnessSingleGroup, OneGroupIdCalibratesLikeMany) {
   // every point in group 0 must give the same optimum, progressive or not
   // (the paper order then takes the first 2^j points of the whole scan: the
   // early stages are one circle, coplanar, and are skipped).
-  const sim::Truth truth = LinearTruth(kTableCentre);
-  const Dataset data = SimulateOrDie(truth, ObservablePlan(), Noise(13));
+  const sim::Truth truth = LinearTruth(kTableCenter);
+  const Dataset data = SimulateOrDie(truth, sim::ObservablePlan(), Noise(13));
   Dataset one_group = data;
   std::fill(one_group.group.begin(), one_group.group.end(), 0);
   for (ProgressiveOrder progressive :
@@ -765,10 +783,11 @@ void ExpectRefusedOrHonest(const Dataset& data,
   std::printf(
       "%s: calibrated, rank %d of %d, %zu quantities flagged, tip radius "
       "%.6f (truth %.6f), centre off by %.3g mm, matrix by %.3g\n",
-      label.c_str(), result.rank, result.num_unknowns,
-      result.undetermined.size(), result.tip_radius, truth.tip_radius,
-      (result.sphere_center - truth.sphere_center).norm(),
-      (result.machine_from_probe - truth.machine_from_probe)
+      label.c_str(), result.uncertainty.rank, result.uncertainty.num_unknowns,
+      result.uncertainty.undetermined.size(),
+      result.parameters.frame().tip_radius, truth.tip_radius,
+      (result.parameters.sphere_center - truth.sphere_center).norm(),
+      (result.parameters.frame().machine_from_probe - truth.machine_from_probe)
           .cwiseAbs()
           .maxCoeff());
   std::vector<std::string> names;
@@ -780,25 +799,26 @@ void ExpectRefusedOrHonest(const Dataset& data,
   for (int j = 0; j < 3; ++j) {
     names.push_back("sphere_center[" + std::to_string(j) + "]");
   }
-  for (std::size_t k = 1; k < result.offsets.size(); ++k) {
+  for (std::size_t k = 1; k < result.parameters.offsets.size(); ++k) {
     for (int j = 0; j < 3; ++j) {
       names.push_back("offsets[" + std::to_string(k) + "][" +
                       std::to_string(j) + "]");
     }
   }
   const std::vector<double> est = Quantities(result);
-  const std::vector<double> exact = Quantities(AtTruth(truth));
+  const std::vector<double> exact =
+      Quantities(sim::ParametersAtTruth(truth, core::ModelType::kLinear));
   const std::vector<double> sd = Sds(result);
   const std::vector<double> rounding =
       DataRoundingTolerance(data, options, truth);
   ASSERT_EQ(names.size(), est.size());
   bool frame_flagged = false;
-  for (const Undetermined& u : result.undetermined) {
+  for (const Undetermined& u : result.uncertainty.undetermined) {
     frame_flagged |= sim::IsFrameQuantity(u.quantity);
   }
   for (std::size_t q = 0; q < names.size(); ++q) {
     bool flagged = q < 9 && frame_flagged;
-    for (const Undetermined& u : result.undetermined) {
+    for (const Undetermined& u : result.uncertainty.undetermined) {
       flagged |= u.quantity == names[q];
     }
     if (flagged) continue;
@@ -839,10 +859,10 @@ void ExpectRefusedOrHonestForAllOptions(const Dataset& data,
 TEST(RobustnessSingleGroup, OneCircleIsRefusedOrFlagged) {
   // The equator at two depths: every scale reading in one plane, refused
   // before any solve.
-  sim::ScanPlan plan = ObservablePlan();
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.great_circles = false;
   plan.latitude_elevations_deg = {0.0};
-  const sim::Truth table = LinearTruth(kTableCentre);
+  const sim::Truth table = LinearTruth(kTableCenter);
   const Dataset equator = SimulateOrDie(table, plan, Noise(17));
   CalibrationResult result;
   const Status status = Calibrate(equator, Options(table), &result);
@@ -873,11 +893,11 @@ TEST(RobustnessSingleGroup, SecondOrientationOnOneCircle) {
   // R + r from orientation 0: locally determined on a latitude circle (but
   // the sphere mirrored through the circle's plane fits too), not along the
   // axis of a great circle (first order zero there).
-  const sim::ScanPlan plan = ObservablePlan();
+  const sim::ScanPlan plan = sim::ObservablePlan();
   const int circles = plan.NumCircles();
   const int depths = static_cast<int>(plan.depths_mm.size());
   for (const auto& [frame_name, frame] : Frames()) {
-    sim::Truth truth = LinearTruth(kTableCentre);
+    sim::Truth truth = LinearTruth(kTableCenter);
     truth.machine_from_probe = frame;
     truth.offset_in_machine.push_back(Eigen::Vector3d(12.0, -7.0, 40.0));
     for (int circle : {0, 3}) {  // about X (great), 30 degrees latitude

@@ -112,11 +112,9 @@ constexpr double kSameOptimumTol = 1e-6;
 TEST(CalibrateProgressive, AllDriversAndSolversAgree) {
   sim::Truth truth = sim::PaperTruth();
   truth.sphere_center = Eigen::Vector3d(30, 40, -60);
-  sim::ScanPlan plan;
+  sim::ScanPlan plan = sim::ObservablePlan();
   plan.points_per_circle = 40;
   plan.latitude_elevations_deg = {30.0};
-  plan.depths_mm = {0.05, 0.3};
-  plan.friction_ratio = 0.2;
   sim::ErrorModel errors;
   errors.path_sigma_mm = 0.002;
   Dataset data;
@@ -135,18 +133,20 @@ TEST(CalibrateProgressive, AllDriversAndSolversAgree) {
       SCOPED_TRACE(std::string(SolverTypeName(solver)) + " / " +
                    ProgressiveOrderName(order));
       ASSERT_TRUE(status.ok()) << status.message();
-      EXPECT_LE((result.machine_from_probe - truth.machine_from_probe)
+      EXPECT_LE((result.parameters.frame().machine_from_probe -
+                 truth.machine_from_probe)
                     .cwiseAbs()
                     .maxCoeff(),
                 kSameOptimumTol);
-      EXPECT_NEAR(result.tip_radius, truth.tip_radius, kSameOptimumTol);
-      EXPECT_EQ(result.summary.solver, SolverTypeName(solver));
+      EXPECT_NEAR(result.parameters.frame().tip_radius, truth.tip_radius,
+                  kSameOptimumTol);
+      EXPECT_EQ(result.summary.solver, solver);
       if (order == ProgressiveOrder::kNone) {
         EXPECT_TRUE(result.summary.stages.empty());
       } else {
         ASSERT_GE(result.summary.stages.size(), 2u);
         EXPECT_EQ(result.summary.stages.back().points, data.size());
-        EXPECT_EQ(result.summary.progressive, ProgressiveOrderName(order));
+        EXPECT_EQ(result.summary.progressive, order);
         for (std::size_t j = 1; j < result.summary.stages.size(); ++j) {
           EXPECT_GT(result.summary.stages[j].points,
                     result.summary.stages[j - 1].points);
