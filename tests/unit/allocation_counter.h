@@ -9,14 +9,14 @@
 #include <cstdlib>
 #include <new>
 
-namespace probecal::testing {
+namespace probecal::test {
 inline bool g_count_allocations = false;
 inline std::size_t g_allocations = 0;
-}  // namespace probecal::testing
+}  // namespace probecal::test
 
 void* operator new(std::size_t size) {
-  if (probecal::testing::g_count_allocations)
-    ++probecal::testing::g_allocations;
+  if (probecal::test::g_count_allocations)
+    ++probecal::test::g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }

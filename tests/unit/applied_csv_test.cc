@@ -133,7 +133,7 @@ TEST(FormatAppliedCsvTest, LengthsThatDisagreeAreRefused) {
 }
 
 TEST(WriteAppliedCsvTest, WritesWhatFormatGives) {
-  const testing::TempDir temp;
+  const test::TempDir temp;
   const std::string& dir = temp.path();
   const DatasetRows rows = Rows(kInput);
   const std::string path = dir + "/out.csv";

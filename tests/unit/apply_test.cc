@@ -22,7 +22,7 @@
 namespace probecal::core {
 namespace {
 
-using testing::RoundingTolAt;
+using test::RoundingTolAt;
 
 template <typename T>
 class ApplyTest : public ::testing::Test {

@@ -16,7 +16,7 @@
 namespace probecal::internal {
 namespace {
 
-using testing::Pieces;
+using test::Pieces;
 
 // Collects what a CsvLineReader yields: the content lines, "header" first,
 // or the error that stopped it.
@@ -362,7 +362,7 @@ TEST(StreamCsvTest, LongLinesAcrossBuffers) {
 }
 
 TEST(StreamCsvFileTest, ReadsAFileAndNamesItInErrors) {
-  const testing::TempDir dir;
+  const test::TempDir dir;
   const std::string path = dir.path() + "/f.csv";
   ASSERT_TRUE(WriteFileAtomically(path, "h\n1\n").ok());
   LineCollector collector;

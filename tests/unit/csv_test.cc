@@ -23,8 +23,8 @@
 namespace probecal {
 namespace {
 
-using testing::Pieces;
-using testing::TempDir;
+using test::Pieces;
+using test::TempDir;
 
 namespace fs = std::filesystem;
 

@@ -20,7 +20,7 @@
 #include "probecal/io/csv.h"
 #include "probecal/status.h"
 
-namespace probecal::testing {
+namespace probecal::test {
 
 // A fresh directory, removed with everything in it at the end of the test.
 class TempDir {
@@ -63,6 +63,6 @@ inline CsvChunkReader Pieces(std::string text, std::size_t piece) {
   };
 }
 
-}  // namespace probecal::testing
+}  // namespace probecal::test
 
 #endif  // PROBECAL_TESTS_UNIT_CSV_TEST_SUPPORT_H_

@@ -76,7 +76,7 @@ TEST(ComputePointResidualsTest, ZeroAtTheTruthOnExactData) {
   std::vector<double> e;
   ASSERT_TRUE(ComputePointResiduals(data, at.parameters, &e).ok());
   for (double v : e) {
-    EXPECT_LE(std::abs(v), testing::RoundingTolAt(500.0));
+    EXPECT_LE(std::abs(v), test::RoundingTolAt(500.0));
   }
 }
 
@@ -125,7 +125,7 @@ TEST(ComputePointResidualsTest, EachOrientationWithItsFrame) {
   ASSERT_TRUE(ComputePointResiduals(data, per_orientation, &own).ok());
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (data.orientation[i] == 1) {
-      EXPECT_NEAR(own[i], shared[i] - 1e-3, testing::RoundingTolAt(500.0))
+      EXPECT_NEAR(own[i], shared[i] - 1e-3, test::RoundingTolAt(500.0))
           << "point " << i;
     } else {
       EXPECT_EQ(own[i], shared[i]) << "point " << i;
@@ -195,7 +195,7 @@ TEST(EvaluateCalibrationTest, StatisticsOfTheResiduals) {
   cal.parameters.sphere_radius = 25.0;
   cal.parameters.frame().tip_radius = 5.0;
   ASSERT_TRUE(EvaluateCalibration(data, CalibrationOptions(), &cal).ok());
-  const double tol = testing::RoundingTolAt(30.0);
+  const double tol = test::RoundingTolAt(30.0);
   ASSERT_EQ(cal.point_residuals.size(), 3u);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.point_residuals[i], e[i], tol);
   EXPECT_EQ(cal.residuals.count, 3u);

@@ -139,7 +139,7 @@ TEST(ParsePointsCsvTest, NullOutputIsInvalidArgument) {
 }
 
 TEST(ReadPointsCsvTest, ReadsAFileAndNamesItInErrors) {
-  const testing::TempDir temp;
+  const test::TempDir temp;
   const std::string& dir = temp.path();
   const std::string path = dir + "/p.csv";
   ASSERT_TRUE(WriteFileAtomically(path, "x,y,z\n1,2,3\n4,5,6").ok());

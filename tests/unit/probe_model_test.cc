@@ -12,7 +12,7 @@
 namespace probecal::core {
 namespace {
 
-using testing::kRoundingTol;
+using test::kRoundingTol;
 
 template <typename T>
 class ProbeModelTest : public ::testing::Test {};

@@ -19,8 +19,8 @@
 // allocate nothing: a call's allocations do not grow with its evaluations.
 #include "allocation_counter.h"
 
-using probecal::testing::g_allocations;
-using probecal::testing::g_count_allocations;
+using probecal::test::g_allocations;
+using probecal::test::g_count_allocations;
 
 namespace probecal {
 namespace {

@@ -23,8 +23,8 @@
 namespace probecal::sim {
 namespace {
 
-using probecal::testing::kRoundingTol;
-using probecal::testing::RoundingTolAt;
+using probecal::test::kRoundingTol;
+using probecal::test::RoundingTolAt;
 
 constexpr double kUm = 1e-3;  // mm
 constexpr double kPi = 3.14159265358979323846;

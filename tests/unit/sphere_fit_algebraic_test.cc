@@ -12,9 +12,9 @@
 namespace probecal {
 namespace {
 
-using ::probecal::testing::ForEachExactCase;
-using ::probecal::testing::SphereCase;
-using ::probecal::testing::kPi;
+using ::probecal::test::ForEachExactCase;
+using ::probecal::test::SphereCase;
+using ::probecal::test::kPi;
 
 // The algebraic fit is exact for points exactly on a sphere: full sphere,
 // hemisphere (a stem blocks the rest), and caps of 57, 17 and 5.7 degrees

@@ -18,18 +18,18 @@
 namespace probecal {
 namespace {
 
-using ::probecal::testing::Contains;
-using ::probecal::testing::ExactTol;
-using ::probecal::testing::ForEachExactCase;
-using ::probecal::testing::ForEachNoisyCase;
-using ::probecal::testing::GoodPoints;
-using ::probecal::testing::MaxAbsCoordinate;
-using ::probecal::testing::NormalMatrix;
-using ::probecal::testing::SphereCase;
-using ::probecal::testing::kExactMaxIterations;
-using ::probecal::testing::kNoisySigma;
-using ::probecal::testing::kPi;
-using ::probecal::testing::kSigmaBound;
+using ::probecal::test::Contains;
+using ::probecal::test::ExactTol;
+using ::probecal::test::ForEachExactCase;
+using ::probecal::test::ForEachNoisyCase;
+using ::probecal::test::GoodPoints;
+using ::probecal::test::MaxAbsCoordinate;
+using ::probecal::test::NormalMatrix;
+using ::probecal::test::SphereCase;
+using ::probecal::test::kExactMaxIterations;
+using ::probecal::test::kNoisySigma;
+using ::probecal::test::kPi;
+using ::probecal::test::kSigmaBound;
 
 class FixedRadiusExactSphereTest : public ::testing::TestWithParam<double> {};
 

@@ -20,20 +20,20 @@
 namespace probecal {
 namespace {
 
-using ::probecal::testing::CapPoints;
-using ::probecal::testing::Contains;
-using ::probecal::testing::ForEachExactCase;
-using ::probecal::testing::ForEachNoisyCase;
-using ::probecal::testing::MaxAbsCoordinate;
-using ::probecal::testing::NormalMatrix;
-using ::probecal::testing::Rng;
-using ::probecal::testing::SphereCase;
-using ::probecal::testing::kEps;
-using ::probecal::testing::kExactMaxIterations;
-using ::probecal::testing::kNoisyPoints;
-using ::probecal::testing::kNoisySigma;
-using ::probecal::testing::kPi;
-using ::probecal::testing::kSigmaBound;
+using ::probecal::test::CapPoints;
+using ::probecal::test::Contains;
+using ::probecal::test::ForEachExactCase;
+using ::probecal::test::ForEachNoisyCase;
+using ::probecal::test::MaxAbsCoordinate;
+using ::probecal::test::NormalMatrix;
+using ::probecal::test::Rng;
+using ::probecal::test::SphereCase;
+using ::probecal::test::kEps;
+using ::probecal::test::kExactMaxIterations;
+using ::probecal::test::kNoisyPoints;
+using ::probecal::test::kNoisySigma;
+using ::probecal::test::kPi;
+using ::probecal::test::kSigmaBound;
 
 // --- Exact synthetic spheres ------------------------------------------------
 

@@ -19,13 +19,13 @@
 namespace probecal {
 namespace {
 
-using ::probecal::testing::CapPoints;
-using ::probecal::testing::Contains;
-using ::probecal::testing::ExactTol;
-using ::probecal::testing::GoodPoints;
-using ::probecal::testing::MaxAbsCoordinate;
-using ::probecal::testing::NormalMatrix;
-using ::probecal::testing::Rng;
+using ::probecal::test::CapPoints;
+using ::probecal::test::Contains;
+using ::probecal::test::ExactTol;
+using ::probecal::test::GoodPoints;
+using ::probecal::test::MaxAbsCoordinate;
+using ::probecal::test::NormalMatrix;
+using ::probecal::test::Rng;
 
 // The conditioning claim behind kSphereFitMinRelativeSpread, measured: the
 // normal matrix's condition is ~1.2 / tau^4, yet a cap just above the

@@ -12,9 +12,9 @@
 namespace probecal {
 namespace {
 
-using ::probecal::testing::CapPoints;
-using ::probecal::testing::Rng;
-using ::probecal::testing::kPi;
+using ::probecal::test::CapPoints;
+using ::probecal::test::Rng;
+using ::probecal::test::kPi;
 
 // RefineSphere from a nearby sphere (a warm start, as the hybrid solver's
 // consecutive trial frames give) reaches FitSphere's minimum: the same

@@ -16,17 +16,17 @@
 // fit uses fixed-size Eigen only.
 #include "allocation_counter.h"
 
-using probecal::testing::g_allocations;
-using probecal::testing::g_count_allocations;
+using probecal::test::g_allocations;
+using probecal::test::g_count_allocations;
 
 namespace probecal {
 namespace {
 
-using ::probecal::testing::CapPoints;
-using ::probecal::testing::Contains;
-using ::probecal::testing::GoodPoints;
-using ::probecal::testing::Rng;
-using ::probecal::testing::kPi;
+using ::probecal::test::CapPoints;
+using ::probecal::test::Contains;
+using ::probecal::test::GoodPoints;
+using ::probecal::test::Rng;
+using ::probecal::test::kPi;
 
 TEST(SphereFitBadInputTest, NullPointers) {
   const auto good = GoodPoints();

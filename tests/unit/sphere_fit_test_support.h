@@ -20,7 +20,7 @@
 #include "probecal/status.h"
 
 namespace probecal {
-namespace testing {
+namespace test {
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 inline constexpr double kPi = 3.14159265358979323846;
@@ -157,7 +157,7 @@ void ForEachNoisyCase(double half_angle, const Check& check) {
   }
 }
 
-}  // namespace testing
+}  // namespace test
 }  // namespace probecal
 
 #endif  // PROBECAL_TESTS_UNIT_SPHERE_FIT_TEST_SUPPORT_H_

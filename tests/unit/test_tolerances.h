@@ -7,7 +7,7 @@
 
 #include <limits>
 
-namespace probecal::testing {
+namespace probecal::test {
 
 // Rounding tolerance for O(1) quantities after O(10) flops: 64 ulps.
 template <typename T>
@@ -19,6 +19,6 @@ constexpr T RoundingTolAt(T scale_mm) {
   return kRoundingTol<T> * (scale_mm > T(1) ? scale_mm : T(1));
 }
 
-}  // namespace probecal::testing
+}  // namespace probecal::test
 
 #endif  // PROBECAL_TESTS_UNIT_TEST_TOLERANCES_H_
