@@ -1,7 +1,8 @@
-# Every file the project ships cites only files it ships: each `name.md` path
+# Every file the project ships cites only files it ships: each markdown path
 # in a source, test, script or document resolves from the repository root or
-# from the citing file's folder, and nothing speaks of `../shared` or of issue
-# numbers (the project's users have neither). Run by ctest as docs.citations:
+# from the citing file's folder, and nothing points outside the repository
+# (the team's folder beside it) or at issue numbers: the project's users
+# have neither. Run by ctest as docs.citations:
 #   cmake -DROOT=<source dir> -P check_citations.cmake
 if(NOT DEFINED ROOT)
   message(FATAL_ERROR "check_citations.cmake: pass -DROOT=<source dir>")
@@ -29,7 +30,7 @@ foreach(file IN LISTS files)
   foreach(line IN LISTS lines)
     math(EXPR n "${n} + 1")
     if(line MATCHES "\\.\\./shared")
-      message(SEND_ERROR "${rel}:${n}: cites ../shared, which users do not have")
+      message(SEND_ERROR "${rel}:${n}: points outside the repository, which users do not have")
       math(EXPR problems "${problems} + 1")
     endif()
     if(line MATCHES "[Ii]ssues? #?[0-9]")
