@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,8 +48,20 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (initial_matrix && !(std::abs(initial_matrix->determinant()) > 0.0)) {
     return fail("initial matrix is singular");
   }
-  if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) {
+  if (loss_scale && (!(*loss_scale > 0.0) || !std::isfinite(*loss_scale))) {
     return fail("loss scale must be positive (mm)");
+  }
+  for (const std::optional<double>& sd : {noise.scale, noise.probe}) {
+    if (sd && (!(*sd >= 0.0) || !std::isfinite(*sd))) {
+      return fail("noise sds must be non-negative (mm)");
+    }
+  }
+  if (noise.given() &&
+      !(noise.scale.value_or(0.0) > 0.0 || noise.probe.value_or(0.0) > 0.0)) {
+    return fail("the scale and probe noise cannot both be zero");
+  }
+  if (!(adequacy.alpha > 0.0 && adequacy.alpha < 1.0)) {
+    return fail("adequacy alpha must be in (0, 1)");
   }
   if (stopping.max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(stopping.function_tolerance >= 0.0) ||

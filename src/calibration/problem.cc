@@ -142,9 +142,9 @@ void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
   // holds it.
   std::unique_ptr<ceres::LossFunction> loss;
   if (options.loss == LossType::kHuber) {
-    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale.value_or(1e-3));
   } else if (options.loss == LossType::kCauchy) {
-    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale.value_or(1e-3));
   }
   bool added = false;
   switch (options.model) {

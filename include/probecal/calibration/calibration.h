@@ -120,6 +120,27 @@ struct IdentifiabilityOptions {
 struct OutlierOptions {
   double sigmas = 5.0;
   double min_residual = 1e-4;
+  // Refit without the flagged points: the estimates and their sds then come
+  // from the inliers alone (every point keeps its residual).
+  bool exclude = false;
+};
+
+// The measurement noise the user expects: 1 sigma per axis, mm, as machine
+// and probe makers specify it. Given, each residual is weighted by its
+// predicted standard deviation sqrt(scale^2 + probe^2 |A^T u_i|^2) (u_i the
+// unit normal at the point; errors in variables) and the residuals are tested
+// against it (docs/adequacy.md).
+struct NoiseOptions {
+  std::optional<double> scale;  // of the machine's scale readings s
+  std::optional<double> probe;  // of the probe's deflection readings p
+  bool given() const { return scale.has_value() || probe.has_value(); }
+};
+
+// The tests of whether the model fits the data (docs/adequacy.md).
+struct AdequacyOptions {
+  // Family-wise false-alarm probability on data that fit the model: each
+  // check fails when its p-value is below alpha / (the number of checks run).
+  double alpha = 1e-3;
 };
 
 struct CalibrationOptions {
@@ -137,15 +158,19 @@ struct CalibrationOptions {
   // Start matrix A (probe -> machine); unset: the better of the identity and
   // the closed-form estimate.
   std::optional<Eigen::Matrix3d> initial_matrix;
-  // Robust loss on each point's residual, with its scale in mm.
+  // Robust loss on each point's residual, with its scale in mm; scale unset:
+  // from the robust sigma (1.4826 MAD) of a first plain fit, 1.345 sigma for
+  // Huber and 2.385 sigma for Cauchy (95% efficiency on Gaussian noise).
   LossType loss = LossType::kNone;
-  double loss_scale = 1e-3;
+  std::optional<double> loss_scale;
   // Threads for Ceres' residual evaluation and for the covariance's normal
   // matrix.
   int num_threads = 1;
   StoppingOptions stopping;
   IdentifiabilityOptions identifiability;
   OutlierOptions outliers;
+  NoiseOptions noise;
+  AdequacyOptions adequacy;
 
   // Checks every option, the groups' included.
   bool IsValid(std::string* error) const;
@@ -156,8 +181,11 @@ struct ResidualStatistics {
   double rms = 0.0;      // mm
   double max_abs = 0.0;  // mm
   double form = 0.0;     // max - min, mm
-  // sqrt(sum e^2 / (N - dof)) of the fit the covariance is scaled by, mm.
+  // sqrt(sum e^2 / (N - dof)) of the fit the covariance is scaled by, mm
+  // (over the points the fit used: the inliers with OutlierOptions::exclude).
   double sigma = 0.0;
+  // rms of the points not flagged as outliers, mm (= rms without outliers).
+  double rms_inliers = 0.0;
 };
 
 enum class TerminationType { kConvergence, kNoConvergence, kFailure };
@@ -185,6 +213,15 @@ struct SolverSummary {
   double initial_cost = -1.0;  // 1/2 sum e_i^2, mm^2
   double final_cost = -1.0;
   std::string ceres_report;  // Ceres' own FullReport, when Ceres ran
+  // The robust loss as used: its scale, mm (0 without a loss), and whether
+  // the scale came from the data (a first plain fit) rather than the options.
+  LossType loss = LossType::kNone;
+  double loss_scale = 0.0;
+  bool loss_scale_from_data = false;
+  // Points left out of the final fit (OutlierOptions::exclude).
+  std::size_t excluded_points = 0;
+  // Residuals weighted by their predicted sd (NoiseOptions given).
+  bool noise_weighted = false;
 
   // Convergence, or an iteration limit reached at a finite cost.
   bool IsSolutionUsable() const;
@@ -253,6 +290,40 @@ struct CalibrationUncertainty {
   const FrameUncertainty& frame() const { return frames[0]; }
 };
 
+// The residuals of one part of the data: one orientation, one group or one
+// band of deflection depths.
+struct ResidualBreakdown {
+  int id = 0;              // orientation or group id; depth: the band's index
+  double depth_min = 0.0;  // |p| range of the points, mm
+  double depth_max = 0.0;
+  std::size_t count = 0;
+  double mean = 0.0;  // mm
+  double rms = 0.0;   // mm
+  double se = 0.0;    // standard error of the mean, mm
+};
+
+// One test of the model against the data.
+struct AdequacyCheck {
+  std::string check;   // e.g. "depth_means", "serial_correlation"
+  std::string detail;  // what was tested; on failure the likely cause and
+                       // the remedy
+  double statistic = 0.0;
+  double p_value = 1.0;
+  bool failed = false;
+};
+
+// Whether the model fits the data (docs/adequacy.md): the residuals broken
+// down by orientation, depth and group, and the checks on them.
+struct ModelAdequacy {
+  bool adequate = true;                     // no check failed
+  double p_threshold = 0.0;                 // alpha / checks run
+  std::vector<AdequacyCheck> checks;        // every check run
+  std::vector<AdequacyCheck> inadequacies;  // the failed ones
+  std::vector<ResidualBreakdown> by_orientation;
+  std::vector<ResidualBreakdown> by_depth;
+  std::vector<ResidualBreakdown> by_group;
+};
+
 struct CalibrationResult {
   CalibrationParameters parameters;
   CalibrationUncertainty uncertainty;
@@ -260,6 +331,12 @@ struct CalibrationResult {
   std::vector<double> point_residuals;  // e_i, mm, dataset order
   std::vector<std::size_t> outliers;    // point indices
   double max_deflection = 0.0;          // max |p| in the data, mm
+  ModelAdequacy adequacy;
+  // Without NoiseOptions: the largest bias of a frame quantity that
+  // probe-reading noise would cause, in its sds, were all the residual noise
+  // the probe's (plain least squares shrinks the matrix; docs/adequacy.md).
+  // Above about 1 the noise should be given. 0 when the noise is given.
+  double probe_noise_bias_sd = 0.0;
   SolverSummary summary;
 };
 
