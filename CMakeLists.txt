@@ -82,6 +82,7 @@ add_library(probecal
   src/io/svg_report_header.cc
   src/io/svg_residual_plots.cc
   src/io/svg_report.cc
+  src/calibration/adequacy.cc
   src/calibration/calibrate.cc
   src/calibration/calibrate_once.cc
   src/calibration/ceres_solve.cc

@@ -20,6 +20,7 @@
 #include "calibration/format.h"
 #include "calibration/problem.h"
 #include "calibration/progressive.h"
+#include "probecal/calibration/adequacy.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/apply.h"
 #include "probecal/core/probe_model.h"
@@ -207,10 +208,13 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result) {
   const Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
-  if (options.progressive != ProgressiveOrder::kNone) {
-    return internal::CalibrateProgressive(dataset, options, result);
-  }
-  return internal::CalibrateOnce(dataset, options, result);
+  const Status solved =
+      options.progressive != ProgressiveOrder::kNone
+          ? internal::CalibrateProgressive(dataset, options, result)
+          : internal::CalibrateOnce(dataset, options, result);
+  if (!solved.ok()) return solved;
+  // Whether the model fits the data it was fitted to (adequacy.h).
+  return AssessAdequacy(dataset, options, *result, &result->adequacy);
 }
 
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,

@@ -9,3 +9,6 @@ probecal_add_gtest(NAME monte_carlo_test SOURCES monte_carlo_test.cc
 # Numerical robustness: far spheres, radii, deflections, order.
 probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
   LABELS sim LIBS probecal::probecal)
+# Does the model fit? The adequacy checks' false-alarm rate and power.
+probecal_add_gtest(NAME adequacy_sim_test SOURCES adequacy_test.cc
+  LABELS sim LIBS probecal::probecal)

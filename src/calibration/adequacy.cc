@@ -1,0 +1,509 @@
+// The model-adequacy checks (adequacy.h, docs/adequacy.md): breakdowns of a
+// calibration's residuals and the tests of them.
+#include "probecal/calibration/adequacy.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "calibration/format.h"
+
+namespace probecal {
+namespace {
+
+using internal::Format;
+
+// The points of one part of a breakdown.
+struct Part {
+  int id = 0;
+  std::vector<std::size_t> points;  // dataset order
+};
+
+// Depth clusters: split the sorted |p| where consecutive values are further
+// apart than this fraction of their whole range and than kMinDepthStepInRms
+// residual rms ...
+constexpr double kClusterGapFraction = 0.1;
+// ... into at most this many clusters (more: a continuum, binned instead).
+constexpr std::size_t kMaxDepthClusters = 12;
+// Quantile bins of a continuum of depths, when its range exceeds
+// kMinDepthStepInRms residual rms. The residual rms stands for the noise in
+// |p|, which the residual shares: bands split by a smaller step would sort
+// the points by that noise, and their means would differ by it.
+constexpr std::size_t kDepthQuantileBins = 4;
+constexpr double kMinDepthStepInRms = 20.0;
+
+std::string Um(double mm) { return Format("%.3g", mm * 1e3); }
+std::string SignedUm(double mm) { return Format("%+.3g", mm * 1e3); }
+
+std::string Threshold(double p_threshold) {
+  return "fails below p = " + Format("%.2g", p_threshold) +
+         " (alpha / checks run)";
+}
+
+// The breakdown of `e` over `parts`, the standard errors from the scatter
+// within the parts, pooled (the model's noise is common to all points).
+// `dof_used` is the fit's number of unknowns.
+std::vector<ResidualBreakdown> Breakdown(const std::vector<Part>& parts,
+                                         const std::vector<double>& e,
+                                         const std::vector<double>& depth,
+                                         int dof_used, double* pooled_sd) {
+  std::vector<ResidualBreakdown> out;
+  double within = 0.0;
+  std::size_t total = 0;
+  for (const Part& part : parts) {
+    ResidualBreakdown b;
+    b.id = part.id;
+    b.count = part.points.size();
+    double sum = 0.0, sum2 = 0.0;
+    b.depth_min = std::numeric_limits<double>::infinity();
+    b.depth_max = 0.0;
+    for (const std::size_t i : part.points) {
+      sum += e[i];
+      sum2 += e[i] * e[i];
+      b.depth_min = std::min(b.depth_min, depth[i]);
+      b.depth_max = std::max(b.depth_max, depth[i]);
+    }
+    const double n = static_cast<double>(b.count);
+    b.mean = sum / n;
+    b.rms = std::sqrt(sum2 / n);
+    for (const std::size_t i : part.points) {
+      within += (e[i] - b.mean) * (e[i] - b.mean);
+    }
+    total += b.count;
+    out.push_back(b);
+  }
+  // Degrees of freedom within the parts: the points less the fit's unknowns
+  // and the parts' means (at least one).
+  const double dof = std::max(
+      1.0, static_cast<double>(total) - dof_used -
+               static_cast<double>(parts.size()) + 1.0);
+  *pooled_sd = std::sqrt(within / dof);
+  for (ResidualBreakdown& b : out) {
+    b.se = *pooled_sd / std::sqrt(static_cast<double>(b.count));
+  }
+  return out;
+}
+
+// The parts of the inliers `points` by a key (orientation or group id).
+std::vector<Part> PartsBy(const std::vector<std::size_t>& points,
+                          const std::vector<int>& key) {
+  std::map<int, Part> by_id;
+  for (const std::size_t i : points) {
+    Part& part = by_id[key[i]];
+    part.id = key[i];
+    part.points.push_back(i);
+  }
+  std::vector<Part> parts;
+  for (auto& entry : by_id) parts.push_back(std::move(entry.second));
+  return parts;
+}
+
+// The depth bands of the inliers: the clusters of |p| where the depths form
+// clear clusters, else quantile bins of a wide continuum, else one band.
+std::vector<Part> DepthBands(const std::vector<std::size_t>& points,
+                             const std::vector<double>& depth, double rms) {
+  std::vector<std::size_t> sorted = points;
+  std::sort(sorted.begin(), sorted.end(),
+            [&depth](std::size_t a, std::size_t b) {
+              return depth[a] < depth[b] || (depth[a] == depth[b] && a < b);
+            });
+  const double lo = depth[sorted.front()];
+  const double range = depth[sorted.back()] - lo;
+  // Noise alone leaves wide gaps in its tails: a gap between clear clusters
+  // is also wide against it.
+  const double min_gap =
+      std::max(kClusterGapFraction * range, kMinDepthStepInRms * rms);
+  std::vector<std::size_t> starts = {0};  // of each band in `sorted`
+  for (std::size_t j = 1; j < sorted.size(); ++j) {
+    if (depth[sorted[j]] - depth[sorted[j - 1]] > min_gap) {
+      starts.push_back(j);
+    }
+  }
+  if (starts.size() == 1 || starts.size() > kMaxDepthClusters) {
+    starts = {0};
+    if (range > kMinDepthStepInRms * rms &&
+        sorted.size() >= 2 * kDepthQuantileBins) {
+      for (std::size_t b = 1; b < kDepthQuantileBins; ++b) {
+        starts.push_back(b * sorted.size() / kDepthQuantileBins);
+      }
+    }
+  }
+  starts.push_back(sorted.size());
+  std::vector<Part> bands;
+  for (std::size_t b = 0; b + 1 < starts.size(); ++b) {
+    Part band;
+    band.id = static_cast<int>(b);
+    band.points.assign(sorted.begin() + static_cast<std::ptrdiff_t>(starts[b]),
+                       sorted.begin() + static_cast<std::ptrdiff_t>(starts[b + 1]));
+    std::sort(band.points.begin(), band.points.end());
+    bands.push_back(std::move(band));
+  }
+  return bands;
+}
+
+// Whether the parts' means agree within the noise: the chi-square of their
+// spread about the overall mean, with J - 1 degrees of freedom.
+struct MeansTest {
+  double statistic = 0.0;
+  double dof = 0.0;
+  double p_value = 1.0;
+  std::size_t worst = 0;    // the part departing most, in standard errors
+  double worst_z = 0.0;     // its departure in standard errors
+  double departure = 0.0;   // its mean less the overall mean, mm
+};
+
+MeansTest TestMeans(const std::vector<ResidualBreakdown>& parts) {
+  MeansTest t;
+  double sum = 0.0, n = 0.0;
+  for (const ResidualBreakdown& b : parts) {
+    sum += b.mean * static_cast<double>(b.count);
+    n += static_cast<double>(b.count);
+  }
+  const double overall = sum / n;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    if (!(parts[j].se > 0.0)) continue;
+    const double z = (parts[j].mean - overall) / parts[j].se;
+    t.statistic += z * z;
+    if (std::abs(z) > std::abs(t.worst_z)) {
+      t.worst = j;
+      t.worst_z = z;
+      t.departure = parts[j].mean - overall;
+    }
+  }
+  t.dof = static_cast<double>(parts.size()) - 1.0;
+  t.p_value = ChiSquareUpperTail(t.statistic, t.dof);
+  return t;
+}
+
+// What a means check says: its name, what its parts are called and, on
+// failure, the likely cause and the remedy.
+struct MeansCheckText {
+  const char* check;
+  const char* part;   // "orientation", "group"; nullptr: depth bands
+  const char* parts;  // "orientations", "depth bands", "groups"
+  const char* cause;  // after the finding and its figures
+};
+
+AdequacyCheck MeansCheck(const std::vector<ResidualBreakdown>& breakdown,
+                         const MeansCheckText& text, double p_threshold) {
+  const MeansTest t = TestMeans(breakdown);
+  const ResidualBreakdown& worst = breakdown[t.worst];
+  AdequacyCheck check;
+  check.check = text.check;
+  check.statistic = t.statistic;
+  check.p_value = t.p_value;
+  check.failed = t.p_value < p_threshold &&
+                 std::abs(t.departure) > kAdequacyEffectFloor;
+  const std::string name =
+      text.part == nullptr ? "band " + Format("%.3g", worst.depth_min) + "-" +
+                                 Format("%.3g", worst.depth_max) + " mm"
+                           : std::string(text.part) + " " +
+                                 std::to_string(worst.id);
+  const std::string figures =
+      "mean " + SignedUm(worst.mean) + " um, " +
+      Format("%.2g", std::abs(t.worst_z)) +
+      " standard errors from the overall mean; chi-square " +
+      Format("%.3g", t.statistic) + " on " + Format("%.0f", t.dof) +
+      " dof, p = " + Format("%.2g", t.p_value);
+  const std::string rule = Threshold(p_threshold) +
+                           " with a departure above " +
+                           Um(kAdequacyEffectFloor) + " um";
+  if (check.failed) {
+    check.detail =
+        text.part == nullptr
+            ? "the residuals depend on the deflection depth (" + name + ": " +
+                  figures + ")"
+            : "the residuals of " + name + " are systematic (" + figures + ")";
+    check.detail += std::string(text.cause) + " [" + rule + "]";
+  } else {
+    check.detail = "the mean residuals of the " +
+                   std::to_string(breakdown.size()) + " " + text.parts +
+                   " agree within the noise (most departing " + name + ": " +
+                   figures + "; " + rule + ")";
+  }
+  return check;
+}
+
+// Structure along the groups: the lag-1 autocorrelation of each group's
+// residuals (about its mean, in dataset order), combined over the groups:
+// z = sum_g n_g (r_g + 1 / n_g) / sqrt(sum_g n_g), standard normal for white
+// noise (r_g about -1/n_g with variance 1/n_g), upper tail.
+AdequacyCheck SerialCheck(const std::vector<Part>& groups,
+                          const std::vector<double>& e, double p_threshold) {
+  double z_sum = 0.0, n_sum = 0.0, cross = 0.0, squares = 0.0, pairs = 0.0;
+  int used = 0;
+  for (const Part& g : groups) {
+    const std::size_t n = g.points.size();
+    if (n < 3) continue;
+    double mean = 0.0;
+    for (const std::size_t i : g.points) mean += e[i];
+    mean /= static_cast<double>(n);
+    double c = 0.0, s = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d = e[g.points[j]] - mean;
+      s += d * d;
+      if (j > 0) c += d * (e[g.points[j - 1]] - mean);
+    }
+    if (!(s > 0.0)) continue;
+    const double nd = static_cast<double>(n);
+    z_sum += nd * (c / s + 1.0 / nd);
+    n_sum += nd;
+    cross += c;
+    squares += s;
+    pairs += nd - 1.0;
+    ++used;
+  }
+  AdequacyCheck check;
+  check.check = "serial_correlation";
+  if (used == 0) {
+    check.detail = "no group has three points with scatter to test";
+    return check;
+  }
+  const double z = z_sum / std::sqrt(n_sum);
+  const double r = cross / squares;
+  // The smooth part's rms: the lag-1 autocovariance is its variance where
+  // it changes little from one point to the next.
+  const double smooth = std::sqrt(std::max(0.0, cross / pairs));
+  check.statistic = z;
+  check.p_value = NormalUpperTail(z);
+  check.failed = check.p_value < p_threshold && smooth > kAdequacyEffectFloor;
+  const std::string figures =
+      "lag-1 autocorrelation " + Format("%.2f", r) + " over " +
+      std::to_string(used) + " groups in path order, smooth part rms " +
+      Um(smooth) + " um, z = " + Format("%.3g", z) + ", p = " +
+      Format("%.2g", check.p_value);
+  const std::string rule = Threshold(p_threshold) +
+                           " with a smooth part above " +
+                           Um(kAdequacyEffectFloor) + " um";
+  if (check.failed) {
+    check.detail =
+        "the residuals are smooth along the scan path, not noise (" + figures +
+        "): a systematic error the model cannot represent: a probe frame "
+        "that changes (head rotation between orientations, a non-linear "
+        "probe; see the orientation and depth breakdowns), the sphere's form "
+        "error, or scanning dynamics; check the sphere's certificate, scan "
+        "slower, or calibrate each orientation on its own [" +
+        rule + "]";
+  } else {
+    check.detail = "the residuals along the groups are consistent with noise (" +
+                   figures + "; " + rule + ")";
+  }
+  return check;
+}
+
+// The residuals against the noise given: sum e_i^2 / sigma_i^2, sigma_i^2 =
+// scale^2 + probe^2 |A^T u_i|^2, chi-square with N - unknowns dof.
+AdequacyCheck NoiseCheck(const Dataset& dataset,
+                         const CalibrationOptions& options,
+                         const CalibrationParameters& c,
+                         const std::vector<std::size_t>& points,
+                         const std::vector<double>& e, int unknowns,
+                         double p_threshold) {
+  const double scale = options.noise.scale.value_or(0.0);
+  const double probe = options.noise.probe.value_or(0.0);
+  double statistic = 0.0, sum2 = 0.0, expected2 = 0.0;
+  for (const std::size_t i : points) {
+    const int k = dataset.orientation[i];
+    const Eigen::Matrix3d& a = c.FrameOf(k).machine_from_probe;
+    const Eigen::Vector3d offset = static_cast<std::size_t>(k) < c.offsets.size()
+                                       ? c.offsets[k]
+                                       : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d x = dataset.scale_in_machine[i] +
+                              a * dataset.deflection_in_probe[i] + offset -
+                              c.sphere_center;
+    const double norm = x.norm();
+    const Eigen::Vector3d u =
+        norm > 0.0 ? Eigen::Vector3d(x / norm) : Eigen::Vector3d::UnitZ();
+    const double variance =
+        scale * scale + probe * probe * (a.transpose() * u).squaredNorm();
+    statistic += e[i] * e[i] / variance;
+    sum2 += e[i] * e[i];
+    expected2 += variance;
+  }
+  const double n = static_cast<double>(points.size());
+  const double dof = std::max(1.0, n - unknowns);
+  const double rms = std::sqrt(sum2 / n);
+  const double expected = std::sqrt(expected2 / n);
+  AdequacyCheck check;
+  check.check = "noise";
+  check.statistic = statistic;
+  check.p_value = ChiSquareUpperTail(statistic, dof);
+  check.failed = check.p_value < p_threshold &&
+                 rms > kAdequacyNoiseRatioFloor * expected;
+  const std::string figures =
+      "chi-square " + Format("%.4g", statistic) + " on " +
+      Format("%.0f", dof) + " dof, p = " + Format("%.2g", check.p_value);
+  const std::string rule = Threshold(p_threshold) + " with the rms above " +
+                           Format("%.2g", kAdequacyNoiseRatioFloor) +
+                           " times the expected";
+  if (check.failed) {
+    check.detail =
+        "the residuals (rms " + Um(rms) + " um) exceed the expected noise (" +
+        Um(expected) + " um) (" + figures +
+        "): the noise is larger than stated (--scale-noise, --probe-noise), "
+        "the machine or the sphere mount vibrates, or the model does not fit "
+        "(see the other checks); measure the noise and state it, or find its "
+        "source [" +
+        rule + "]";
+  } else {
+    check.detail = "the residuals (rms " + Um(rms) +
+                   " um) are consistent with the expected noise (" +
+                   Um(expected) + " um; " + figures + "; " + rule + ")";
+  }
+  return check;
+}
+
+}  // namespace
+
+double RegularizedGammaQ(double a, double x) {
+  if (!(a > 0.0) || !(x >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (x == 0.0) return 1.0;
+  if (std::isinf(x)) return 0.0;
+  constexpr double kEpsilon = 1e-15;
+  constexpr double kTiny = 1e-300;
+  // Enough terms for either expansion near x = a: about sqrt(a) of them.
+  const int max_terms = 1000 + static_cast<int>(100.0 * std::sqrt(a));
+  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
+  if (x < a + 1.0) {
+    // P(a, x) by its series; Q = 1 - P is not small here.
+    double term = 1.0 / a, sum = term, ap = a;
+    for (int k = 0; k < max_terms; ++k) {
+      ap += 1.0;
+      term *= x / ap;
+      sum += term;
+      if (std::abs(term) < std::abs(sum) * kEpsilon) break;
+    }
+    return std::max(0.0, 1.0 - sum * std::exp(log_prefactor));
+  }
+  // Q(a, x) by its continued fraction (modified Lentz).
+  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, h = d;
+  for (int k = 1; k < max_terms; ++k) {
+    const double an = -k * (k - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1.0) < kEpsilon) break;
+  }
+  return std::exp(log_prefactor) * h;
+}
+
+double ChiSquareUpperTail(double statistic, double dof) {
+  return RegularizedGammaQ(0.5 * dof, 0.5 * std::max(0.0, statistic));
+}
+
+double NormalUpperTail(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
+
+Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
+                      const CalibrationResult& fit, ModelAdequacy* out) {
+  if (out == nullptr) {
+    return Status::InvalidArgument("AssessAdequacy: out is null");
+  }
+  const std::size_t n = dataset.size();
+  const std::vector<double>& e = fit.point_residuals;
+  if (e.size() != n || dataset.deflection_in_probe.size() != n ||
+      dataset.group.size() != n || dataset.orientation.size() != n) {
+    return Status::InvalidArgument(
+        "the residuals and the dataset differ in length");
+  }
+  const CalibrationParameters& c = fit.parameters;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int k = dataset.orientation[i];
+    if (k < 0 || (c.frames.size() > 1 &&
+                  static_cast<std::size_t>(k) >= c.frames.size())) {
+      return Status::InvalidArgument("point " + std::to_string(i) +
+                                     " has an orientation without a frame");
+    }
+  }
+  // The inliers: the points not flagged as outliers.
+  std::vector<char> flagged(n, 0);
+  for (const std::size_t i : fit.outliers) {
+    if (i < n) flagged[i] = 1;
+  }
+  std::vector<std::size_t> inliers;
+  double sum2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (flagged[i] != 0) continue;
+    inliers.push_back(i);
+    sum2 += e[i] * e[i];
+  }
+  ModelAdequacy result;
+  if (inliers.empty()) {
+    *out = std::move(result);
+    return Status::Ok();
+  }
+  const double rms = std::sqrt(sum2 / static_cast<double>(inliers.size()));
+  std::vector<double> depth(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    depth[i] = dataset.deflection_in_probe[i].norm();
+  }
+  const int unknowns = fit.uncertainty.num_unknowns;
+  double sd = 0.0;
+  const std::vector<Part> orientations = PartsBy(inliers, dataset.orientation);
+  const std::vector<Part> groups = PartsBy(inliers, dataset.group);
+  const std::vector<Part> bands = DepthBands(inliers, depth, rms);
+  result.by_orientation = Breakdown(orientations, e, depth, unknowns, &sd);
+  result.by_depth = Breakdown(bands, e, depth, unknowns, &sd);
+  result.by_group = Breakdown(groups, e, depth, unknowns, &sd);
+
+  const bool serial = std::any_of(groups.begin(), groups.end(),
+                                  [](const Part& g) { return g.points.size() >= 3; });
+  const int num_checks = (orientations.size() > 1 ? 1 : 0) +
+                         (bands.size() > 1 ? 1 : 0) +
+                         (groups.size() > 1 ? 1 : 0) + (serial ? 1 : 0) +
+                         (options.noise.given() ? 1 : 0);
+  const double alpha = options.adequacy.alpha;
+  result.p_threshold = alpha / std::max(1, num_checks);
+  const double t = result.p_threshold;
+  if (orientations.size() > 1) {
+    result.checks.push_back(MeansCheck(
+        result.by_orientation,
+        {"orientation_means", "orientation", "orientations",
+         ": the head may "
+         "rotate the probe frame between orientations, or an orientation's "
+         "data disagree with the others; calibrate each orientation on its "
+         "own, or check the head's repeatability"},
+        t));
+  }
+  if (bands.size() > 1) {
+    result.checks.push_back(MeansCheck(
+        result.by_depth,
+        {"depth_means", nullptr, "depth bands",
+         ": a non-linear "
+         "probe, or depths that disagree; calibrate at the depth the probe "
+         "will scan at, or within a narrower range of depths"},
+        t));
+  }
+  if (groups.size() > 1) {
+    result.checks.push_back(MeansCheck(
+        result.by_group,
+        {"group_means", "group", "groups",
+         ": that scan segment disagrees with the others (dirt or a form error of the sphere "
+         "where it ran, a collision, a wrong group or orientation id); "
+         "clean the sphere, check that segment's data and rescan it"},
+        t));
+  }
+  if (serial) result.checks.push_back(SerialCheck(groups, e, t));
+  if (options.noise.given()) {
+    result.checks.push_back(
+        NoiseCheck(dataset, options, c, inliers, e, unknowns, t));
+  }
+  for (const AdequacyCheck& check : result.checks) {
+    if (check.failed) result.inadequacies.push_back(check);
+  }
+  result.adequate = result.inadequacies.empty();
+  *out = std::move(result);
+  return Status::Ok();
+}
+
+}  // namespace probecal
