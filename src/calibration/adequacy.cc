@@ -100,6 +100,7 @@ std::vector<Part> PartsBy(const std::vector<std::size_t>& points,
     part.points.push_back(i);
   }
   std::vector<Part> parts;
+  parts.reserve(by_id.size());
   for (auto& entry : by_id) parts.push_back(std::move(entry.second));
   return parts;
 }
@@ -139,8 +140,10 @@ std::vector<Part> DepthBands(const std::vector<std::size_t>& points,
   for (std::size_t b = 0; b + 1 < starts.size(); ++b) {
     Part band;
     band.id = static_cast<int>(b);
-    band.points.assign(sorted.begin() + static_cast<std::ptrdiff_t>(starts[b]),
-                       sorted.begin() + static_cast<std::ptrdiff_t>(starts[b + 1]));
+    const auto first = sorted.begin() + static_cast<std::ptrdiff_t>(starts[b]);
+    const auto last =
+        sorted.begin() + static_cast<std::ptrdiff_t>(starts[b + 1]);
+    band.points.assign(first, last);
     std::sort(band.points.begin(), band.points.end());
     bands.push_back(std::move(band));
   }
@@ -291,8 +294,9 @@ AdequacyCheck SerialCheck(const std::vector<Part>& groups,
         "slower, or calibrate each orientation on its own [" +
         rule + "]";
   } else {
-    check.detail = "the residuals along the groups are consistent with noise (" +
-                   figures + "; " + rule + ")";
+    check.detail =
+        "the residuals along the groups are consistent with noise (" +
+        figures + "; " + rule + ")";
   }
   return check;
 }
@@ -311,9 +315,10 @@ AdequacyCheck NoiseCheck(const Dataset& dataset,
   for (const std::size_t i : points) {
     const int k = dataset.orientation[i];
     const Eigen::Matrix3d& a = c.FrameOf(k).machine_from_probe;
-    const Eigen::Vector3d offset = static_cast<std::size_t>(k) < c.offsets.size()
-                                       ? c.offsets[k]
-                                       : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d offset =
+        static_cast<std::size_t>(k) < c.offsets.size()
+            ? c.offsets[static_cast<std::size_t>(k)]
+            : Eigen::Vector3d::Zero();
     const Eigen::Vector3d x = dataset.scale_in_machine[i] +
                               a * dataset.deflection_in_probe[i] + offset -
                               c.sphere_center;
@@ -362,7 +367,9 @@ AdequacyCheck NoiseCheck(const Dataset& dataset,
 }  // namespace
 
 double RegularizedGammaQ(double a, double x) {
-  if (!(a > 0.0) || !(x >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(a > 0.0) || !(x >= 0.0)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
   if (x == 0.0) return 1.0;
   if (std::isinf(x)) return 0.0;
   constexpr double kEpsilon = 1e-15;
@@ -456,8 +463,9 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
   result.by_depth = Breakdown(bands, e, depth, unknowns, &sd);
   result.by_group = Breakdown(groups, e, depth, unknowns, &sd);
 
-  const bool serial = std::any_of(groups.begin(), groups.end(),
-                                  [](const Part& g) { return g.points.size() >= 3; });
+  const bool serial =
+      std::any_of(groups.begin(), groups.end(),
+                  [](const Part& g) { return g.points.size() >= 3; });
   const int num_checks = (orientations.size() > 1 ? 1 : 0) +
                          (bands.size() > 1 ? 1 : 0) +
                          (groups.size() > 1 ? 1 : 0) + (serial ? 1 : 0) +
@@ -488,9 +496,10 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
     result.checks.push_back(MeansCheck(
         result.by_group,
         {"group_means", "group", "groups",
-         ": that scan segment disagrees with the others (dirt or a form error of the sphere "
-         "where it ran, a collision, a wrong group or orientation id); "
-         "clean the sphere, check that segment's data and rescan it"},
+         ": that scan segment disagrees with the others (dirt or a form "
+         "error of the sphere where it ran, a collision, a wrong group or "
+         "orientation id); clean the sphere, check that segment's data and "
+         "rescan it"},
         t));
   }
   if (serial) result.checks.push_back(SerialCheck(groups, e, t));

@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -36,8 +37,9 @@
 namespace probecal {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 constexpr int kThreads = 2;
-constexpr int kSeedsPerPlan = 80;
+constexpr int kSeedsPerPlan = 200;
 constexpr double kMaxFalseAlarmRate = 0.01;
 // The noise of the detection cases: 0.3 um per axis on the scales.
 constexpr double kScaleNoise = 3e-4;
@@ -65,6 +67,8 @@ struct Distortion {
   double non_linearity = 0.0;
   // The real noise is this many times the stated.
   double noise_factor = 1.0;
+  // Smooth form error of the sphere (ErrorModel lobing), mm.
+  double lobing = 0.0;
 };
 
 sim::Truth ThreeOrientations() {
@@ -90,6 +94,7 @@ bool SimulateCase(const Plan& plan, const Distortion& d, std::uint64_t seed,
   errors.seed = seed;
   errors.scale_noise_mm = plan.scale_noise * d.noise_factor;
   errors.probe_noise_mm = plan.probe_noise * d.noise_factor;
+  errors.lobing_amplitude_mm = d.lobing;
   const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitZ(),
                                   Eigen::Vector3d(1, 1, 1).normalized(),
                                   Eigen::Vector3d(1, -1, 0.5).normalized()};
@@ -97,7 +102,7 @@ bool SimulateCase(const Plan& plan, const Distortion& d, std::uint64_t seed,
   for (int k = 0; k < plan.truth.NumOrientations(); ++k) {
     sim::Truth truth = plan.truth;
     if (k > 0) {
-      const double angle = d.head_rotation_deg * M_PI / 180.0;
+      const double angle = d.head_rotation_deg * kPi / 180.0;
       truth.machine_from_probe =
           Eigen::AngleAxisd(angle, axes[k % 3]).toRotationMatrix() *
           truth.machine_from_probe;
@@ -120,9 +125,11 @@ struct Outcome {
   bool adequate = true;
   std::vector<std::string> failed;  // the checks that failed
   std::string details;
+  std::map<std::string, double> p_values;  // of every check run
 };
 
-Outcome Calibrated(const Plan& plan, const Distortion& d, std::uint64_t seed) {
+Outcome Calibrated(const Plan& plan, const Distortion& d,
+                   std::uint64_t seed) {
   Outcome out;
   Dataset data;
   if (!SimulateCase(plan, d, seed, &data)) return out;
@@ -137,6 +144,9 @@ Outcome Calibrated(const Plan& plan, const Distortion& d, std::uint64_t seed) {
   if (!Calibrate(data, options, &result).ok()) return out;
   out.ok = true;
   out.adequate = result.adequacy.adequate;
+  for (const AdequacyCheck& check : result.adequacy.checks) {
+    out.p_values[check.check] = check.p_value;
+  }
   for (const AdequacyCheck& check : result.adequacy.inadequacies) {
     out.failed.push_back(check.check);
     out.details += check.detail + "\n";
@@ -150,7 +160,8 @@ std::vector<Outcome> RunTrials(const Plan& plan, const Distortion& d,
   std::vector<Outcome> outcomes(count);
   auto work = [&](int first) {
     for (int t = first; t < count; t += kThreads) {
-      outcomes[t] = Calibrated(plan, d, seed_base + static_cast<std::uint64_t>(t));
+      outcomes[t] =
+          Calibrated(plan, d, seed_base + static_cast<std::uint64_t>(t));
     }
   };
   std::vector<std::thread> threads;
@@ -174,7 +185,7 @@ double FlaggedFraction(const std::vector<Outcome>& outcomes,
 }
 
 std::vector<Plan> NullPlans() {
-  std::vector<Plan> plans(4);
+  std::vector<Plan> plans(5);
   plans[0].name = "two depths, noise not given";
   plans[0].probe_noise = 1e-4;
   plans[1].name = "three depths, noise given";
@@ -190,6 +201,11 @@ std::vector<Plan> NullPlans() {
   plans[3].plan.latitude_elevations_deg = {-30.0, 0.0, 30.0, 60.0};
   plans[3].scale_noise = 1e-4;
   plans[3].probe_noise = 3e-4;
+  plans[4].name = "three depths, 128 points a circle, probe noise, given";
+  plans[4].plan = ThreeDepths();
+  plans[4].plan.points_per_circle = 128;
+  plans[4].probe_noise = 3e-4;
+  plans[4].stated = true;
   return plans;
 }
 
@@ -197,6 +213,9 @@ TEST(AdequacySimTest, FalseAlarmRateOnDataThatFitTheModel) {
   int trials = 0;
   int flagged = 0;
   std::map<std::string, int> by_check;
+  // Per check: trials run, p below 0.05 and below 0.01 (uniform p-values
+  // give 5% and 1%; fewer: the check is conservative).
+  std::map<std::string, std::array<int, 3>> p_counts;
   for (const Plan& plan : NullPlans()) {
     const std::vector<Outcome> outcomes =
         RunTrials(plan, Distortion(), kSeedsPerPlan, 1000);
@@ -205,6 +224,12 @@ TEST(AdequacySimTest, FalseAlarmRateOnDataThatFitTheModel) {
                 100.0 * rate, kSeedsPerPlan);
     for (const Outcome& o : outcomes) {
       if (!o.adequate) std::printf("  %s", o.details.c_str());
+      for (const auto& [check, p] : o.p_values) {
+        std::array<int, 3>& c = p_counts[check];
+        ++c[0];
+        c[1] += p < 0.05 ? 1 : 0;
+        c[2] += p < 0.01 ? 1 : 0;
+      }
     }
     trials += kSeedsPerPlan;
     flagged += static_cast<int>(std::lround(rate * kSeedsPerPlan));
@@ -212,11 +237,28 @@ TEST(AdequacySimTest, FalseAlarmRateOnDataThatFitTheModel) {
   const double rate = static_cast<double>(flagged) / trials;
   std::printf("false alarms overall: %d of %d trials (%.2f%%)\n", flagged,
               trials, 100.0 * rate);
-  for (const auto& [check, count] : by_check) {
-    std::printf("  %s failed %d times\n", check.c_str(), count);
+  for (const auto& [check, c] : p_counts) {
+    std::printf("  %s: run %d times, p < 0.05 in %.1f%%, p < 0.01 in %.1f%%, "
+                "failed %d times\n",
+                check.c_str(), c[0], 100.0 * c[1] / c[0], 100.0 * c[2] / c[0],
+                by_check[check]);
   }
   EXPECT_GE(trials, 200);
   EXPECT_LE(rate, kMaxFalseAlarmRate);
+}
+
+TEST(AdequacySimTest, AGoodSpheresFormErrorIsNotFlagged) {
+  // 0.1 um lobing of order 3 (a good reference sphere's form error) under
+  // 0.3 um noise, 128 points a circle: below the effect floors.
+  Plan plan;
+  plan.plan = ThreeDepths();
+  plan.plan.points_per_circle = 128;
+  plan.stated = true;
+  Distortion d;
+  d.lobing = 1e-4;
+  const double rate = FlaggedFraction(RunTrials(plan, d, 40, 1));
+  std::printf("0.1 um lobing flagged in %.1f%% of 40 seeds\n", 100.0 * rate);
+  EXPECT_LE(rate, 0.05);
 }
 
 Plan HeadPlan() {
@@ -297,15 +339,15 @@ double DetectionLimit(const Plan& plan, const std::vector<double>& effects,
 
 TEST(AdequacySimTest, MeasuresTheDetectionLimits) {
   const double rotation = DetectionLimit(
-      HeadPlan(), {0.25, 0.5, 1.0, 2.0, 3.0, 5.0},
+      HeadPlan(), {0.2, 0.3, 0.4, 0.5, 1.0, 2.0, 5.0},
       [](double v, Distortion* d) { d->head_rotation_deg = v; },
       "head rotation, deg,");
   const double non_linearity = DetectionLimit(
-      NonLinearPlan(), {0.0005, 0.001, 0.002, 0.003, 0.005},
+      NonLinearPlan(), {0.001, 0.0015, 0.002, 0.0025, 0.003, 0.005},
       [](double v, Distortion* d) { d->non_linearity = v; },
       "non-linearity at 0.5 mm,");
   const double noise = DetectionLimit(
-      NonLinearPlan(), {1.1, 1.2, 1.3, 1.5, 2.0},
+      NonLinearPlan(), {1.2, 1.25, 1.3, 1.4, 1.5, 2.0},
       [](double v, Distortion* d) { d->noise_factor = v; },
       "noise / stated,");
   std::printf(

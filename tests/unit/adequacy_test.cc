@@ -26,6 +26,7 @@
 namespace probecal {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 constexpr double kNoise = 3e-4;  // mm, the white noise of the residuals
 constexpr double kEffect = 1e-3;  // mm, a planted effect
 
@@ -207,7 +208,7 @@ TEST(AdequacyTest, FlagsSmoothArcsAlongTheGroups) {
     index[i] = count[f.data.group[i]]++;
   }
   for (std::size_t i = 0; i < f.data.size(); ++i) {
-    const double q = 2.0 * M_PI * index[i] / count[f.data.group[i]];
+    const double q = 2.0 * kPi * index[i] / count[f.data.group[i]];
     f.fit.point_residuals[i] += kEffect * std::sin(2.0 * q);
   }
   const ModelAdequacy a = Assess(f);
