@@ -52,7 +52,7 @@ std::string Threshold(double p_threshold) {
 std::vector<ResidualBreakdown> Breakdown(const std::vector<Part>& parts,
                                          const std::vector<double>& e,
                                          const std::vector<double>& depth,
-                                         int dof_used, double* pooled_sd) {
+                                         int dof_used) {
   std::vector<ResidualBreakdown> out;
   double within = 0.0;
   std::size_t total = 0;
@@ -83,9 +83,9 @@ std::vector<ResidualBreakdown> Breakdown(const std::vector<Part>& parts,
   const double dof = std::max(
       1.0, static_cast<double>(total) - dof_used -
                static_cast<double>(parts.size()) + 1.0);
-  *pooled_sd = std::sqrt(within / dof);
+  const double pooled_sd = std::sqrt(within / dof);
   for (ResidualBreakdown& b : out) {
-    b.se = *pooled_sd / std::sqrt(static_cast<double>(b.count));
+    b.se = pooled_sd / std::sqrt(static_cast<double>(b.count));
   }
   return out;
 }
@@ -455,52 +455,45 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
     depth[i] = dataset.deflection_in_probe[i].norm();
   }
   const int unknowns = fit.uncertainty.num_unknowns;
-  double sd = 0.0;
-  const std::vector<Part> orientations = PartsBy(inliers, dataset.orientation);
   const std::vector<Part> groups = PartsBy(inliers, dataset.group);
-  const std::vector<Part> bands = DepthBands(inliers, depth, rms);
-  result.by_orientation = Breakdown(orientations, e, depth, unknowns, &sd);
-  result.by_depth = Breakdown(bands, e, depth, unknowns, &sd);
-  result.by_group = Breakdown(groups, e, depth, unknowns, &sd);
+  result.by_orientation = Breakdown(PartsBy(inliers, dataset.orientation), e,
+                                    depth, unknowns);
+  result.by_depth =
+      Breakdown(DepthBands(inliers, depth, rms), e, depth, unknowns);
+  result.by_group = Breakdown(groups, e, depth, unknowns);
 
   const bool serial =
       std::any_of(groups.begin(), groups.end(),
                   [](const Part& g) { return g.points.size() >= 3; });
-  const int num_checks = (orientations.size() > 1 ? 1 : 0) +
-                         (bands.size() > 1 ? 1 : 0) +
-                         (groups.size() > 1 ? 1 : 0) + (serial ? 1 : 0) +
-                         (options.noise.given() ? 1 : 0);
-  const double alpha = options.adequacy.alpha;
-  result.p_threshold = alpha / std::max(1, num_checks);
+  // The means checks, each where its breakdown has two or more parts.
+  const std::pair<const std::vector<ResidualBreakdown>*, MeansCheckText>
+      means[] = {
+          {&result.by_orientation,
+           {"orientation_means", "orientation", "orientations",
+            ": the head may rotate the probe frame between orientations, or "
+            "an orientation's data disagree with the others; calibrate each "
+            "orientation on its own, or check the head's repeatability"}},
+          {&result.by_depth,
+           {"depth_means", nullptr, "depth bands",
+            ": a non-linear probe, or depths that disagree; calibrate at the "
+            "depth the probe will scan at, or within a narrower range of "
+            "depths"}},
+          {&result.by_group,
+           {"group_means", "group", "groups",
+            ": that scan segment disagrees with the others (dirt or a form "
+            "error of the sphere where it ran, a collision, a wrong group or "
+            "orientation id); clean the sphere, check that segment's data "
+            "and rescan it"}}};
+  int num_checks = (serial ? 1 : 0) + (options.noise.given() ? 1 : 0);
+  for (const auto& [breakdown, text] : means) {
+    num_checks += breakdown->size() > 1 ? 1 : 0;
+  }
+  result.p_threshold = options.adequacy.alpha / std::max(1, num_checks);
   const double t = result.p_threshold;
-  if (orientations.size() > 1) {
-    result.checks.push_back(MeansCheck(
-        result.by_orientation,
-        {"orientation_means", "orientation", "orientations",
-         ": the head may "
-         "rotate the probe frame between orientations, or an orientation's "
-         "data disagree with the others; calibrate each orientation on its "
-         "own, or check the head's repeatability"},
-        t));
-  }
-  if (bands.size() > 1) {
-    result.checks.push_back(MeansCheck(
-        result.by_depth,
-        {"depth_means", nullptr, "depth bands",
-         ": a non-linear "
-         "probe, or depths that disagree; calibrate at the depth the probe "
-         "will scan at, or within a narrower range of depths"},
-        t));
-  }
-  if (groups.size() > 1) {
-    result.checks.push_back(MeansCheck(
-        result.by_group,
-        {"group_means", "group", "groups",
-         ": that scan segment disagrees with the others (dirt or a form "
-         "error of the sphere where it ran, a collision, a wrong group or "
-         "orientation id); clean the sphere, check that segment's data and "
-         "rescan it"},
-        t));
+  for (const auto& [breakdown, text] : means) {
+    if (breakdown->size() > 1) {
+      result.checks.push_back(MeansCheck(*breakdown, text, t));
+    }
   }
   if (serial) result.checks.push_back(SerialCheck(groups, e, t));
   if (options.noise.given()) {

@@ -284,38 +284,36 @@ bool Failed(const Outcome& o, const std::string& check) {
   return false;
 }
 
+// Every one of 10 seeds of `plan` distorted by `d` fails one of `checks`;
+// prints the first seed's failed checks.
+void ExpectFlagged(const Plan& plan, const Distortion& d,
+                   const std::vector<std::string>& checks) {
+  for (const Outcome& o : RunTrials(plan, d, 10, 1)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_FALSE(o.adequate);
+    bool named = false;
+    for (const std::string& check : checks) named |= Failed(o, check);
+    EXPECT_TRUE(named) << o.details;
+  }
+  std::printf("%s", Calibrated(plan, d, 1).details.c_str());
+}
+
 TEST(AdequacySimTest, FlagsAHeadThatRotatesTheProbeFrame) {
   Distortion d;
   d.head_rotation_deg = kHeadRotationDeg;
-  for (const Outcome& o : RunTrials(HeadPlan(), d, 10, 1)) {
-    ASSERT_TRUE(o.ok);
-    EXPECT_FALSE(o.adequate);
-    EXPECT_TRUE(Failed(o, "orientation_means") ||
-                Failed(o, "serial_correlation"))
-        << o.details;
-  }
-  const Outcome o = Calibrated(HeadPlan(), d, 1);
-  std::printf("%s", o.details.c_str());
+  ExpectFlagged(HeadPlan(), d, {"orientation_means", "serial_correlation"});
 }
 
 TEST(AdequacySimTest, FlagsANonLinearProbe) {
   Distortion d;
   d.non_linearity = kNonLinearity;
-  for (const Outcome& o : RunTrials(NonLinearPlan(), d, 10, 1)) {
-    ASSERT_TRUE(o.ok);
-    EXPECT_TRUE(Failed(o, "depth_means")) << o.details;
-  }
-  std::printf("%s", Calibrated(NonLinearPlan(), d, 1).details.c_str());
+  ExpectFlagged(NonLinearPlan(), d, {"depth_means"});
 }
 
 TEST(AdequacySimTest, FlagsNoiseLargerThanStated) {
   Distortion d;
   d.noise_factor = kNoiseFactor;
-  for (const Outcome& o : RunTrials(NonLinearPlan(), d, 10, 1)) {
-    ASSERT_TRUE(o.ok);
-    EXPECT_TRUE(Failed(o, "noise")) << o.details;
-  }
-  std::printf("%s", Calibrated(NonLinearPlan(), d, 1).details.c_str());
+  ExpectFlagged(NonLinearPlan(), d, {"noise"});
 }
 
 // The smallest effect flagged in at least 90% of the seeds, at 0.3 um scale
