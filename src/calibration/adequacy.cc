@@ -19,10 +19,12 @@ namespace {
 
 using internal::Format;
 
-// The points of one part of a breakdown.
-struct Part {
-  int id = 0;
-  std::vector<std::size_t> points;  // dataset order
+// A partition of the inliers: each point's part (kLeftOut for the outliers)
+// and each part's id (orientation, group, depth band index), ascending.
+constexpr int kLeftOut = -1;
+struct Labels {
+  std::vector<int> part;  // per point
+  std::vector<int> ids;   // per part
 };
 
 // Depth clusters: split the sorted |p| where consecutive values are further
@@ -38,51 +40,57 @@ constexpr std::size_t kMaxDepthClusters = 12;
 constexpr std::size_t kDepthQuantileBins = 4;
 constexpr double kMinDepthStepInRms = 20.0;
 
-std::string Um(double mm) { return Format("%.3g", mm * 1e3); }
-std::string SignedUm(double mm) { return Format("%+.3g", mm * 1e3); }
+// Micrometres to the nanometre.
+std::string Um(double mm) { return Format("%.3f", mm * 1e3); }
+std::string SignedUm(double mm) { return Format("%+.3f", mm * 1e3); }
 
 std::string Threshold(double p_threshold) {
   return "fails below p = " + Format("%.2g", p_threshold) +
          " (alpha / checks run)";
 }
 
-// The breakdown of `e` over `parts`, the standard errors from the scatter
-// within the parts, pooled (the model's noise is common to all points).
-// `dof_used` is the fit's number of unknowns.
-std::vector<ResidualBreakdown> Breakdown(const std::vector<Part>& parts,
+// The breakdown of `e` over the parts of `labels`, the standard errors from
+// the scatter within the parts, pooled (the model's noise is common to all
+// points). `unknowns` is the fit's number of unknowns.
+std::vector<ResidualBreakdown> Breakdown(const Labels& labels,
                                          const std::vector<double>& e,
                                          const std::vector<double>& depth,
-                                         int dof_used) {
-  std::vector<ResidualBreakdown> out;
-  double within = 0.0;
+                                         int unknowns) {
+  std::vector<ResidualBreakdown> out(labels.ids.size());
+  std::vector<double> sum(out.size(), 0.0), sum2(out.size(), 0.0);
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    out[j].id = labels.ids[j];
+    out[j].depth_min = std::numeric_limits<double>::infinity();
+  }
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (labels.part[i] == kLeftOut) continue;
+    const auto j = static_cast<std::size_t>(labels.part[i]);
+    ResidualBreakdown& b = out[j];
+    ++b.count;
+    sum[j] += e[i];
+    sum2[j] += e[i] * e[i];
+    b.depth_min = std::min(b.depth_min, depth[i]);
+    b.depth_max = std::max(b.depth_max, depth[i]);
+  }
   std::size_t total = 0;
-  for (const Part& part : parts) {
-    ResidualBreakdown b;
-    b.id = part.id;
-    b.count = part.points.size();
-    double sum = 0.0, sum2 = 0.0;
-    b.depth_min = std::numeric_limits<double>::infinity();
-    b.depth_max = 0.0;
-    for (const std::size_t i : part.points) {
-      sum += e[i];
-      sum2 += e[i] * e[i];
-      b.depth_min = std::min(b.depth_min, depth[i]);
-      b.depth_max = std::max(b.depth_max, depth[i]);
-    }
-    const double n = static_cast<double>(b.count);
-    b.mean = sum / n;
-    b.rms = std::sqrt(sum2 / n);
-    for (const std::size_t i : part.points) {
-      within += (e[i] - b.mean) * (e[i] - b.mean);
-    }
-    total += b.count;
-    out.push_back(b);
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    const double n = static_cast<double>(out[j].count);
+    out[j].mean = sum[j] / n;
+    out[j].rms = std::sqrt(sum2[j] / n);
+    total += out[j].count;
+  }
+  double within = 0.0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (labels.part[i] == kLeftOut) continue;
+    const double d = e[i] - out[static_cast<std::size_t>(labels.part[i])].mean;
+    within += d * d;
   }
   // Degrees of freedom within the parts: the points less the fit's unknowns
-  // and the parts' means (at least one).
-  const double dof = std::max(
-      1.0, static_cast<double>(total) - dof_used -
-               static_cast<double>(parts.size()) + 1.0);
+  // and the parts' means, plus one for the constant both count (the tip
+  // radius shifts every residual alike); at least one.
+  const double dof =
+      std::max(1.0, static_cast<double>(total) - unknowns -
+                        static_cast<double>(out.size()) + 1.0);
   const double pooled_sd = std::sqrt(within / dof);
   for (ResidualBreakdown& b : out) {
     b.se = pooled_sd / std::sqrt(static_cast<double>(b.count));
@@ -90,64 +98,105 @@ std::vector<ResidualBreakdown> Breakdown(const std::vector<Part>& parts,
   return out;
 }
 
-// The parts of the inliers `points` by a key (orientation or group id).
-std::vector<Part> PartsBy(const std::vector<std::size_t>& points,
-                          const std::vector<int>& key) {
-  std::map<int, Part> by_id;
-  for (const std::size_t i : points) {
-    Part& part = by_id[key[i]];
-    part.id = key[i];
-    part.points.push_back(i);
+// The inliers labelled by a key (orientation or group id). The points of one
+// part mostly come in runs: the map is looked up once a run.
+Labels LabelsBy(const std::vector<int>& key, const std::vector<char>& inlier) {
+  std::map<int, int> index;
+  bool started = false;
+  int run_key = 0;
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    if (inlier[i] == 0 || (started && key[i] == run_key)) continue;
+    index[key[i]] = 0;
+    run_key = key[i];
+    started = true;
   }
-  std::vector<Part> parts;
-  parts.reserve(by_id.size());
-  for (auto& entry : by_id) parts.push_back(std::move(entry.second));
-  return parts;
+  Labels labels;
+  for (auto& [id, part] : index) {
+    part = static_cast<int>(labels.ids.size());
+    labels.ids.push_back(id);
+  }
+  labels.part.assign(key.size(), kLeftOut);
+  int last_key = 0, last_part = kLeftOut;
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    if (inlier[i] == 0) continue;
+    if (last_part == kLeftOut || key[i] != last_key) {
+      last_key = key[i];
+      last_part = index.at(key[i]);
+    }
+    labels.part[i] = last_part;
+  }
+  return labels;
 }
 
 // The depth bands of the inliers: the clusters of |p| where the depths form
 // clear clusters, else quantile bins of a wide continuum, else one band.
-std::vector<Part> DepthBands(const std::vector<std::size_t>& points,
-                             const std::vector<double>& depth, double rms) {
-  std::vector<std::size_t> sorted = points;
-  std::sort(sorted.begin(), sorted.end(),
-            [&depth](std::size_t a, std::size_t b) {
-              return depth[a] < depth[b] || (depth[a] == depth[b] && a < b);
-            });
-  const double lo = depth[sorted.front()];
-  const double range = depth[sorted.back()] - lo;
+Labels DepthBands(const std::vector<double>& depth,
+                  const std::vector<char>& inlier, double rms) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    if (inlier[i] == 0) continue;
+    lo = std::min(lo, depth[i]);
+    hi = std::max(hi, depth[i]);
+    ++n;
+  }
+  const double range = hi - lo;
   // Noise alone leaves wide gaps in its tails: a gap between clear clusters
   // is also wide against it.
   const double min_gap =
       std::max(kClusterGapFraction * range, kMinDepthStepInRms * rms);
-  std::vector<std::size_t> starts = {0};  // of each band in `sorted`
-  for (std::size_t j = 1; j < sorted.size(); ++j) {
-    if (depth[sorted[j]] - depth[sorted[j - 1]] > min_gap) {
-      starts.push_back(j);
+  std::vector<double> cuts;  // a point at or above cuts[b] is above band b
+  if (range > 0.0) {
+    // The gaps wider than min_gap, from the extremes of the points in bins
+    // narrower than it: no such gap lies within a bin.
+    constexpr std::size_t kBins = 1024;
+    const double width = range / static_cast<double>(kBins);
+    std::vector<double> bin_min(kBins, hi), bin_max(kBins, lo);
+    std::vector<char> filled(kBins, 0);
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      if (inlier[i] == 0) continue;
+      const auto b = std::min(
+          kBins - 1, static_cast<std::size_t>((depth[i] - lo) / width));
+      bin_min[b] = std::min(bin_min[b], depth[i]);
+      bin_max[b] = std::max(bin_max[b], depth[i]);
+      filled[b] = 1;
+    }
+    double previous_max = lo;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      if (filled[b] == 0) continue;
+      if (bin_min[b] - previous_max > min_gap) cuts.push_back(bin_min[b]);
+      previous_max = bin_max[b];
     }
   }
-  if (starts.size() == 1 || starts.size() > kMaxDepthClusters) {
-    starts = {0};
-    if (range > kMinDepthStepInRms * rms &&
-        sorted.size() >= 2 * kDepthQuantileBins) {
-      for (std::size_t b = 1; b < kDepthQuantileBins; ++b) {
-        starts.push_back(b * sorted.size() / kDepthQuantileBins);
+  if (cuts.empty() || cuts.size() + 1 > kMaxDepthClusters) {
+    cuts.clear();
+    if (range > kMinDepthStepInRms * rms && n >= 2 * kDepthQuantileBins) {
+      std::vector<double> sorted;
+      sorted.reserve(n);
+      for (std::size_t i = 0; i < depth.size(); ++i) {
+        if (inlier[i] != 0) sorted.push_back(depth[i]);
       }
+      for (std::size_t b = 1; b < kDepthQuantileBins; ++b) {
+        const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(
+                                             b * n / kDepthQuantileBins);
+        std::nth_element(sorted.begin(), at, sorted.end());
+        cuts.push_back(*at);
+      }
+      std::sort(cuts.begin(), cuts.end());
+      cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
     }
   }
-  starts.push_back(sorted.size());
-  std::vector<Part> bands;
-  for (std::size_t b = 0; b + 1 < starts.size(); ++b) {
-    Part band;
-    band.id = static_cast<int>(b);
-    const auto first = sorted.begin() + static_cast<std::ptrdiff_t>(starts[b]);
-    const auto last =
-        sorted.begin() + static_cast<std::ptrdiff_t>(starts[b + 1]);
-    band.points.assign(first, last);
-    std::sort(band.points.begin(), band.points.end());
-    bands.push_back(std::move(band));
+  Labels labels;
+  for (std::size_t b = 0; b <= cuts.size(); ++b) {
+    labels.ids.push_back(static_cast<int>(b));
   }
-  return bands;
+  labels.part.assign(depth.size(), kLeftOut);
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    if (inlier[i] == 0) continue;
+    labels.part[i] = static_cast<int>(
+        std::upper_bound(cuts.begin(), cuts.end(), depth[i]) - cuts.begin());
+  }
+  return labels;
 }
 
 // Whether the parts' means agree within the noise: the chi-square of their
@@ -210,7 +259,7 @@ AdequacyCheck MeansCheck(const std::vector<ResidualBreakdown>& breakdown,
                                  std::to_string(worst.id);
   const std::string figures =
       "mean " + SignedUm(worst.mean) + " um, " +
-      Format("%.2g", std::abs(t.worst_z)) +
+      Format("%.1f", std::abs(t.worst_z)) +
       " standard errors from the overall mean; chi-square " +
       Format("%.3g", t.statistic) + " on " + Format("%.0f", t.dof) +
       " dof, p = " + Format("%.2g", t.p_value);
@@ -237,28 +286,33 @@ AdequacyCheck MeansCheck(const std::vector<ResidualBreakdown>& breakdown,
 // residuals (about its mean, in dataset order), combined over the groups:
 // z = sum_g n_g (r_g + 1 / n_g) / sqrt(sum_g n_g), standard normal for white
 // noise (r_g about -1/n_g with variance 1/n_g), upper tail.
-AdequacyCheck SerialCheck(const std::vector<Part>& groups,
+AdequacyCheck SerialCheck(const Labels& groups,
+                          const std::vector<ResidualBreakdown>& by_group,
                           const std::vector<double>& e, double p_threshold) {
+  // Per group: the previous point's deviation from the group mean, the sums
+  // of lag-1 products and of squares.
+  const std::size_t num_groups = groups.ids.size();
+  std::vector<double> previous(num_groups, 0.0), c(num_groups, 0.0),
+      s(num_groups, 0.0);
+  std::vector<char> started(num_groups, 0);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (groups.part[i] == kLeftOut) continue;
+    const auto g = static_cast<std::size_t>(groups.part[i]);
+    const double d = e[i] - by_group[g].mean;
+    if (started[g] != 0) c[g] += d * previous[g];
+    s[g] += d * d;
+    previous[g] = d;
+    started[g] = 1;
+  }
   double z_sum = 0.0, n_sum = 0.0, cross = 0.0, squares = 0.0, pairs = 0.0;
   int used = 0;
-  for (const Part& g : groups) {
-    const std::size_t n = g.points.size();
-    if (n < 3) continue;
-    double mean = 0.0;
-    for (const std::size_t i : g.points) mean += e[i];
-    mean /= static_cast<double>(n);
-    double c = 0.0, s = 0.0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const double d = e[g.points[j]] - mean;
-      s += d * d;
-      if (j > 0) c += d * (e[g.points[j - 1]] - mean);
-    }
-    if (!(s > 0.0)) continue;
-    const double nd = static_cast<double>(n);
-    z_sum += nd * (c / s + 1.0 / nd);
+  for (std::size_t g = 0; g < num_groups; ++g) {
+    const double nd = static_cast<double>(by_group[g].count);
+    if (by_group[g].count < 3 || !(s[g] > 0.0)) continue;
+    z_sum += nd * (c[g] / s[g] + 1.0 / nd);
     n_sum += nd;
-    cross += c;
-    squares += s;
+    cross += c[g];
+    squares += s[g];
     pairs += nd - 1.0;
     ++used;
   }
@@ -306,32 +360,37 @@ AdequacyCheck SerialCheck(const std::vector<Part>& groups,
 AdequacyCheck NoiseCheck(const Dataset& dataset,
                          const CalibrationOptions& options,
                          const CalibrationParameters& c,
-                         const std::vector<std::size_t>& points,
+                         const std::vector<char>& inlier,
                          const std::vector<double>& e, int unknowns,
                          double p_threshold) {
   const double scale = options.noise.scale.value_or(0.0);
   const double probe = options.noise.probe.value_or(0.0);
   double statistic = 0.0, sum2 = 0.0, expected2 = 0.0;
-  for (const std::size_t i : points) {
-    const int k = dataset.orientation[i];
-    const Eigen::Matrix3d& a = c.FrameOf(k).machine_from_probe;
-    const Eigen::Vector3d offset =
-        static_cast<std::size_t>(k) < c.offsets.size()
-            ? c.offsets[static_cast<std::size_t>(k)]
-            : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d x = dataset.scale_in_machine[i] +
-                              a * dataset.deflection_in_probe[i] + offset -
-                              c.sphere_center;
-    const double norm = x.norm();
-    const Eigen::Vector3d u =
-        norm > 0.0 ? Eigen::Vector3d(x / norm) : Eigen::Vector3d::UnitZ();
-    const double variance =
-        scale * scale + probe * probe * (a.transpose() * u).squaredNorm();
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (inlier[i] == 0) continue;
+    ++count;
+    double variance = scale * scale;
+    if (probe > 0.0) {
+      const int k = dataset.orientation[i];
+      const Eigen::Matrix3d& a = c.FrameOf(k).machine_from_probe;
+      const Eigen::Vector3d offset =
+          static_cast<std::size_t>(k) < c.offsets.size()
+              ? c.offsets[static_cast<std::size_t>(k)]
+              : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d x = dataset.scale_in_machine[i] +
+                                a * dataset.deflection_in_probe[i] + offset -
+                                c.sphere_center;
+      const double norm = x.norm();
+      const Eigen::Vector3d u =
+          norm > 0.0 ? Eigen::Vector3d(x / norm) : Eigen::Vector3d::UnitZ();
+      variance += probe * probe * (a.transpose() * u).squaredNorm();
+    }
     statistic += e[i] * e[i] / variance;
     sum2 += e[i] * e[i];
     expected2 += variance;
   }
-  const double n = static_cast<double>(points.size());
+  const double n = static_cast<double>(count);
   const double dof = std::max(1.0, n - unknowns);
   const double rms = std::sqrt(sum2 / n);
   const double expected = std::sqrt(expected2 / n);
@@ -433,38 +492,38 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
     }
   }
   // The inliers: the points not flagged as outliers.
-  std::vector<char> flagged(n, 0);
+  std::vector<char> inlier(n, 1);
   for (const std::size_t i : fit.outliers) {
-    if (i < n) flagged[i] = 1;
+    if (i < n) inlier[i] = 0;
   }
-  std::vector<std::size_t> inliers;
+  std::size_t num_inliers = 0;
   double sum2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (flagged[i] != 0) continue;
-    inliers.push_back(i);
+    if (inlier[i] == 0) continue;
+    ++num_inliers;
     sum2 += e[i] * e[i];
   }
   ModelAdequacy result;
-  if (inliers.empty()) {
+  if (num_inliers == 0) {
     *out = std::move(result);
     return Status::Ok();
   }
-  const double rms = std::sqrt(sum2 / static_cast<double>(inliers.size()));
+  const double rms = std::sqrt(sum2 / static_cast<double>(num_inliers));
   std::vector<double> depth(n);
   for (std::size_t i = 0; i < n; ++i) {
     depth[i] = dataset.deflection_in_probe[i].norm();
   }
   const int unknowns = fit.uncertainty.num_unknowns;
-  const std::vector<Part> groups = PartsBy(inliers, dataset.group);
-  result.by_orientation = Breakdown(PartsBy(inliers, dataset.orientation), e,
+  const Labels groups = LabelsBy(dataset.group, inlier);
+  result.by_orientation = Breakdown(LabelsBy(dataset.orientation, inlier), e,
                                     depth, unknowns);
   result.by_depth =
-      Breakdown(DepthBands(inliers, depth, rms), e, depth, unknowns);
+      Breakdown(DepthBands(depth, inlier, rms), e, depth, unknowns);
   result.by_group = Breakdown(groups, e, depth, unknowns);
 
-  const bool serial =
-      std::any_of(groups.begin(), groups.end(),
-                  [](const Part& g) { return g.points.size() >= 3; });
+  const bool serial = std::any_of(
+      result.by_group.begin(), result.by_group.end(),
+      [](const ResidualBreakdown& g) { return g.count >= 3; });
   // The means checks, each where its breakdown has two or more parts.
   const std::pair<const std::vector<ResidualBreakdown>*, MeansCheckText>
       means[] = {
@@ -495,10 +554,12 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
       result.checks.push_back(MeansCheck(*breakdown, text, t));
     }
   }
-  if (serial) result.checks.push_back(SerialCheck(groups, e, t));
+  if (serial) {
+    result.checks.push_back(SerialCheck(groups, result.by_group, e, t));
+  }
   if (options.noise.given()) {
     result.checks.push_back(
-        NoiseCheck(dataset, options, c, inliers, e, unknowns, t));
+        NoiseCheck(dataset, options, c, inlier, e, unknowns, t));
   }
   for (const AdequacyCheck& check : result.checks) {
     if (check.failed) result.inadequacies.push_back(check);

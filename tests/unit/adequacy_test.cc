@@ -225,7 +225,7 @@ TEST(AdequacyTest, FlagsNoiseAboveTheStated) {
   const ModelAdequacy a = Assess(f);
   ASSERT_TRUE(Fails(a, "noise"));
   const std::string& detail = Find(a, "noise")->detail;
-  EXPECT_NE(detail.find("exceed the expected noise (0.3 um)"),
+  EXPECT_NE(detail.find("exceed the expected noise (0.300 um)"),
             std::string::npos)
       << detail;
   // Only the noise check: the rest test structure, whatever the level.
@@ -240,7 +240,7 @@ TEST(AdequacyTest, NoiseCheckPredictsTheProbeNoiseThroughTheMatrix) {
   Fixture f = WhiteNoise(truth, sim::ObservablePlan(), 2 * kNoise);
   f.options.noise.probe = kNoise;
   EXPECT_FALSE(Fails(Assess(f), "noise")) << Find(Assess(f), "noise")->detail;
-  EXPECT_NE(Find(Assess(f), "noise")->detail.find("expected noise (0.6 um"),
+  EXPECT_NE(Find(Assess(f), "noise")->detail.find("expected noise (0.600 um"),
             std::string::npos);
   f.fit.parameters.frame().machine_from_probe /= 2.0;
   EXPECT_TRUE(Fails(Assess(f), "noise"));
