@@ -6,14 +6,17 @@
 // non-linear probe, noise larger than stated.
 //
 // Statistics. The false-alarm rate is measured over kSeedsPerPlan seeds of
-// each of four plans (several depths, orientations with offsets, latitude
-// circles only; noise given and not): with a true rate of alpha = 0.1%,
-// the chance of more than 1% of kSeedsPerPlan * 4 = 320 trials failing
-// (4 or more) is 4e-3 (Poisson, mean 0.32); a rate of 3% would pass with a
-// chance of 1e-3. Detection: the cases are flagged in every seed
-// (their effects are 10-50 times the threshold); the detection limits are
-// measured and printed (docs/adequacy.md quotes them) and the test asserts
-// only that they lie below the cases.
+// each of five plans (several depths, orientations with offsets, latitude
+// circles only, a dense scan; noise given and not): the test allows 1%, 10
+// of the 1000 trials; at the targeted rate alpha = 0.1% (Poisson mean 1)
+// more than 10 fail with a chance of 1e-8, and a true rate of 2% would pass
+// with a chance of 1%. The per-check p-values below 0.05 and 0.01 are
+// printed: uniform p-values give 5% and 1%, fewer say the check is
+// conservative. Detection: the cases the checks were built for (5 deg head rotation, 0.5%
+// non-linearity at 0.5 mm, noise twice the stated) are flagged in each of 10
+// seeds; they are 12, 2 and 1.5 times the detection limits, which are
+// measured over 20 seeds and printed (docs/adequacy.md quotes them); the
+// test asserts only that the limits lie below those cases.
 //
 // Trials run on two std::threads, trial t seeded by its index, so the
 // results do not depend on the scheduling.
@@ -43,7 +46,7 @@ constexpr int kSeedsPerPlan = 200;
 constexpr double kMaxFalseAlarmRate = 0.01;
 // The noise of the detection cases: 0.3 um per axis on the scales.
 constexpr double kScaleNoise = 3e-4;
-// The cases.
+// The cases the checks were built for.
 constexpr double kHeadRotationDeg = 5.0;
 constexpr double kNonLinearity = 0.005;  // relative, at kNonLinearDepth
 constexpr double kNonLinearDepth = 0.5;  // mm

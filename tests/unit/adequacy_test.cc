@@ -5,10 +5,10 @@
 //
 // The constructed residuals sit on a noise-free simulated scan (its points
 // give the depths, groups, orientations and normals) with the truth as the
-// fit. A planted effect is 1 um against 0.3 um white noise on ~360-720
-// points: 20-50 standard errors, far beyond any threshold; white noise
-// fails a check with probability alpha = 1e-3 per seed, and the seeds below
-// are fixed, so the tests are deterministic.
+// fit. A planted effect is 1 um against 0.3 um white noise: 20 standard
+// errors for a group of 36 points, 60 for an orientation of 360, far beyond
+// any threshold; white noise fails a check with probability alpha = 1e-3 a
+// seed, and the seeds below are fixed, so the tests are deterministic.
 #include "probecal/calibration/adequacy.h"
 
 #include <gtest/gtest.h>
