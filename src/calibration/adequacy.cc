@@ -44,6 +44,12 @@ constexpr double kMinDepthStepInRms = 20.0;
 std::string Um(double mm) { return Format("%.3f", mm * 1e3); }
 std::string SignedUm(double mm) { return Format("%+.3f", mm * 1e3); }
 
+// A passed check's finding when the effect is significant but below its
+// floor.
+constexpr char kFloorReason[] =
+    "no more than a good reference sphere's form error and a scan's dynamics "
+    "leave";
+
 std::string Threshold(double p_threshold) {
   return "fails below p = " + Format("%.2g", p_threshold) +
          " (alpha / checks run)";
@@ -276,8 +282,13 @@ AdequacyCheck MeansCheck(const std::vector<ResidualBreakdown>& breakdown,
   } else {
     check.detail = "the mean residuals of the " +
                    std::to_string(breakdown.size()) + " " + text.parts +
-                   " agree within the noise (most departing " + name + ": " +
-                   figures + "; " + rule + ")";
+                   (t.p_value < p_threshold
+                        ? std::string(" differ beyond the noise, but by less "
+                                      "than the floor: ") +
+                              kFloorReason
+                        : std::string(" agree within the noise")) +
+                   " (most departing " + name + ": " + figures + "; " + rule +
+                   ")";
   }
   return check;
 }
@@ -349,8 +360,13 @@ AdequacyCheck SerialCheck(const Labels& groups,
         rule + "]";
   } else {
     check.detail =
-        "the residuals along the groups are consistent with noise (" +
-        figures + "; " + rule + ")";
+        "the residuals along the groups " +
+        (check.p_value < p_threshold
+             ? std::string("are smooth beyond the noise, but their smooth "
+                           "part is below the floor: ") +
+                   kFloorReason
+             : std::string("are consistent with noise")) +
+        " (" + figures + "; " + rule + ")";
   }
   return check;
 }
@@ -416,9 +432,13 @@ AdequacyCheck NoiseCheck(const Dataset& dataset,
         "source [" +
         rule + "]";
   } else {
-    check.detail = "the residuals (rms " + Um(rms) +
-                   " um) are consistent with the expected noise (" +
-                   Um(expected) + " um; " + figures + "; " + rule + ")";
+    check.detail =
+        "the residuals (rms " + Um(rms) + " um) are " +
+        (check.p_value < p_threshold
+             ? "above the expected noise, but by less than a noise "
+               "specification's accuracy ("
+             : "consistent with the expected noise (") +
+        Um(expected) + " um; " + figures + "; " + rule + ")";
   }
   return check;
 }

@@ -12,10 +12,11 @@
 // more than 10 fail with a chance of 1e-8, and a true rate of 2% would pass
 // with a chance of 1%. The per-check p-values below 0.05 and 0.01 are
 // printed: uniform p-values give 5% and 1%, fewer say the check is
-// conservative. Detection: the cases the checks were built for (5 deg head rotation, 0.5%
-// non-linearity at 0.5 mm, noise twice the stated) are flagged in each of 10
-// seeds; they are 12, 2 and 1.5 times the detection limits, which are
-// measured over 20 seeds and printed (docs/adequacy.md quotes them); the
+// conservative. Detection: the cases the checks were built for (5 deg head
+// rotation, 0.5% non-linearity at 0.5 mm, noise twice the stated) are
+// flagged in each of 10 seeds; they are 12, 2 and 1.5 times the detection
+// limits, which are measured over 20 seeds and printed (docs/adequacy.md
+// quotes them); the
 // test asserts only that the limits lie below those cases.
 //
 // Trials run on two std::threads, trial t seeded by its index, so the

@@ -258,6 +258,10 @@ TEST(AdequacyTest, EffectsBelowTheFloorDoNotFail) {
   ASSERT_NE(groups, nullptr);
   EXPECT_LT(groups->p_value, 1e-100);
   EXPECT_FALSE(groups->failed);
+  EXPECT_NE(groups->detail.find("differ beyond the noise, but by less than "
+                                "the floor"),
+            std::string::npos)
+      << groups->detail;
   EXPECT_TRUE(a.adequate);
 }
 
