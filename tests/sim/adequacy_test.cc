@@ -16,8 +16,8 @@
 // rotation, 0.5% non-linearity at 0.5 mm, noise twice the stated) are
 // flagged in each of 10 seeds; they are 12, 2 and 1.5 times the detection
 // limits, which are measured over 20 seeds and printed (docs/adequacy.md
-// quotes them); the
-// test asserts only that the limits lie below those cases.
+// quotes them); the test asserts only that the limits lie below those
+// cases.
 //
 // Trials run on two std::threads, trial t seeded by its index, so the
 // results do not depend on the scheduling.
