@@ -91,6 +91,7 @@ add_library(probecal
   src/calibration/stopping_rules.cc
   src/calibration/names.cc
   src/calibration/initial_guess.cc
+  src/calibration/plausibility.cc
   src/calibration/report.cc
   src/calibration/evaluate.cc
   src/calibration/progressive.cc

@@ -18,6 +18,7 @@
 #include "calibration/calibrate_once.h"
 #include "calibration/covariance.h"
 #include "calibration/format.h"
+#include "calibration/plausibility.h"
 #include "calibration/problem.h"
 #include "calibration/progressive.h"
 #include "probecal/calibration/calibration.h"
@@ -200,17 +201,19 @@ Status ValidateCalibrationInput(const Dataset& dataset,
         " mm): a single circle cannot determine the sphere; scan at least "
         "two circles");
   }
-  return Status::Ok();
+  return internal::CheckInputPlausibility(dataset, options);
 }
 
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result) {
   const Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
-  if (options.progressive != ProgressiveOrder::kNone) {
-    return internal::CalibrateProgressive(dataset, options, result);
-  }
-  return internal::CalibrateOnce(dataset, options, result);
+  const Status solved =
+      options.progressive != ProgressiveOrder::kNone
+          ? internal::CalibrateProgressive(dataset, options, result)
+          : internal::CalibrateOnce(dataset, options, result);
+  if (!solved.ok()) return solved;
+  return internal::CheckResultPlausibility(*result);
 }
 
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,

@@ -103,6 +103,28 @@ probecal_cli_test(NAME calibrate_json_unwritable CODE 2
        --json ${out}/no_such_dir/cal.json
   STDERR "no_such_dir" NO_FILE ${out}/no_such_dir/cal.json)
 
+# Files that cannot be a probe's scan (docs/plausibility.md), made from the
+# sample at test time: in micrometres, and with s and p swapped. Refused as
+# bad input naming the cause, no JSON written.
+set(implausible ${out}/implausible)
+add_test(NAME cli.fixture_implausible_data
+  COMMAND ${CMAKE_COMMAND} -DIN=${data}/sample.csv -DOUT_DIR=${implausible}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/write_implausible_data.cmake)
+set_tests_properties(cli.fixture_implausible_data PROPERTIES
+  LABELS cli FIXTURES_SETUP implausible_data)
+probecal_cli_test(NAME calibrate_micrometres CODE 2
+  ARGS calibrate ${implausible}/micrometres.csv --sphere-radius 25
+       --json ${implausible}/micrometres.json
+  STDERR "micrometres.csv: the scale readings lie on a sphere of radius 27[0-9.]+ \\(R = 25 mm\\).*look like micrometres; convert the file to mm"
+  NO_FILE ${implausible}/micrometres.json)
+probecal_cli_test(NAME calibrate_swapped_columns CODE 2
+  ARGS calibrate ${implausible}/swapped.csv --sphere-radius 25
+       --json ${implausible}/swapped.json
+  STDERR "swapped.csv: s and p may be swapped: the s cloud is not a sphere of radius R \\+ r"
+  NO_FILE ${implausible}/swapped.json)
+set_tests_properties(cli.calibrate_micrometres cli.calibrate_swapped_columns
+  PROPERTIES FIXTURES_REQUIRED implausible_data)
+
 # The JSON a calibration writes has every documented key.
 add_test(NAME cli.calibrate_json_keys
   COMMAND ${CMAKE_COMMAND} -DJSON=${out}/sample_cal.json

@@ -65,6 +65,9 @@ foreach(unit problem stopping_rules ceres_solve normal_matrix covariance
 endforeach()
 probecal_add_gtest(NAME evaluate_test SOURCES evaluate_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME plausibility_test SOURCES plausibility_test.cc
+  LABELS unit LIBS probecal::probecal)
+target_include_directories(plausibility_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # Optimizers.
 probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc

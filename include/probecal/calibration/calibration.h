@@ -342,12 +342,17 @@ struct CalibrationResult {
 
 // Checks the dataset against the options before any solving: enough points
 // for the unknowns, every orientation populated, deflections not all zero,
-// points not coincident or coplanar, all values finite.
+// points not coincident or coplanar, all values finite, and data a probe can
+// give: deflections within a probe's range, scale readings on a sphere of
+// radius R + r (docs/plausibility.md; the message names the likely cause:
+// micrometres, inches, swapped columns).
 Status ValidateCalibrationInput(const Dataset& dataset,
                                 const CalibrationOptions& options);
 
 // Calibrates. On a non-OK status `result` holds no calibration to use (the
-// summary says what happened where a solve ran).
+// summary says what happened where a solve ran). A solution that cannot be a
+// probe's (gains far from 1, a tip radius above R, an offset beyond any
+// head's reach: docs/plausibility.md) is refused with kNumericalError.
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result);
 
