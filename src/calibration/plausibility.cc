@@ -2,6 +2,7 @@
 #include "calibration/plausibility.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -16,6 +17,33 @@ namespace {
 // and refitting: the first fixes the depth-dependent part of the radius, the
 // second the small change of direction from the moved center.
 constexpr int kTipCenterRounds = 2;
+
+// The fits use at most this many points of the orientation, spread over it
+// by a golden-ratio (Weyl) sequence of ranks, which no periodic order of the
+// points (circles, interleaved depths) aliases with: the rules' bands are
+// factors wide, far above the fitted radius' noise at 4096 points, and the
+// check then costs the same at 10^6 points as at 10^4.
+constexpr std::size_t kScaleSphereMaxPoints = 4096;
+constexpr double kGoldenRatioFraction = 0.6180339887498949;
+
+// The ranks (within the orientation, ascending) of the points to fit.
+std::vector<std::size_t> SampleRanks(std::size_t count) {
+  std::vector<std::size_t> ranks;
+  if (count <= kScaleSphereMaxPoints) {
+    ranks.resize(count);
+    for (std::size_t j = 0; j < count; ++j) ranks[j] = j;
+    return ranks;
+  }
+  ranks.reserve(kScaleSphereMaxPoints);
+  for (std::size_t k = 0; k < kScaleSphereMaxPoints; ++k) {
+    const double u =
+        std::fmod((static_cast<double>(k) + 0.5) * kGoldenRatioFraction, 1.0);
+    ranks.push_back(static_cast<std::size_t>(u * static_cast<double>(count)));
+  }
+  std::sort(ranks.begin(), ranks.end());
+  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+  return ranks;
+}
 
 // The units a file is likely written in when its s cloud is `factor` times
 // what R + r allows: micrometres (1000) and inches (1 / 25.4).
@@ -79,12 +107,16 @@ ScaleSphere FitScaleSphere(const Dataset& dataset) {
       out.orientation = static_cast<int>(k);
     }
   }
+  const std::vector<std::size_t> ranks = SampleRanks(out.count);
   std::vector<Eigen::Vector3d> s;
   std::vector<double> depth;
-  s.reserve(out.count);
-  depth.reserve(out.count);
-  for (std::size_t i = 0; i < dataset.size(); ++i) {
+  s.reserve(ranks.size());
+  depth.reserve(ranks.size());
+  std::size_t rank = 0;
+  for (std::size_t i = 0; i < dataset.size() && s.size() < ranks.size();
+       ++i) {
     if (dataset.orientation[i] != out.orientation) continue;
+    if (rank++ != ranks[s.size()]) continue;
     s.push_back(dataset.scale_in_machine[i]);
     depth.push_back(dataset.deflection_in_probe[i].norm());
   }

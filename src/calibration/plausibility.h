@@ -73,7 +73,8 @@ struct ScaleSphere {
 };
 
 // The ScaleSphere of the orientation with the most points (the lowest id on
-// a tie). The dataset must pass the structural checks of
+// a tie), from at most 4096 of its points spread over it. The dataset must
+// pass the structural checks of
 // ValidateCalibrationInput (non-empty, finite, ids >= 0).
 ScaleSphere FitScaleSphere(const Dataset& dataset);
 

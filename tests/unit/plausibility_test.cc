@@ -280,6 +280,23 @@ TEST(InputPlausibility, TheLargestOrientationIsFitted) {
   EXPECT_TRUE(cloud.fitted);
 }
 
+TEST(InputPlausibility, ALargeScanIsFittedFromPointsSpreadOverIt) {
+  // 12 000 points, circle after circle: 4096 of them spread over all ten
+  // circles (the first 4096 would be four circles, two of them one great
+  // circle at two depths) give R + r as all of them do, within the bias of
+  // SampleDataPass (0.3 mm (sqrt(1 + 0.2^2) - 1) = 0.006 mm); exact data.
+  sim::ScanPlan plan = sim::ObservablePlan();
+  plan.points_per_circle = 1200;
+  const sim::Truth truth = sim::PaperTruth();
+  const Dataset data = SimulateOrDie(truth, plan);
+  ASSERT_EQ(data.size(), 12000u);
+  const ScaleSphere cloud = FitScaleSphere(data);
+  EXPECT_EQ(cloud.count, data.size());
+  EXPECT_TRUE(cloud.fitted);
+  EXPECT_NEAR(cloud.tip_center_radius, truth.sphere_radius + truth.tip_radius,
+              0.3 * (std::sqrt(1.0 + 0.2 * 0.2) - 1.0));
+}
+
 TEST(InputPlausibility, ThroughCalibrate) {
   CalibrationResult result;
   const Status status =
