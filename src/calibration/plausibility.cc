@@ -77,6 +77,14 @@ std::string UnitsMessage(const std::string& what, const UnitGuess& guess) {
          "; convert the file to mm (" + guess.conversion + ")";
 }
 
+std::string SwappedMessage(const std::string& evidence) {
+  return "s and p may be swapped: the s cloud is not a sphere of radius "
+         "R + r: " +
+         evidence +
+         "; check which columns hold the scale readings sx, sy, sz and "
+         "which the deflections px, py, pz";
+}
+
 // "the scale readings lie on a sphere of radius X (R = Y mm)".
 std::string CloudText(const ScaleSphere& cloud, double sphere_radius,
                       bool tip_centers) {
@@ -177,11 +185,8 @@ Status CheckInputPlausibility(const Dataset& dataset,
     }
     if (cloud.radius <= kMaxPlausibleDeflection) {
       return Status::InvalidArgument(
-          "s and p may be swapped: the s cloud is not a sphere of radius "
-          "R + r (" +
-          scale + ", the size of a deflection) and " + deflections +
-          "; check which columns hold the scale readings sx, sy, sz and "
-          "which the deflections px, py, pz");
+          SwappedMessage(scale + ", the size of a deflection, and " +
+                         deflections));
     }
     if (InScaleSphereBand(cloud.radius, sphere_radius)) {
       if (beyond_range * 2 <= dataset.size()) {
@@ -212,11 +217,8 @@ Status CheckInputPlausibility(const Dataset& dataset,
     if (cloud.radius <= kMaxPlausibleDeflection &&
         sphere_radius > kMaxPlausibleDeflection) {
       return Status::InvalidArgument(
-          "s and p may be swapped: the s cloud is not a sphere of radius "
-          "R + r (" +
-          CloudText(cloud, sphere_radius, false) +
-          ", the size of a deflection); check which columns hold the scale "
-          "readings sx, sy, sz and which the deflections px, py, pz");
+          SwappedMessage(CloudText(cloud, sphere_radius, false) +
+                         ", the size of a deflection"));
     }
     return Status::InvalidArgument(
         tips + ": R + r must lie in " +

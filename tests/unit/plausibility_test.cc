@@ -121,6 +121,23 @@ TEST(InputPlausibility, SwappedColumnsAreNamed) {
   EXPECT_TRUE(Accepted(at_origin, kSampleSphereRadius));
   EXPECT_TRUE(Refused(Swapped(at_origin), kSampleSphereRadius,
                       "s and p may be swapped"));
+  // Deflections within a probe's range (here 0.03 mm) and a sub-mm s cloud
+  // that no unit explains (pushed out it is a sphere of 0.25 mm, 6.4 mm read
+  // as inches): the s cloud alone says it.
+  Dataset short_p = Swapped(at_origin);
+  for (Eigen::Vector3d& p : short_p.deflection_in_probe) p *= 1e-3;
+  EXPECT_TRUE(Refused(short_p, kSampleSphereRadius,
+                      "s and p may be swapped: the s cloud is not a sphere "
+                      "of radius R + r: the scale readings lie on a sphere "
+                      "of radius 0.2"));
+}
+
+TEST(InputPlausibility, NeitherCloudNorDeflectionsAProbes) {
+  // Deflections in micrometres and a sphere radius the s cloud cannot have
+  // (R + r = 27.5 mm for R = 5 mm): no single unit explains both.
+  EXPECT_TRUE(Refused(Scaled(Sample(), 1.0, 1e3), 5.0,
+                      "neither is a probe's; check the file's units and "
+                      "columns"));
 }
 
 TEST(InputPlausibility, InchesAreNamed) {
