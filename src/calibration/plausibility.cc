@@ -128,6 +128,7 @@ ScaleSphere FitScaleSphere(const Dataset& dataset) {
     s.push_back(dataset.scale_in_machine[i]);
     depth.push_back(dataset.deflection_in_probe[i].norm());
   }
+  if (s.empty()) return out;
   SphereFit fit;
   if (!FitSphere(s, SphereFitOptions(), &fit).ok()) {
     // No sphere (coplanar, or a fit that did not converge): the cloud's
