@@ -18,6 +18,7 @@
 #include "calibration/calibrate_once.h"
 #include "calibration/covariance.h"
 #include "calibration/format.h"
+#include "calibration/plausibility.h"
 #include "calibration/problem.h"
 #include "calibration/progressive.h"
 #include "probecal/calibration/adequacy.h"
@@ -201,7 +202,7 @@ Status ValidateCalibrationInput(const Dataset& dataset,
         " mm): a single circle cannot determine the sphere; scan at least "
         "two circles");
   }
-  return Status::Ok();
+  return internal::CheckInputPlausibility(dataset, options);
 }
 
 Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
@@ -213,6 +214,9 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
           ? internal::CalibrateProgressive(dataset, options, result)
           : internal::CalibrateOnce(dataset, options, result);
   if (!solved.ok()) return solved;
+  // A solution that cannot be a probe's is refused (plausibility.h).
+  const Status plausible = internal::CheckResultPlausibility(*result);
+  if (!plausible.ok()) return plausible;
   // Whether the model fits the data it was fitted to (adequacy.h).
   return AssessAdequacy(dataset, options, *result, &result->adequacy);
 }
