@@ -61,6 +61,70 @@ void ModelGradients(core::ModelType model, const double* theta,
 // and far below any physical effect.
 constexpr double kNullDirectionTolerance = 1e-6;
 
+// The covariance of a robust loss' M-estimate in the column-scaled tangent
+// coordinates, from `robust`'s sums (normal_matrix.h) scaled into them, over
+// the directions `basis` (orthonormal columns: the rank directions of the
+// plain J^T J, squared singular values `information`); returns the equivalent
+// residual variance: the sigma^2 that gives the same covariance as plain
+// least squares (Huber's form below without K).
+//
+// Sandwich (Huber, "Robust statistics" 1981, section 7.6):
+//   cov = N / (N - p) B^-1 M B^-1,  B = sum psi' J^T J,  M = sum psi^2 J^T J,
+// psi = rho' e and psi' = rho' + 2 e^2 rho'' (normal_matrix.h). Where B is
+// not positive definite over the basis (Cauchy's psi' < 0 past its scale, on
+// data whose residuals mostly exceed it) the estimate is no local minimum of
+// the linearised cost and the sandwich has no meaning: Huber's K^2-corrected
+// form of the same estimator takes its place,
+//   cov = K^2 [sum psi^2 / (N - p)] / m^2 (J^T J)^-1,
+//   m = mean psi',  K = 1 + (p / N) var(psi') / m^2,
+// and where even m <= 0, the mean IRLS weight rho' (> 0) stands for m with
+// K = 1.
+double RobustCovariance(const RobustSums& robust,
+                        const Eigen::VectorXd& inv_scale,
+                        const Eigen::MatrixXd& basis,
+                        const Eigen::VectorXd& information,
+                        double rank_tolerance, Eigen::MatrixXd* scaled_cov) {
+  const double n = static_cast<double>(robust.count);
+  const double p = static_cast<double>(inv_scale.size());
+  const double dof = std::max(1.0, n - p);
+  const double mean_psi_prime = robust.sum_psi_prime / n;
+  const double mean_rho_prime = robust.sum_rho_prime / n;
+  const double psi_variance = robust.sum_psi_squared / dof;
+  // The bread relative to the plain information along each direction:
+  // W = D^-1 V^T B V D^-1 with D^2 = information (Huber: the inliers' share).
+  const Eigen::VectorXd inv_d = information.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd bread =
+      inv_d.asDiagonal() * basis.transpose() * inv_scale.asDiagonal() *
+      robust.bread * inv_scale.asDiagonal() * basis * inv_d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> w(bread);
+  if (w.eigenvalues().size() > 0 &&
+      w.eigenvalues().minCoeff() > rank_tolerance * rank_tolerance) {
+    // B^-1 = V D^-1 W^-1 D^-1 V^T over the basis.
+    const Eigen::MatrixXd half =
+        basis * inv_d.asDiagonal() * w.eigenvectors() *
+        w.eigenvalues().cwiseInverse().asDiagonal() *
+        w.eigenvectors().transpose() * inv_d.asDiagonal() *
+        basis.transpose();
+    const Eigen::MatrixXd meat =
+        inv_scale.asDiagonal() * robust.meat * inv_scale.asDiagonal();
+    *scaled_cov = (n / dof) * half * meat * half;
+    const double m = mean_psi_prime > 0.0 ? mean_psi_prime : mean_rho_prime;
+    return psi_variance / (m * m);
+  }
+  double m = mean_rho_prime;
+  double k = 1.0;
+  if (mean_psi_prime > 0.0) {
+    m = mean_psi_prime;
+    const double var_psi_prime =
+        std::max(0.0, robust.sum_psi_prime_squared / n - m * m);
+    k = 1.0 + (p / n) * var_psi_prime / (m * m);
+  }
+  const double sigma2 = k * k * psi_variance / (m * m);
+  *scaled_cov = sigma2 * basis *
+                information.cwiseInverse().asDiagonal() * basis.transpose();
+  return sigma2;
+}
+
 const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
                                "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
                                "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
@@ -92,10 +156,15 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
     ceres::QuaternionManifold().PlusJacobian(params->model,
                                              plus_jacobian.data());
   }
+  // A robust loss' covariance is the M-estimator's (RobustCovariance); the
+  // Cramer-Rao bound (a known sigma) is least squares'.
+  const bool robust = options.loss != LossType::kNone && !known_sigma;
   double cost = 0.0;
   Eigen::MatrixXd jtj;
+  RobustSums robust_sums;
   AccumulateNormalMatrix(*problem, columns, plus_jacobian, p,
-                         options.num_threads, &jtj, &cost);
+                         options.num_threads, &jtj, &cost,
+                         robust ? &robust_sums : nullptr);
   // Column scale: a frame parameter's unit moves a point by up to max |p|;
   // center, radius and offsets are in mm already (docs/physics.md P4 "effect
   // on a measured point").
@@ -110,11 +179,12 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   const double sv_max = sv.maxCoeff();
   Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
-  std::vector<int> null_directions;
+  std::vector<int> null_directions, rank_directions;
   out->rank = 0;
   for (int j = 0; j < p; ++j) {
     if (sv(j) > options.identifiability.rank_tolerance * sv_max) {
       ++out->rank;
+      rank_directions.push_back(j);
       const Eigen::VectorXd v = eig.eigenvectors().col(j);
       scaled_cov += v * v.transpose() / (sv(j) * sv(j));
     } else {
@@ -127,8 +197,20 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   const int dof = std::max<int>(1, static_cast<int>(n) - out->num_unknowns);
   // The residual variance from the fit (cost = 1/2 sum rho(e^2)), or the
   // noise the caller knows (the Cramer-Rao bound, docs/physics.md P2).
-  const double sigma2 =
-      known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  double sigma2 = known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  if (robust) {
+    Eigen::MatrixXd basis(p, out->rank);
+    Eigen::VectorXd information(out->rank);
+    for (int i = 0; i < out->rank; ++i) {
+      basis.col(i) = eig.eigenvectors().col(rank_directions[i]);
+      information(i) = sv(rank_directions[i]) * sv(rank_directions[i]);
+    }
+    Eigen::MatrixXd robust_cov;
+    sigma2 = RobustCovariance(robust_sums, inv_scale, basis, information,
+                              options.identifiability.rank_tolerance,
+                              &robust_cov);
+    scaled_cov = sigma2 > 0.0 ? Eigen::MatrixXd(robust_cov / sigma2) : robust_cov;
+  }
   // Parameter covariance (tangent space, physical units).
   const Eigen::MatrixXd cov =
       sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();

@@ -9,3 +9,7 @@ probecal_add_gtest(NAME monte_carlo_test SOURCES monte_carlo_test.cc
 # Numerical robustness: far spheres, radii, deflections, order.
 probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
   LABELS sim LIBS probecal::probecal)
+# The sds reported under a robust loss and with outliers excluded against
+# the scatter over seeds.
+probecal_add_gtest(NAME robust_covariance_test SOURCES robust_covariance_test.cc
+  LABELS sim LIBS probecal::probecal)
