@@ -94,6 +94,7 @@ add_library(probecal
   src/calibration/report.cc
   src/calibration/evaluate.cc
   src/calibration/progressive.cc
+  src/calibration/robust_fit.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
   src/io/calibration_json_reader.cc

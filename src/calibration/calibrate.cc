@@ -1,6 +1,7 @@
 // The public entry points of the calibration engine (calibration.h): the
-// options and the input checked before any solving, Calibrate dispatching to
-// one solve (calibrate_once.h) or the progressive driver (progressive.h), and
+// options and the input checked before any solving, Calibrate running the
+// fit through robust_fit.h (one solve or the progressive driver, the loss
+// scale from the data, the refit without the outliers), and
 // the Cramer-Rao bound (docs/physics.md P2) at given parameters, through the
 // covariance of the solve (covariance.h); the solver summary's reports.
 #include <ceres/ceres.h>
@@ -15,11 +16,10 @@
 #include <utility>
 #include <vector>
 
-#include "calibration/calibrate_once.h"
 #include "calibration/covariance.h"
 #include "calibration/format.h"
 #include "calibration/problem.h"
-#include "calibration/progressive.h"
+#include "calibration/robust_fit.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/apply.h"
 #include "probecal/core/probe_model.h"
@@ -207,10 +207,7 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
                  CalibrationResult* result) {
   const Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
-  if (options.progressive != ProgressiveOrder::kNone) {
-    return internal::CalibrateProgressive(dataset, options, result);
-  }
-  return internal::CalibrateOnce(dataset, options, result);
+  return internal::CalibrateRobust(dataset, options, result);
 }
 
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,

@@ -61,24 +61,12 @@ void ModelGradients(core::ModelType model, const double* theta,
 // and far below any physical effect.
 constexpr double kNullDirectionTolerance = 1e-6;
 
-// The covariance of a robust loss' M-estimate in the column-scaled tangent
-// coordinates, from `robust`'s sums (normal_matrix.h) scaled into them, over
-// the directions `basis` (orthonormal columns: the rank directions of the
-// plain J^T J, squared singular values `information`); returns the equivalent
-// residual variance: the sigma^2 that gives the same covariance as plain
-// least squares (Huber's form below without K).
-//
-// Sandwich (Huber, "Robust statistics" 1981, section 7.6):
-//   cov = N / (N - p) B^-1 M B^-1,  B = sum psi' J^T J,  M = sum psi^2 J^T J,
-// psi = rho' e and psi' = rho' + 2 e^2 rho'' (normal_matrix.h). Where B is
-// not positive definite over the basis (Cauchy's psi' < 0 past its scale, on
-// data whose residuals mostly exceed it) the estimate is no local minimum of
-// the linearised cost and the sandwich has no meaning: Huber's K^2-corrected
-// form of the same estimator takes its place,
-//   cov = K^2 [sum psi^2 / (N - p)] / m^2 (J^T J)^-1,
-//   m = mean psi',  K = 1 + (p / N) var(psi') / m^2,
-// and where even m <= 0, the mean IRLS weight rho' (> 0) stands for m with
-// K = 1.
+const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
+                               "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
+                               "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
+
+}  // namespace
+
 double RobustCovariance(const RobustSums& robust,
                         const Eigen::VectorXd& inv_scale,
                         const Eigen::MatrixXd& basis,
@@ -87,9 +75,16 @@ double RobustCovariance(const RobustSums& robust,
   const double n = static_cast<double>(robust.count);
   const double p = static_cast<double>(inv_scale.size());
   const double dof = std::max(1.0, n - p);
-  const double mean_psi_prime = robust.sum_psi_prime / n;
-  const double mean_rho_prime = robust.sum_rho_prime / n;
-  const double psi_variance = robust.sum_psi_squared / dof;
+  // Huber's form: m, K and the variance it scales (J^T J)^-1 by.
+  double m = robust.sum_rho_prime / n;
+  double k = 1.0;
+  if (robust.sum_psi_prime > 0.0) {
+    m = robust.sum_psi_prime / n;
+    const double var_psi_prime =
+        std::max(0.0, robust.sum_psi_prime_squared / n - m * m);
+    k = 1.0 + (p / n) * var_psi_prime / (m * m);
+  }
+  const double sigma2 = k * k * (robust.sum_psi_squared / dof) / (m * m);
   // The bread relative to the plain information along each direction:
   // W = D^-1 V^T B V D^-1 with D^2 = information (Huber: the inliers' share).
   const Eigen::VectorXd inv_d = information.cwiseSqrt().cwiseInverse();
@@ -103,33 +98,16 @@ double RobustCovariance(const RobustSums& robust,
     const Eigen::MatrixXd half =
         basis * inv_d.asDiagonal() * w.eigenvectors() *
         w.eigenvalues().cwiseInverse().asDiagonal() *
-        w.eigenvectors().transpose() * inv_d.asDiagonal() *
-        basis.transpose();
+        w.eigenvectors().transpose() * inv_d.asDiagonal() * basis.transpose();
     const Eigen::MatrixXd meat =
         inv_scale.asDiagonal() * robust.meat * inv_scale.asDiagonal();
     *scaled_cov = (n / dof) * half * meat * half;
-    const double m = mean_psi_prime > 0.0 ? mean_psi_prime : mean_rho_prime;
-    return psi_variance / (m * m);
+  } else {
+    *scaled_cov = sigma2 * basis * information.cwiseInverse().asDiagonal() *
+                  basis.transpose();
   }
-  double m = mean_rho_prime;
-  double k = 1.0;
-  if (mean_psi_prime > 0.0) {
-    m = mean_psi_prime;
-    const double var_psi_prime =
-        std::max(0.0, robust.sum_psi_prime_squared / n - m * m);
-    k = 1.0 + (p / n) * var_psi_prime / (m * m);
-  }
-  const double sigma2 = k * k * psi_variance / (m * m);
-  *scaled_cov = sigma2 * basis *
-                information.cwiseInverse().asDiagonal() * basis.transpose();
   return sigma2;
 }
-
-const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
-                               "matrix[1][0]", "matrix[1][1]", "matrix[1][2]",
-                               "matrix[2][0]", "matrix[2][1]", "matrix[2][2]"};
-
-}  // namespace
 
 double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,

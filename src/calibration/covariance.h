@@ -8,15 +8,19 @@
 // lengths are in mm already) and decomposed; directions whose scaled
 // singular value is below rank_tolerance of the largest are rank deficient
 // and left out of the covariance (its pseudo-inverse). sigma is the fit's
-// residual sigma, or one the caller knows: the Cramer-Rao bound.
+// residual sigma, or one the caller knows: the Cramer-Rao bound. Under a
+// robust loss the covariance is the M-estimator's (RobustCovariance), the
+// rank and the null directions still those of the plain J^T J.
 #ifndef PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 #define PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <optional>
 
+#include "calibration/normal_matrix.h"
 #include "calibration/problem.h"
 #include "probecal/calibration/calibration.h"
 
@@ -27,13 +31,39 @@ namespace probecal::internal {
 // orientations, whose largest deflection is `max_deflection`, mm), fills
 // `out` (its undetermined list appended to) and returns the sigma the
 // covariance is scaled by. `known_sigma` unset: the residual sigma
-// sqrt(2 cost / max(n - num_unknowns, 1)), cost = 1/2 sum rho(e^2); set:
-// known_sigma (the Cramer-Rao bound for that noise).
+// sqrt(2 cost / max(n - num_unknowns, 1)), cost = 1/2 sum e^2, or under a
+// robust loss its equivalent (RobustCovariance); set: known_sigma (the
+// Cramer-Rao bound for that noise, least squares' whatever the loss).
 double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,
                        ceres::Problem* problem,
                        std::optional<double> known_sigma,
                        CalibrationUncertainty* out);
+
+// The covariance of a robust loss' M-estimate in the column-scaled tangent
+// coordinates, from `robust`'s sums (normal_matrix.h) scaled into them, over
+// the directions `basis` (orthonormal columns: the rank directions of the
+// plain J^T J, squared singular values `information`), into `scaled_cov`;
+// returns the residual variance of Huber's form below, K^2 sum psi^2 /
+// (N - p) / m^2: the sigma^2 with which plain least squares would report
+// about the same sds.
+//
+// Sandwich (Huber, "Robust statistics" 1981, section 7.6):
+//   cov = N / (N - p) B^-1 M B^-1,  B = sum psi' J^T J,  M = sum psi^2 J^T J,
+// psi = rho' e and psi' = rho' + 2 e^2 rho'' (normal_matrix.h). Where B is
+// not positive definite over the basis (Cauchy's psi' < 0 past its scale, on
+// data whose residuals mostly exceed it) the estimate is no local minimum of
+// the linearised cost and the sandwich has no meaning: Huber's K^2-corrected
+// form of the same estimator takes its place,
+//   cov = K^2 [sum psi^2 / (N - p)] / m^2 (J^T J)^-1,
+//   m = mean psi',  K = 1 + (p / N) var(psi') / m^2,
+// and where even m <= 0, the mean IRLS weight rho' (> 0) stands for m with
+// K = 1.
+double RobustCovariance(const RobustSums& robust,
+                        const Eigen::VectorXd& inv_scale,
+                        const Eigen::MatrixXd& basis,
+                        const Eigen::VectorXd& information,
+                        double rank_tolerance, Eigen::MatrixXd* scaled_cov);
 
 }  // namespace probecal::internal
 

@@ -80,24 +80,46 @@ Eigen::Vector3d TipFromCenter(const Dataset& dataset,
 
 }  // namespace
 
+RobustSpread ComputeRobustSpread(const std::vector<double>& residuals) {
+  RobustSpread spread;
+  const std::size_t n = residuals.size();
+  if (n == 0) return spread;
+  std::vector<double> sorted = residuals;
+  const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  spread.median = *middle;
+  for (double& v : sorted) v = std::abs(v - spread.median);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  spread.sigma = 1.4826 * *middle;
+  return spread;
+}
+
 std::vector<std::size_t> FindOutliers(const std::vector<double>& residuals,
                                       double sigmas, double min_residual) {
   const std::vector<double>& e = residuals;
   std::vector<std::size_t> outliers;
-  const std::size_t n = e.size();
-  if (n == 0) return outliers;
-  std::vector<double> sorted = e;
-  const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(n / 2);
-  std::nth_element(sorted.begin(), middle, sorted.end());
-  const double median = *middle;
-  for (double& v : sorted) v = std::abs(v - median);
-  std::nth_element(sorted.begin(), middle, sorted.end());
-  const double robust_sigma = 1.4826 * *middle;
-  const double limit = std::max(sigmas * robust_sigma, min_residual);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(e[i] - median) > limit) outliers.push_back(i);
+  const RobustSpread spread = ComputeRobustSpread(e);
+  const double limit = std::max(sigmas * spread.sigma, min_residual);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (std::abs(e[i] - spread.median) > limit) outliers.push_back(i);
   }
   return outliers;
+}
+
+double RmsExcluding(const std::vector<double>& residuals,
+                    const std::vector<std::size_t>& excluded) {
+  double sum2 = 0.0;
+  std::size_t count = 0;
+  std::size_t next = 0;  // into `excluded`
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    if (next < excluded.size() && excluded[next] == i) {
+      ++next;
+      continue;
+    }
+    sum2 += residuals[i] * residuals[i];
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum2 / static_cast<double>(count));
 }
 
 Status ComputePointResiduals(const Dataset& dataset,
@@ -141,6 +163,7 @@ Status EvaluateCalibration(const Dataset& dataset,
   stats.form = hi - lo;
   calibration->outliers =
       FindOutliers(e, options.outliers.sigmas, options.outliers.min_residual);
+  stats.rms_inliers = RmsExcluding(e, calibration->outliers);
   calibration->residuals = stats;
   calibration->point_residuals = std::move(e);
   return Status::Ok();

@@ -139,12 +139,16 @@ SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations) {
 void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
                   Parameters* params, ceres::Problem* problem) {
   // One loss for every residual block: the problem owns it once a block
-  // holds it.
+  // holds it. Its scale is set by now (robust_fit.h: from the data when the
+  // options leave it unset).
   std::unique_ptr<ceres::LossFunction> loss;
-  if (options.loss == LossType::kHuber) {
-    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale.value_or(1e-3));
-  } else if (options.loss == LossType::kCauchy) {
-    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale.value_or(1e-3));
+  if (options.loss != LossType::kNone && options.loss_scale.has_value()) {
+    const double scale = *options.loss_scale;
+    if (options.loss == LossType::kHuber) {
+      loss = std::make_unique<ceres::HuberLoss>(scale);
+    } else {
+      loss = std::make_unique<ceres::CauchyLoss>(scale);
+    }
   }
   bool added = false;
   switch (options.model) {

@@ -5,18 +5,15 @@
 // at their scale from the data (a first plain fit's 1.4826 MAD) and with
 // OutlierOptions::exclude (least squares on the inliers).
 //
-// The reported sd is the M-estimator sandwich (src/calibration/covariance.h);
-// the plain least-squares form with the loss' corrected Jacobian and the
-// scale sum rho(e^2) / (N - p) reported 1.5-2.8x the scatter with outliers
-// and 0.6-0.8x without them at a fixed 1 um loss scale.
+// The reported sd is the M-estimator sandwich (src/calibration/covariance.h).
 //
 // Tolerance: the mean reported sd of each quantity within 0.8-1.25 of the
 // sample sd of its estimates over kSeeds seeds. The sample sd of n Gaussian
 // estimates has a relative sd of 1 / sqrt(2 (n - 1)): 5.0% at 200 seeds, so
 // the band is -4.5 / +4.4 sampling sds about 1 (a two-sided 7e-6 chance per
-// quantity; 1e-3 over the 13 quantities of the 12 cases); the mean reported
-// sd varies by ~1% over the seeds and the sandwich's own small-sample bias
-// (its ratio 1.01-1.08 in an independent Monte Carlo) uses part of the upper
+// quantity, 1.3e-3 over the 13 quantities of the 14 cases, were the ratio
+// exactly 1); the mean of 200 reported sds varies by well under 1%, and the
+// sandwich's own small-sample bias (a few % high) uses part of the upper
 // side.
 //
 // Run time: 640 points a calibration, 2-3 solves with a loss (scale from the

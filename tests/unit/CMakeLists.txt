@@ -58,7 +58,7 @@ probecal_add_gtest(NAME calibrate_test SOURCES calibrate_test.cc
 # The engine's private units (src/calibration/), one mechanism each: the
 # test of src/calibration/<unit>.cc is <unit>_test.cc.
 foreach(unit problem stopping_rules ceres_solve normal_matrix covariance
-    calibrate_once)
+    calibrate_once robust_fit)
   probecal_add_gtest(NAME ${unit}_test SOURCES ${unit}_test.cc
     LABELS unit LIBS probecal::probecal Ceres::ceres)
   target_include_directories(${unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -1,7 +1,9 @@
 // Uncertainty and identifiability at given parameters
 // (calibration/covariance.h): standard deviations against sigma^2 (J^T J)^-1
 // inverted directly, the residual sigma from the cost, a problem with a known
-// null space named quantity by quantity, and the sd threshold.
+// null space named quantity by quantity, and the sd threshold; under a
+// robust loss the sandwich against B^-1 M B^-1 formed directly, and Huber's
+// K^2 form where the bread is indefinite.
 #include "calibration/covariance.h"
 
 #include <gtest/gtest.h>
@@ -42,10 +44,15 @@ Dataset OnTheSphere(Deflection deflection) {
   return data;
 }
 
-// The linear model's problem at A = I, center 0, the tip radius.
+// The linear model's problem at A = I, center 0, the tip radius, with
+// `loss` at `loss_scale`.
 struct AtTruth {
-  explicit AtTruth(const Dataset& points) : data(points) {
+  explicit AtTruth(const Dataset& points, LossType loss = LossType::kNone,
+                   double loss_scale = 0.0)
+      : data(points) {
     options.sphere_radius = kSphereRadius;
+    options.loss = loss;
+    if (loss != LossType::kNone) options.loss_scale = loss_scale;
     EXPECT_TRUE(SetParameters(options.model, Eigen::Matrix3d::Identity(),
                               Eigen::Vector3d::Zero(), kTipRadius,
                               {Eigen::Vector3d::Zero()}, 1, &params));
@@ -207,6 +214,130 @@ TEST(FillUncertainty, AboveTheThresholdEveryQuantityIsListed) {
   }
   EXPECT_EQ(at.result.uncertainty.frame().unit_axes_sd.diagonal(),
             Eigen::Vector3d::Zero());
+}
+
+// Point i moved off the sphere along its normal by `residual(i)`.
+template <typename Residual>
+Dataset OffTheSphere(Residual residual) {
+  Dataset data = OnTheSphere(Observable);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const Eigen::Vector3d u =
+        (data.scale_in_machine[i] + data.deflection_in_probe[i]).normalized();
+    data.scale_in_machine[i] += residual(static_cast<int>(i)) * u;
+  }
+  return data;
+}
+
+// Residuals of +-0.5 um (a deterministic pattern) and every tenth point
+// 5 um off: outliers for a 1 um Huber scale.
+double Contaminated(int i) {
+  if (i % 10 == 3) return (i % 20 == 3 ? 5e-3 : -5e-3);
+  return 0.5e-3 * std::sin(1.7 * i + 0.3);
+}
+
+std::vector<BlockColumns> ColumnsOf(AtTruth* at) {
+  return {{at->params.model, 0, 9, 9},
+          {at->params.center, 9, 3, 3},
+          {&at->params.tip_radius, 12, 1, 1}};
+}
+
+TEST(FillUncertainty, RobustLossGivesTheSandwich) {
+  AtTruth at(OffTheSphere(Contaminated), LossType::kHuber, 1e-3);
+  at.Fill(std::nullopt);
+  const CalibrationUncertainty& u = at.result.uncertainty;
+  EXPECT_EQ(u.rank, 13);
+  // N / (N - p) B^-1 M B^-1 from the sums (normal_matrix_test checks them).
+  Eigen::MatrixXd jtj;
+  double cost = 0.0;
+  RobustSums sums;
+  AccumulateNormalMatrix(at.problem, ColumnsOf(&at),
+                         Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero(),
+                         13, 1, &jtj, &cost, &sums);
+  const double n = static_cast<double>(at.data.size());
+  const Eigen::MatrixXd bread_inverse =
+      sums.bread.llt().solve(Eigen::MatrixXd::Identity(13, 13));
+  const Eigen::MatrixXd cov =
+      n / (n - 13.0) * bread_inverse * sums.meat * bread_inverse;
+  // As the plain test: 100 p kappa^2 u on the variance, kappa of the bread
+  // no worse than of J^T J by more than the inliers' share (0.9): 2x.
+  const double tol = 2.0 * 100.0 * 13.0 * u.condition_number *
+                     u.condition_number * kU;
+  ASSERT_LT(tol, 1e-6);
+  for (int e = 0; e < 9; ++e) {
+    EXPECT_NEAR(u.frame().matrix_sd(e / 3, e % 3), std::sqrt(cov(e, e)),
+                tol * std::sqrt(cov(e, e)))
+        << "matrix entry " << e;
+  }
+  EXPECT_NEAR(u.frame().tip_radius_sd, std::sqrt(cov(12, 12)),
+              tol * std::sqrt(cov(12, 12)));
+  // The outliers (5 um, rho' = 0.2) barely count: the sandwich's tip-radius
+  // sd is that of the inliers' 0.35 um rms, far below plain least squares'
+  // with every residual (1.7 um rms).
+  AtTruth plain(OffTheSphere(Contaminated));
+  plain.Fill(std::nullopt);
+  EXPECT_LT(u.frame().tip_radius_sd,
+            0.5 * plain.result.uncertainty.frame().tip_radius_sd);
+  // A known sigma is the Cramer-Rao bound: least squares' whatever the loss.
+  AtTruth known(OffTheSphere(Contaminated), LossType::kHuber, 1e-3);
+  known.Fill(1e-4);
+  plain.result = CalibrationResult();
+  plain.result.max_deflection = known.result.max_deflection;
+  plain.Fill(1e-4);
+  EXPECT_EQ(known.result.uncertainty.frame().matrix_sd,
+            plain.result.uncertainty.frame().matrix_sd);
+}
+
+TEST(RobustCovariance, SandwichWherePositiveDefinite) {
+  RobustSums sums;
+  sums.count = 12;
+  sums.bread = Eigen::Vector2d(2.0, 0.5).asDiagonal();
+  sums.meat = (Eigen::Matrix2d() << 3.0, 1.0, 1.0, 2.0).finished();
+  sums.sum_psi_prime = 9.0;
+  sums.sum_psi_prime_squared = 9.0;
+  sums.sum_psi_squared = 5.0;
+  sums.sum_rho_prime = 10.0;
+  Eigen::MatrixXd cov;
+  const double sigma2 = RobustCovariance(
+      sums, Eigen::Vector2d(1.0, 1.0), Eigen::Matrix2d::Identity(),
+      Eigen::Vector2d(4.0, 1.0), 1e-6, &cov);
+  const Eigen::Matrix2d b_inverse = Eigen::Vector2d(0.5, 2.0).asDiagonal();
+  const Eigen::Matrix2d expected =
+      12.0 / 10.0 * b_inverse * sums.meat * b_inverse;
+  EXPECT_LT((cov - expected).cwiseAbs().maxCoeff(),
+            16.0 * kU * expected.cwiseAbs().maxCoeff());
+  // Huber's sigma^2: m = 0.75, var psi' = 0.75 - 0.5625, K = 1 + 2/12 / 3.
+  const double k = 1.0 + (2.0 / 12.0) * (0.1875 / 0.5625);
+  EXPECT_NEAR(sigma2, k * k * (5.0 / 10.0) / 0.5625, 8.0 * kU);
+}
+
+TEST(RobustCovariance, HubersFormWhereTheBreadIsIndefinite) {
+  RobustSums sums;
+  sums.count = 12;
+  sums.bread = Eigen::Vector2d(3.0, -0.2).asDiagonal();
+  sums.meat = Eigen::Matrix2d::Identity();
+  sums.sum_psi_prime = 6.0;
+  sums.sum_psi_prime_squared = 6.0;
+  sums.sum_psi_squared = 5.0;
+  sums.sum_rho_prime = 10.0;
+  const Eigen::Vector2d information(4.0, 1.0);
+  Eigen::MatrixXd cov;
+  double sigma2 = RobustCovariance(sums, Eigen::Vector2d(1.0, 1.0),
+                                   Eigen::Matrix2d::Identity(), information,
+                                   1e-6, &cov);
+  // m = 0.5, var psi' = 0.25, K = 1 + (2 / 12) 1 = 7/6.
+  const double k = 7.0 / 6.0;
+  EXPECT_NEAR(sigma2, k * k * 0.5 / 0.25, 8.0 * kU * sigma2);
+  EXPECT_NEAR(cov(0, 0), sigma2 / 4.0, 8.0 * kU * sigma2);
+  EXPECT_NEAR(cov(1, 1), sigma2, 8.0 * kU * sigma2);
+  EXPECT_EQ(cov(0, 1), 0.0);
+  // Mean psi' <= 0: the mean rho' (10 / 12) for m, K = 1.
+  sums.sum_psi_prime = -1.0;
+  sigma2 = RobustCovariance(sums, Eigen::Vector2d(1.0, 1.0),
+                            Eigen::Matrix2d::Identity(), information, 1e-6,
+                            &cov);
+  const double m = 10.0 / 12.0;
+  EXPECT_NEAR(sigma2, 0.5 / (m * m), 8.0 * kU * sigma2);
+  EXPECT_NEAR(cov(1, 1), sigma2, 8.0 * kU * sigma2);
 }
 
 }  // namespace

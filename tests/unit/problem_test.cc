@@ -161,6 +161,7 @@ TEST(BuildProblem, BatchesLossAndManifold) {
       options.model = model;
       options.sphere_radius = 25.0;
       options.loss = loss;
+      options.loss_scale = 1e-3;  // read with a loss only
       Parameters params;
       params.model[0] = 1.0;  // the identity for either model
       params.model[4] = 1.0;

@@ -25,8 +25,9 @@ Status ComputePointResiduals(const Dataset& dataset,
                              std::vector<double>* residuals);
 
 // Evaluates `calibration` on `dataset`: replaces its point_residuals,
-// residual statistics (count, rms, max_abs, form) and outliers with those of
-// these data (outliers by Calibrate's rule, with `options.outliers`).
+// residual statistics (count, rms, max_abs, form, rms_inliers) and outliers
+// with those of these data (outliers by Calibrate's rule, with
+// `options.outliers`; rms_inliers over the points not flagged).
 // Everything else, the fit's residuals.sigma and the uncertainty included, is
 // left as it is. On
 // failure (see ComputePointResiduals) `calibration` is untouched.
@@ -53,6 +54,21 @@ Status ComputeGroupAngles(const Dataset& dataset,
 // flagging points). Medians are the upper ones for even counts.
 std::vector<std::size_t> FindOutliers(const std::vector<double>& residuals,
                                       double sigmas, double min_residual);
+
+// The median of `residuals` (the upper one for even counts) and their robust
+// standard deviation 1.4826 MAD (the median |e_i - median|): the Gaussian
+// sigma for Gaussian residuals, unmoved by a minority of outliers. Both 0
+// for no residuals.
+struct RobustSpread {
+  double median = 0.0;
+  double sigma = 0.0;
+};
+RobustSpread ComputeRobustSpread(const std::vector<double>& residuals);
+
+// The rms of `residuals` less the points at `excluded` (sorted indices), mm;
+// 0 when none is left.
+double RmsExcluding(const std::vector<double>& residuals,
+                    const std::vector<std::size_t>& excluded);
 
 }  // namespace probecal
 
