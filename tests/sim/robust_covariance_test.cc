@@ -42,7 +42,7 @@ constexpr int kThreads = 2;
 constexpr double kMinRatio = 0.8;
 constexpr double kMaxRatio = 1.25;
 constexpr double kNoise = 1e-3;       // per machine axis, mm
-constexpr double kCleanNoise = 2e-3;  // above a 1 um loss scale
+constexpr double kCleanNoise = 2e-3;  // clean data: another noise level
 
 // Matrix entries (row-major), tip radius, center.
 constexpr int kNumQuantities = 13;

@@ -204,6 +204,36 @@ TEST(EvaluateCalibrationTest, StatisticsOfTheResiduals) {
   EXPECT_NEAR(cal.residuals.max_abs, 2e-3, tol);
   EXPECT_NEAR(cal.residuals.form, 3e-3, 2.0 * tol);
   EXPECT_TRUE(cal.outliers.empty());
+  // No outliers: the inliers' rms is the rms, to the bit.
+  EXPECT_EQ(cal.residuals.rms_inliers, cal.residuals.rms);
+  // A 1 um floor and 1 robust sigma flag the -2 um point (median 0.5, MAD
+  // 0.5: |-2 - 0.5| = 2.5 um): the inliers' rms leaves it out.
+  CalibrationOptions tight;
+  tight.outliers.sigmas = 1.0;
+  tight.outliers.min_residual = 1e-3;
+  ASSERT_TRUE(EvaluateCalibration(data, tight, &cal).ok());
+  EXPECT_EQ(cal.outliers, (std::vector<std::size_t>{1}));
+  EXPECT_NEAR(cal.residuals.rms_inliers,
+              std::sqrt((1.0 + 0.25) / 2.0) * 1e-3, tol);
+}
+
+TEST(ComputeRobustSpreadTest, UpperMedianAndMad) {
+  // As FindOutliersTest: upper median 1, MAD 2.
+  const RobustSpread spread =
+      ComputeRobustSpread({0.0, 1.0, -1.0, 2.0, -2.0, 100.0});
+  EXPECT_EQ(spread.median, 1.0);
+  EXPECT_EQ(spread.sigma, 1.4826 * 2.0);
+  const RobustSpread none = ComputeRobustSpread({});
+  EXPECT_EQ(none.median, 0.0);
+  EXPECT_EQ(none.sigma, 0.0);
+}
+
+TEST(RmsExcludingTest, LeavesOutTheListedPoints) {
+  const std::vector<double> e = {3.0, 100.0, 4.0, -50.0};
+  EXPECT_EQ(RmsExcluding(e, {1, 3}), std::sqrt(12.5));
+  EXPECT_EQ(RmsExcluding(e, {}), std::sqrt((9.0 + 1e4 + 16.0 + 2500.0) / 4));
+  EXPECT_EQ(RmsExcluding(e, {0, 1, 2, 3}), 0.0);
+  EXPECT_EQ(RmsExcluding({}, {}), 0.0);
 }
 
 TEST(FindOutliersTest, MedianAndMadRule) {
