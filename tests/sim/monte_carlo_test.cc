@@ -70,6 +70,7 @@
 #include "probecal/core/probe_model.h"
 #include "probecal/simulation/design_study.h"
 #include "probecal/simulation/simulate.h"
+#include "support/frame_quantities.h"
 #include "support/sim_support.h"
 
 namespace probecal {
@@ -89,31 +90,15 @@ constexpr double kPaperProbeNoise = 0.002;
 constexpr double kQuietProbeNoise = 0.0005;
 
 // The quantities compared: matrix entries (row-major), tip radius, centre.
-constexpr int kNumQuantities = 13;
+constexpr int kNumQuantities = test::kNumFrameQuantities;
 const char* const kQuantityNames[kNumQuantities] = {
     "A[0][0]",  "A[0][1]",  "A[0][2]", "A[1][0]", "A[1][1]",
     "A[1][2]",  "A[2][0]",  "A[2][1]", "A[2][2]", "tip_radius",
     "centre.x", "centre.y", "centre.z"};
 
-using Values = Eigen::Matrix<double, kNumQuantities, 1>;
-
-Values Estimates(const CalibrationParameters& p) {
-  Values out;
-  for (int e = 0; e < 9; ++e) {
-    out(e) = p.frame().machine_from_probe(e / 3, e % 3);
-  }
-  out(9) = p.frame().tip_radius;
-  out.tail<3>() = p.sphere_center;
-  return out;
-}
-
-Values StandardDeviations(const CalibrationUncertainty& u) {
-  Values out;
-  for (int e = 0; e < 9; ++e) out(e) = u.frame().matrix_sd(e / 3, e % 3);
-  out(9) = u.frame().tip_radius_sd;
-  out.tail<3>() = u.sphere_center_sd;
-  return out;
-}
+using Values = test::FrameValues;
+using test::Estimates;
+using test::StandardDeviations;
 
 struct Design {
   std::string name;

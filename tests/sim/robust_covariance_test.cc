@@ -33,6 +33,7 @@
 
 #include "probecal/calibration/calibration.h"
 #include "probecal/simulation/simulate.h"
+#include "support/frame_quantities.h"
 
 namespace probecal {
 namespace {
@@ -44,27 +45,10 @@ constexpr double kMaxRatio = 1.25;
 constexpr double kNoise = 1e-3;       // per machine axis, mm
 constexpr double kCleanNoise = 2e-3;  // clean data: another noise level
 
-// Matrix entries (row-major), tip radius, center.
-constexpr int kNumQuantities = 13;
-using Values = Eigen::Matrix<double, kNumQuantities, 1>;
-
-Values Estimates(const CalibrationParameters& p) {
-  Values out;
-  for (int e = 0; e < 9; ++e) {
-    out(e) = p.frame().machine_from_probe(e / 3, e % 3);
-  }
-  out(9) = p.frame().tip_radius;
-  out.tail<3>() = p.sphere_center;
-  return out;
-}
-
-Values StandardDeviations(const CalibrationUncertainty& u) {
-  Values out;
-  for (int e = 0; e < 9; ++e) out(e) = u.frame().matrix_sd(e / 3, e % 3);
-  out(9) = u.frame().tip_radius_sd;
-  out.tail<3>() = u.sphere_center_sd;
-  return out;
-}
+constexpr int kNumQuantities = test::kNumFrameQuantities;
+using Values = test::FrameValues;
+using test::Estimates;
+using test::StandardDeviations;
 
 // 640 points: the three great circles and latitude circles at 30 and 60
 // degrees, 64 points each, at depths 0.05 and 0.3 mm, friction 0.2.
