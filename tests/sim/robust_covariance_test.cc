@@ -180,29 +180,29 @@ const std::vector<Case>& RobustCases() {
   return cases;
 }
 
-TEST(RobustCovariance, OnePercentAt20Um) {
+TEST(RobustSdsAgainstTheScatter, OnePercentAt20Um) {
   ExpectReportedSdsMatchTheScatter({"1% at 20 um", 0.01, 0.020, kNoise},
                                    RobustCases());
 }
 
-TEST(RobustCovariance, OnePercentAt100Um) {
+TEST(RobustSdsAgainstTheScatter, OnePercentAt100Um) {
   ExpectReportedSdsMatchTheScatter({"1% at 100 um", 0.01, 0.100, kNoise},
                                    RobustCases());
 }
 
-TEST(RobustCovariance, FivePercentAt20Um) {
+TEST(RobustSdsAgainstTheScatter, FivePercentAt20Um) {
   ExpectReportedSdsMatchTheScatter({"5% at 20 um", 0.05, 0.020, kNoise},
                                    RobustCases());
 }
 
-TEST(RobustCovariance, FivePercentAt100UmHuberWithExclusion) {
+TEST(RobustSdsAgainstTheScatter, FivePercentAt100UmHuberWithExclusion) {
   ExpectReportedSdsMatchTheScatter(
       {"5% at 100 um", 0.05, 0.100, kNoise},
       {{"huber", LossType::kHuber, false},
        {"huber+exclude", LossType::kHuber, true}});
 }
 
-TEST(RobustCovariance, CleanData) {
+TEST(RobustSdsAgainstTheScatter, CleanData) {
   ExpectReportedSdsMatchTheScatter({"clean", 0.0, 0.0, kCleanNoise},
                                    RobustCases());
 }
