@@ -187,7 +187,8 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
     sigma2 = RobustCovariance(robust_sums, inv_scale, basis, information,
                               options.identifiability.rank_tolerance,
                               &robust_cov);
-    scaled_cov = sigma2 > 0.0 ? Eigen::MatrixXd(robust_cov / sigma2) : robust_cov;
+    scaled_cov =
+        sigma2 > 0.0 ? Eigen::MatrixXd(robust_cov / sigma2) : robust_cov;
   }
   // Parameter covariance (tangent space, physical units).
   const Eigen::MatrixXd cov =

@@ -81,7 +81,8 @@ SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations);
 // `params` to `problem`, with `options`' loss (one point a block then, as
 // Ceres applies the loss per block; a loss needs its loss_scale set, without
 // one the problem is plain least squares) and, for the rigid model, the
-// quaternion manifold on the frame block. `sorted` and `params` must outlive `problem`.
+// quaternion manifold on the frame block. `sorted` and `params` must
+// outlive `problem`.
 void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
                   Parameters* params, ceres::Problem* problem);
 

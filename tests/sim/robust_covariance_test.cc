@@ -109,7 +109,8 @@ Ratios Measure(const Contamination& c, const Case& k) {
   std::vector<std::string> failure(kSeeds);
   auto work = [&](int first) {
     for (int t = first; t < kSeeds; t += kThreads) {
-      const Dataset data = Contaminated(c, 1000 + static_cast<std::uint64_t>(t));
+      const Dataset data =
+          Contaminated(c, 1000 + static_cast<std::uint64_t>(t));
       CalibrationOptions options;
       options.model = core::ModelType::kLinear;
       options.sphere_radius = sim::PaperTruth().sphere_radius;
