@@ -67,6 +67,48 @@ const char* kMatrixNames[9] = {"matrix[0][0]", "matrix[0][1]", "matrix[0][2]",
 
 }  // namespace
 
+double RobustCovariance(const RobustSums& robust,
+                        const Eigen::VectorXd& inv_scale,
+                        const Eigen::MatrixXd& basis,
+                        const Eigen::VectorXd& information,
+                        double rank_tolerance, Eigen::MatrixXd* scaled_cov) {
+  const double n = static_cast<double>(robust.count);
+  const double p = static_cast<double>(inv_scale.size());
+  const double dof = std::max(1.0, n - p);
+  // Huber's form: m, K and the variance it scales (J^T J)^-1 by.
+  double m = robust.sum_rho_prime / n;
+  double k = 1.0;
+  if (robust.sum_psi_prime > 0.0) {
+    m = robust.sum_psi_prime / n;
+    const double var_psi_prime =
+        std::max(0.0, robust.sum_psi_prime_squared / n - m * m);
+    k = 1.0 + (p / n) * var_psi_prime / (m * m);
+  }
+  const double sigma2 = k * k * (robust.sum_psi_squared / dof) / (m * m);
+  // The bread relative to the plain information along each direction:
+  // W = D^-1 V^T B V D^-1 with D^2 = information (Huber: the inliers' share).
+  const Eigen::VectorXd inv_d = information.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd bread =
+      inv_d.asDiagonal() * basis.transpose() * inv_scale.asDiagonal() *
+      robust.bread * inv_scale.asDiagonal() * basis * inv_d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> w(bread);
+  if (w.eigenvalues().size() > 0 &&
+      w.eigenvalues().minCoeff() > rank_tolerance * rank_tolerance) {
+    // B^-1 = V D^-1 W^-1 D^-1 V^T over the basis.
+    const Eigen::MatrixXd half =
+        basis * inv_d.asDiagonal() * w.eigenvectors() *
+        w.eigenvalues().cwiseInverse().asDiagonal() *
+        w.eigenvectors().transpose() * inv_d.asDiagonal() * basis.transpose();
+    const Eigen::MatrixXd meat =
+        inv_scale.asDiagonal() * robust.meat * inv_scale.asDiagonal();
+    *scaled_cov = (n / dof) * half * meat * half;
+  } else {
+    *scaled_cov = sigma2 * basis * information.cwiseInverse().asDiagonal() *
+                  basis.transpose();
+  }
+  return sigma2;
+}
+
 double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,
                        ceres::Problem* problem,
@@ -92,10 +134,15 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
     ceres::QuaternionManifold().PlusJacobian(params->model,
                                              plus_jacobian.data());
   }
+  // A robust loss' covariance is the M-estimator's (RobustCovariance); the
+  // Cramer-Rao bound (a known sigma) is least squares'.
+  const bool robust = options.loss != LossType::kNone && !known_sigma;
   double cost = 0.0;
   Eigen::MatrixXd jtj;
+  RobustSums robust_sums;
   AccumulateNormalMatrix(*problem, columns, plus_jacobian, p,
-                         options.num_threads, &jtj, &cost);
+                         options.num_threads, &jtj, &cost,
+                         robust ? &robust_sums : nullptr);
   // Column scale: a frame parameter's unit moves a point by up to max |p|;
   // center, radius and offsets are in mm already (docs/physics.md P4 "effect
   // on a measured point").
@@ -110,11 +157,12 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   const double sv_max = sv.maxCoeff();
   Eigen::MatrixXd scaled_cov = Eigen::MatrixXd::Zero(p, p);
-  std::vector<int> null_directions;
+  std::vector<int> null_directions, rank_directions;
   out->rank = 0;
   for (int j = 0; j < p; ++j) {
     if (sv(j) > options.identifiability.rank_tolerance * sv_max) {
       ++out->rank;
+      rank_directions.push_back(j);
       const Eigen::VectorXd v = eig.eigenvectors().col(j);
       scaled_cov += v * v.transpose() / (sv(j) * sv(j));
     } else {
@@ -127,8 +175,21 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   const int dof = std::max<int>(1, static_cast<int>(n) - out->num_unknowns);
   // The residual variance from the fit (cost = 1/2 sum rho(e^2)), or the
   // noise the caller knows (the Cramer-Rao bound, docs/physics.md P2).
-  const double sigma2 =
-      known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  double sigma2 = known_sigma ? *known_sigma * *known_sigma : 2.0 * cost / dof;
+  if (robust) {
+    Eigen::MatrixXd basis(p, out->rank);
+    Eigen::VectorXd information(out->rank);
+    for (int i = 0; i < out->rank; ++i) {
+      basis.col(i) = eig.eigenvectors().col(rank_directions[i]);
+      information(i) = sv(rank_directions[i]) * sv(rank_directions[i]);
+    }
+    Eigen::MatrixXd robust_cov;
+    sigma2 = RobustCovariance(robust_sums, inv_scale, basis, information,
+                              options.identifiability.rank_tolerance,
+                              &robust_cov);
+    scaled_cov =
+        sigma2 > 0.0 ? Eigen::MatrixXd(robust_cov / sigma2) : robust_cov;
+  }
   // Parameter covariance (tangent space, physical units).
   const Eigen::MatrixXd cov =
       sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();

@@ -12,3 +12,7 @@ probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
 # Does the model fit? The adequacy checks' false-alarm rate and power.
 probecal_add_gtest(NAME adequacy_sim_test SOURCES adequacy_test.cc
   LABELS sim LIBS probecal::probecal)
+# The sds reported under a robust loss and with outliers excluded against
+# the scatter over seeds.
+probecal_add_gtest(NAME robust_covariance_test SOURCES robust_covariance_test.cc
+  LABELS sim LIBS probecal::probecal)
