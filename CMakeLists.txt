@@ -87,6 +87,7 @@ add_library(probecal
   src/calibration/ceres_solve.cc
   src/calibration/covariance.cc
   src/calibration/normal_matrix.cc
+  src/calibration/probe_noise_bias.cc
   src/calibration/problem.cc
   src/calibration/stopping_rules.cc
   src/calibration/names.cc

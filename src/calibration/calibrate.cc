@@ -78,6 +78,13 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (solver == SolverType::kSimplexGa && loss != LossType::kNone) {
     return fail("a robust loss is available with the ceres solver only");
   }
+  if (noise.given() && solver == SolverType::kSimplexGa) {
+    return fail(
+        "noise-weighted residuals are available with the ceres solver only");
+  }
+  if (noise.given() && loss != LossType::kNone) {
+    return fail("noise-weighted residuals take no robust loss");
+  }
   std::string simplex_error;
   if (solver == SolverType::kSimplexGa && !simplex_ga.IsValid(&simplex_error)) {
     return fail("simplex-ga options: " + simplex_error);

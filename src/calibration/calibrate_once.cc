@@ -17,6 +17,7 @@
 #include "calibration/covariance.h"
 #include "calibration/format.h"
 #include "calibration/initial_guess.h"
+#include "calibration/probe_noise_bias.h"
 #include "calibration/problem.h"
 #include "calibration/simplex_ga_solver.h"
 #include "probecal/calibration/evaluate.h"
@@ -142,9 +143,25 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   if (!status.ok()) return status;
   out.max_deflection = MaxDeflection(dataset);
 
-  out.residuals.sigma =
+  Eigen::MatrixXd covariance;
+  const double fit_sigma =
       FillUncertainty(options, num_orientations, n, out.max_deflection, &params,
-                      &problem, std::nullopt, &out.uncertainty);
+                      &problem, std::nullopt, &out.uncertainty, &covariance);
+  summary.noise_weighted = options.noise.given();
+  if (summary.noise_weighted) {
+    // The weighted fit's sigma is sqrt(chi^2 / dof), dimensionless: the
+    // residuals' sigma stays that of the plain e_i, mm.
+    double sum_squares = 0.0;
+    for (const double e : out.point_residuals) sum_squares += e * e;
+    const double dof = std::max<double>(
+        1.0, static_cast<double>(n) - out.uncertainty.num_unknowns);
+    out.residuals.sigma = std::sqrt(sum_squares / dof);
+    out.probe_noise_bias_sd = 0.0;
+  } else {
+    out.residuals.sigma = fit_sigma;
+    out.probe_noise_bias_sd = ProbeNoiseBiasSd(
+        options, sorted, covariance, out.uncertainty, &params);
+  }
 
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)

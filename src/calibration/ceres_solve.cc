@@ -39,10 +39,18 @@ void SolveWithCeres(const CalibrationOptions& options,
   summary->iterations = 0;
   summary->evaluations = 0;
   // An O(N) pass: only where the floor rule uses it.
-  const RoundingMagnitudes magnitudes =
+  RoundingMagnitudes magnitudes =
       stopping.stop_at_rounding_floor
           ? MagnitudesAtStart(sorted, start, options.sphere_radius)
           : RoundingMagnitudes{};
+  if (options.noise.given()) {
+    // Weighted residuals e_i / sigma_i round as u m_i / sigma_i, sigma_i about
+    // sqrt(scale^2 + probe^2) for a near-orthonormal A.
+    const NoiseVariances noise = NoiseVariancesOf(options.noise);
+    const double weight2 = 1.0 / (noise.scale + noise.probe);
+    magnitudes.mean_m2 *= weight2;
+    magnitudes.sum_m4 *= weight2 * weight2;
+  }
   ceres::Solver::Summary ceres_summary;
   for (int solve = 0;; ++solve) {
     RoundingFloorCallback floor(magnitudes,

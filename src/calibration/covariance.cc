@@ -71,7 +71,8 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,
                        ceres::Problem* problem,
                        std::optional<double> known_sigma,
-                       CalibrationUncertainty* out) {
+                       CalibrationUncertainty* out,
+                       Eigen::MatrixXd* covariance) {
   // --- Covariance at the solution (docs/physics.md P2) -------------------
   // Jacobian in the tangent space of each block (the quaternion's is 3-D),
   // columns in the order: frame, center, tip radius, offsets 1..K-1.
@@ -132,6 +133,7 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   // Parameter covariance (tangent space, physical units).
   const Eigen::MatrixXd cov =
       sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();
+  if (covariance != nullptr) *covariance = cov;
 
   // Gradients of the reported quantities with respect to the tangent
   // parameters, to propagate the covariance and test the null directions.

@@ -9,11 +9,20 @@
 // singular value is below rank_tolerance of the largest are rank deficient
 // and left out of the covariance (its pseudo-inverse). sigma is the fit's
 // residual sigma, or one the caller knows: the Cramer-Rao bound.
+//
+// A problem weighted by the noise (BuildProblem with NoiseOptions given) has
+// residuals e_i / sigma_i: its normal matrix is J^T W J, W = diag(sigma_i^-2),
+// and its residual "sigma" is sqrt(chi^2 / dof), dimensionless. The
+// covariance is then scaled by chi^2 / dof, as the unweighted one by the
+// residual variance: the noise's ratio of scale to probe sets the weights,
+// its level is checked against the residuals (docs/adequacy.md) rather than
+// trusted (known_sigma = 1 takes it as given).
 #ifndef PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 #define PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <optional>
 
@@ -28,12 +37,15 @@ namespace probecal::internal {
 // `out` (its undetermined list appended to) and returns the sigma the
 // covariance is scaled by. `known_sigma` unset: the residual sigma
 // sqrt(2 cost / max(n - num_unknowns, 1)), cost = 1/2 sum rho(e^2); set:
-// known_sigma (the Cramer-Rao bound for that noise).
+// known_sigma (the Cramer-Rao bound for that noise). `covariance`, if not
+// null, receives the parameter covariance in the tangent space (the columns'
+// order of problem.h), as scaled.
 double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,
                        ceres::Problem* problem,
                        std::optional<double> known_sigma,
-                       CalibrationUncertainty* out);
+                       CalibrationUncertainty* out,
+                       Eigen::MatrixXd* covariance = nullptr);
 
 }  // namespace probecal::internal
 

@@ -13,14 +13,16 @@ namespace {
 
 // Adds the residual blocks of every point, batched per orientation; false
 // when it added none (no points).
-template <typename Model>
+template <typename Model, ResidualKind kKind>
 bool AddResidualBlocks(const Eigen::Vector3d* scale,
                        const Eigen::Vector3d* deflection,
                        const std::vector<std::size_t>& begin_of_orientation,
-                       double sphere_radius, ceres::LossFunction* loss,
-                       Parameters* params, ceres::Problem* problem) {
-  const int batch =
-      loss == nullptr ? SphereRadiusResidual<Model, false>::kMaxBatch : 1;
+                       double sphere_radius, NoiseVariances noise,
+                       ceres::LossFunction* loss, Parameters* params,
+                       ceres::Problem* problem) {
+  using Reference = SphereRadiusResidual<Model, false, kKind>;
+  using Offset = SphereRadiusResidual<Model, true, kKind>;
+  const int batch = loss == nullptr ? Reference::kMaxBatch : 1;
   const int num_orientations =
       static_cast<int>(begin_of_orientation.size()) - 1;
   bool added = false;
@@ -32,13 +34,13 @@ bool AddResidualBlocks(const Eigen::Vector3d* scale,
       added = true;
       if (k == 0) {
         problem->AddResidualBlock(
-            SphereRadiusResidual<Model, false>::Create(
-                &scale[i], &deflection[i], count, sphere_radius),
+            Reference::Create(&scale[i], &deflection[i], count, sphere_radius,
+                              noise),
             loss, params->model, params->center, &params->tip_radius);
       } else {
         problem->AddResidualBlock(
-            SphereRadiusResidual<Model, true>::Create(
-                &scale[i], &deflection[i], count, sphere_radius),
+            Offset::Create(&scale[i], &deflection[i], count, sphere_radius,
+                           noise),
             loss, params->model, params->center, &params->tip_radius,
             params->offsets[k].data());
       }
@@ -47,7 +49,58 @@ bool AddResidualBlocks(const Eigen::Vector3d* scale,
   return added;
 }
 
+template <typename Model>
+bool AddResidualBlocksOfKind(ResidualKind kind, const SortedPoints& sorted,
+                             double sphere_radius, NoiseVariances noise,
+                             ceres::LossFunction* loss, Parameters* params,
+                             ceres::Problem* problem) {
+  switch (kind) {
+    case ResidualKind::kPlain:
+      return AddResidualBlocks<Model, ResidualKind::kPlain>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          sphere_radius, noise, loss, params, problem);
+    case ResidualKind::kNoiseWeighted:
+      return AddResidualBlocks<Model, ResidualKind::kNoiseWeighted>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          sphere_radius, noise, loss, params, problem);
+    case ResidualKind::kNormalGain:
+      return AddResidualBlocks<Model, ResidualKind::kNormalGain>(
+          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
+          sphere_radius, noise, loss, params, problem);
+  }
+  return false;
+}
+
+// The residual blocks of `kind` for the model, with the rigid model's
+// quaternion manifold on the frame block; false when none were added.
+bool AddModelResidualBlocks(core::ModelType model, ResidualKind kind,
+                            const SortedPoints& sorted, double sphere_radius,
+                            NoiseVariances noise, ceres::LossFunction* loss,
+                            Parameters* params, ceres::Problem* problem) {
+  switch (model) {
+    case core::ModelType::kPaper5:
+      return AddResidualBlocksOfKind<core::Paper5Model>(
+          kind, sorted, sphere_radius, noise, loss, params, problem);
+    case core::ModelType::kRigid: {
+      const bool added = AddResidualBlocksOfKind<core::RigidModel>(
+          kind, sorted, sphere_radius, noise, loss, params, problem);
+      problem->SetManifold(params->model, new ceres::QuaternionManifold);
+      return added;
+    }
+    case core::ModelType::kLinear:
+      return AddResidualBlocksOfKind<core::LinearModel>(
+          kind, sorted, sphere_radius, noise, loss, params, problem);
+  }
+  return false;
+}
+
 }  // namespace
+
+NoiseVariances NoiseVariancesOf(const NoiseOptions& noise) {
+  const double scale = noise.scale.value_or(0.0);
+  const double probe = noise.probe.value_or(0.0);
+  return NoiseVariances{scale * scale, probe * probe};
+}
 
 int NumOrientations(const Dataset& dataset) {
   int max_k = -1;
@@ -146,26 +199,21 @@ void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
   } else if (options.loss == LossType::kCauchy) {
     loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale.value_or(1e-3));
   }
-  bool added = false;
-  switch (options.model) {
-    case core::ModelType::kPaper5:
-      added = AddResidualBlocks<core::Paper5Model>(
-          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss.get(), params, problem);
-      break;
-    case core::ModelType::kRigid:
-      added = AddResidualBlocks<core::RigidModel>(
-          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss.get(), params, problem);
-      problem->SetManifold(params->model, new ceres::QuaternionManifold);
-      break;
-    case core::ModelType::kLinear:
-      added = AddResidualBlocks<core::LinearModel>(
-          sorted.scale, sorted.deflection, sorted.begin_of_orientation,
-          options.sphere_radius, loss.get(), params, problem);
-      break;
-  }
+  const ResidualKind kind = options.noise.given() ? ResidualKind::kNoiseWeighted
+                                                  : ResidualKind::kPlain;
+  const bool added =
+      AddModelResidualBlocks(options.model, kind, sorted, options.sphere_radius,
+                             NoiseVariancesOf(options.noise), loss.get(),
+                             params, problem);
   if (added) static_cast<void>(loss.release());
+}
+
+void BuildNormalGainProblem(const CalibrationOptions& options,
+                            const SortedPoints& sorted, Parameters* params,
+                            ceres::Problem* problem) {
+  AddModelResidualBlocks(options.model, ResidualKind::kNormalGain, sorted,
+                         options.sphere_radius, NoiseVariances{}, nullptr,
+                         params, problem);
 }
 
 }  // namespace probecal::internal

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "calibration/sphere_residual.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/dataset.h"
@@ -77,12 +78,24 @@ struct SortedPoints {
 // `dataset`, which must outlive it.
 SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations);
 
+// The weights' variances of `noise` (an sd not given counts as 0), mm^2.
+NoiseVariances NoiseVariancesOf(const NoiseOptions& noise);
+
 // Adds the residual blocks of every point of `sorted` over the blocks of
 // `params` to `problem`, with `options`' loss (one point a block then, as
 // Ceres applies the loss per block) and, for the rigid model, the quaternion
-// manifold on the frame block. `sorted` and `params` must outlive `problem`.
+// manifold on the frame block. With options.noise given the residuals are
+// weighted by their predicted sds (sphere_residual.h), so the cost is
+// 1/2 chi^2, dimensionless. `sorted` and `params` must outlive `problem`.
 void BuildProblem(const CalibrationOptions& options, const SortedPoints& sorted,
                   Parameters* params, ceres::Problem* problem);
+
+// The same blocks returning |A^T u_i| (sphere_residual.h, kNormalGain), no
+// loss: the cost is 1/2 sum |A^T u_i|^2, the probe noise's share of the
+// residual variance per unit probe variance.
+void BuildNormalGainProblem(const CalibrationOptions& options,
+                            const SortedPoints& sorted, Parameters* params,
+                            ceres::Problem* problem);
 
 }  // namespace probecal::internal
 

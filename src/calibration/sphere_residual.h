@@ -11,6 +11,20 @@
 // measurement noise itself, so the covariance at the solution is the
 // Cramer-Rao form sigma^2 (J^T J)^-1 (docs/physics.md P2).
 //
+// With the measurement noise given (NoiseOptions), each residual is divided
+// by its predicted standard deviation (errors in variables, as in Deming
+// regression):
+//
+//   w_i = e_i / sigma_i,  sigma_i^2 = scale^2 + probe^2 |A^T u_i|^2,
+//
+// u_i = v_i / |v_i| the unit vector from the sphere center to the tip center
+// v_i. The probe noise n_p enters e_i as u_i^T A n_p, so its share grows with
+// A: unweighted, minimising sum e_i^2 also minimises sum probe^2 |A^T u_i|^2
+// and shrinks A. sigma_i depends on the unknowns and stays inside the
+// autodiff, so the weighted cost's expectation no longer depends on A. The
+// same functor also gives |A^T u_i| itself (kNormalGain), whose gradient
+// predicts that shrinkage when the noise is not given (probe_noise_bias.h).
+//
 // Points are batched (up to kMaxBatch per residual block) so that Ceres
 // handles hundreds, not hundreds of thousands, of blocks; with a robust loss
 // the batch is one point, because Ceres applies the loss per block.
@@ -27,7 +41,21 @@
 
 namespace probecal::internal {
 
-template <typename Model, bool kHasOffset>
+// What the functor returns per point.
+enum class ResidualKind {
+  kPlain,          // e_i, mm
+  kNoiseWeighted,  // e_i / sigma_i, dimensionless
+  kNormalGain,     // |A^T u_i|, dimensionless
+};
+
+// The noise variances of the weights (kNoiseWeighted), mm^2 per axis.
+struct NoiseVariances {
+  double scale = 0.0;
+  double probe = 0.0;
+};
+
+template <typename Model, bool kHasOffset,
+          ResidualKind kKind = ResidualKind::kPlain>
 class SphereRadiusResidual {
  public:
   // Ceres' own work per residual block falls with the batch, little past 256
@@ -37,11 +65,12 @@ class SphereRadiusResidual {
 
   SphereRadiusResidual(const Eigen::Vector3d* scale_in_machine,
                        const Eigen::Vector3d* deflection_in_probe, int count,
-                       double sphere_radius)
+                       double sphere_radius, NoiseVariances noise = {})
       : scale_(scale_in_machine),
         deflection_(deflection_in_probe),
         count_(count),
-        sphere_radius_(sphere_radius) {}
+        sphere_radius_(sphere_radius),
+        noise_(noise) {}
 
   template <typename T>
   bool operator()(const T* model_parameters, const T* center,
@@ -61,9 +90,10 @@ class SphereRadiusResidual {
   // Autodiff cost function for `count` points starting at the pointers.
   static ceres::CostFunction* Create(const Eigen::Vector3d* scale_in_machine,
                                      const Eigen::Vector3d* deflection_in_probe,
-                                     int count, double sphere_radius) {
+                                     int count, double sphere_radius,
+                                     NoiseVariances noise = {}) {
     auto* functor = new SphereRadiusResidual(
-        scale_in_machine, deflection_in_probe, count, sphere_radius);
+        scale_in_machine, deflection_in_probe, count, sphere_radius, noise);
     // Full batches have a compile-time residual count: Ceres then keeps the
     // batch's Jets on the stack instead of allocating them per evaluation.
     if (count == kMaxBatch) return Make<kMaxBatch>(functor, count);
@@ -101,7 +131,7 @@ class SphereRadiusResidual {
     const T radius = T(sphere_radius_) + tip_radius[0];
     using std::sqrt;
     for (int i = 0; i < count_; ++i) {
-      // Tip centre relative to the sphere centre. s - c is formed first: s
+      // Tip center relative to the sphere center. s - c is formed first: s
       // and c are both far from the origin (metres, on a large machine) and
       // nearly cancel exactly, so only the small remainder carries rounding.
       // The readings stay double: Jet x double products carry one
@@ -111,14 +141,33 @@ class SphereRadiusResidual {
       // evaluated it in a non-inlined kernel with Jet temporaries.
       const Eigen::Vector3d& s = scale_[i];
       const Eigen::Vector3d& p = deflection_[i];
+      T v[3];
       T squared_norm = T(0.0);
       for (int r = 0; r < 3; ++r) {
-        const T v = (shift(r) + s(r)) + (machine_from_probe(r, 0) * p(0) +
-                                         machine_from_probe(r, 1) * p(1) +
-                                         machine_from_probe(r, 2) * p(2));
-        squared_norm += v * v;
+        v[r] = (shift(r) + s(r)) + (machine_from_probe(r, 0) * p(0) +
+                                    machine_from_probe(r, 1) * p(1) +
+                                    machine_from_probe(r, 2) * p(2));
+        squared_norm += v[r] * v[r];
       }
-      residuals[i] = sqrt(squared_norm) - radius;
+      if constexpr (kKind == ResidualKind::kPlain) {
+        residuals[i] = sqrt(squared_norm) - radius;
+      } else {
+        // |A^T u|^2 = |A^T v|^2 / |v|^2.
+        T gain_squared = T(0.0);
+        for (int c = 0; c < 3; ++c) {
+          const T w = machine_from_probe(0, c) * v[0] +
+                      machine_from_probe(1, c) * v[1] +
+                      machine_from_probe(2, c) * v[2];
+          gain_squared += w * w;
+        }
+        gain_squared /= squared_norm;
+        if constexpr (kKind == ResidualKind::kNormalGain) {
+          residuals[i] = sqrt(gain_squared);
+        } else {
+          residuals[i] = (sqrt(squared_norm) - radius) /
+                         sqrt(noise_.scale + noise_.probe * gain_squared);
+        }
+      }
     }
     return true;
   }
@@ -127,6 +176,7 @@ class SphereRadiusResidual {
   const Eigen::Vector3d* deflection_;
   int count_;
   double sphere_radius_;
+  NoiseVariances noise_;
 };
 
 }  // namespace probecal::internal
