@@ -9,3 +9,6 @@ probecal_add_gtest(NAME monte_carlo_test SOURCES monte_carlo_test.cc
 # Numerical robustness: far spheres, radii, deflections, order.
 probecal_add_gtest(NAME robustness_test SOURCES robustness_test.cc
   LABELS sim LIBS probecal::probecal)
+# Errors in variables: probe noise on a large plan, plain and noise-weighted.
+probecal_add_gtest(NAME errors_in_variables_test
+  SOURCES errors_in_variables_test.cc LABELS sim LIBS probecal::probecal)

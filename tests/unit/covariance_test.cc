@@ -1,7 +1,8 @@
 // Uncertainty and identifiability at given parameters
 // (calibration/covariance.h): standard deviations against sigma^2 (J^T J)^-1
 // inverted directly, the residual sigma from the cost, a problem with a known
-// null space named quantity by quantity, and the sd threshold.
+// null space named quantity by quantity, the sd threshold, and the weighted
+// problem's covariance scaled by its chi^2 / dof.
 #include "calibration/covariance.h"
 
 #include <gtest/gtest.h>
@@ -44,8 +45,10 @@ Dataset OnTheSphere(Deflection deflection) {
 
 // The linear model's problem at A = I, center 0, the tip radius.
 struct AtTruth {
-  explicit AtTruth(const Dataset& points) : data(points) {
+  explicit AtTruth(const Dataset& points, const NoiseOptions& noise = {})
+      : data(points) {
     options.sphere_radius = kSphereRadius;
+    options.noise = noise;
     EXPECT_TRUE(SetParameters(options.model, Eigen::Matrix3d::Identity(),
                               Eigen::Vector3d::Zero(), kTipRadius,
                               {Eigen::Vector3d::Zero()}, 1, &params));
@@ -59,7 +62,7 @@ struct AtTruth {
   void Fill(std::optional<double> sigma) {
     result.residuals.sigma =
         FillUncertainty(options, 1, data.size(), result.max_deflection, &params,
-                        &problem, sigma, &result.uncertainty);
+                        &problem, sigma, &result.uncertainty, &covariance);
   }
 
   Dataset data;
@@ -68,6 +71,7 @@ struct AtTruth {
   SortedPoints sorted;
   ceres::Problem problem;
   CalibrationResult result;
+  Eigen::MatrixXd covariance;
 };
 
 // Deflections of 0.05 and 0.3 mm along the normal and partly across it: a
@@ -121,6 +125,51 @@ TEST(FillUncertainty, StandardDeviationsAreSigmaSquaredTimesTheInverse) {
   }
   EXPECT_NEAR(r.uncertainty.frame().tip_radius_sd, std::sqrt(cov(12, 12)),
               tol * std::sqrt(cov(12, 12)));
+}
+
+// Scale noise alone weights every residual by the constant 1 / sigma0: the
+// weighted problem's J and residuals are the plain ones over sigma0, so its
+// covariance scaled by chi^2 / dof is the plain one scaled by the residual
+// variance, and its sigma (sqrt(chi^2 / dof)) the plain one over sigma0. The
+// two differ by the rounding of the weights' division and of the
+// eigen-decomposition (condition numbers ~100 here): 1e-10 relative.
+constexpr double kWeightsRelTol = 1e-10;
+
+TEST(FillUncertainty, ConstantWeightsScaleByChiSquaredPerDof) {
+  NoiseOptions noise;
+  noise.scale = 1e-3;
+  AtTruth plain(OnTheSphere(Observable));
+  AtTruth weighted(OnTheSphere(Observable), noise);
+  // Off the truth by 1 um in the tip radius: residuals of -1 um.
+  plain.params.tip_radius += 1e-3;
+  weighted.params.tip_radius += 1e-3;
+  plain.Fill(std::nullopt);
+  weighted.Fill(std::nullopt);
+  EXPECT_NEAR(weighted.result.residuals.sigma,
+              plain.result.residuals.sigma / *noise.scale,
+              kWeightsRelTol * plain.result.residuals.sigma / *noise.scale);
+  EXPECT_TRUE(weighted.covariance.isApprox(plain.covariance, kWeightsRelTol));
+  EXPECT_NEAR(weighted.result.uncertainty.frame().tip_radius_sd,
+              plain.result.uncertainty.frame().tip_radius_sd,
+              kWeightsRelTol * plain.result.uncertainty.frame().tip_radius_sd);
+}
+
+// At A = I every |A^T u_i| is 1, so the weights are 1 / sigma0, sigma0^2 =
+// scale^2 + probe^2; on exact data at the truth (e_i = 0) their derivatives
+// do not enter J, and the covariance with the noise taken as given (known
+// sigma 1) is the plain one at sigma0 (the Cramer-Rao bound for that noise).
+TEST(FillUncertainty, WithTheNoiseAsGivenTheBoundIsThePlainOneAtItsSigma) {
+  NoiseOptions noise;
+  noise.scale = 0.6e-3;
+  noise.probe = 0.8e-3;
+  const double sigma0 = 1e-3;  // sqrt(0.6^2 + 0.8^2) um
+  AtTruth plain(OnTheSphere(Observable));
+  AtTruth weighted(OnTheSphere(Observable), noise);
+  plain.Fill(sigma0);
+  weighted.Fill(1.0);
+  EXPECT_TRUE(weighted.covariance.isApprox(plain.covariance, kWeightsRelTol));
+  EXPECT_TRUE(weighted.result.uncertainty.frame().matrix_sd.isApprox(
+      plain.result.uncertainty.frame().matrix_sd, kWeightsRelTol));
 }
 
 TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {

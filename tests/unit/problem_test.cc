@@ -1,7 +1,8 @@
 // The calibration's Ceres problem (calibration/problem.h): the counts of
 // orientations and unknowns, parameters from a matrix and back as one vector,
 // points sorted by orientation (in place when already sorted, stable when
-// not) and the residual blocks, loss and manifold of the built problem.
+// not), the residual blocks, loss and manifold of the built problem, its
+// residuals weighted by the noise, and the normal-gain problem's cost.
 #include "calibration/problem.h"
 
 #include <gtest/gtest.h>
@@ -210,6 +211,65 @@ TEST(BuildProblem, ZeroCostAtTheTruthOfExactData) {
                                nullptr, nullptr, nullptr));
   EXPECT_NEAR(cost, 0.5 * static_cast<double>(data.size()) * 1e-6,
               1e-9 * static_cast<double>(data.size()) * 1e-6);
+}
+
+// With the noise given each residual is the plain one over
+// sigma_i = sqrt(scale^2 + probe^2 |A^T u_i|^2), u_i the unit vector from the
+// center to the tip center, computed here by hand at a matrix with gains
+// (|A^T u| from 0.9 to 1.1); the division rounds to 1e-15 relative. The
+// normal-gain problem's cost is 1/2 sum |A^T u_i|^2 to the same rounding.
+TEST(BuildProblem, NoiseWeightsAndNormalGain) {
+  const sim::Truth truth = test::TwoOrientationTruth();
+  const Dataset data =
+      test::SimulateOrDie(truth, test::ObservablePlanWithStem(12));
+  const SortedPoints sorted = SortByOrientation(data, 2);
+  Eigen::Matrix3d a = truth.machine_from_probe;
+  a.col(0) *= 1.1;
+  a.col(1) *= 0.9;
+  CalibrationOptions options;
+  options.sphere_radius = truth.sphere_radius;
+  auto residuals_of = [&](const CalibrationOptions& o, bool gain,
+                          double* cost) {
+    Parameters params;
+    EXPECT_TRUE(SetParameters(o.model, a, truth.sphere_center,
+                              truth.tip_radius, truth.offset_in_machine, 2,
+                              &params));
+    ceres::Problem problem;
+    if (gain) {
+      BuildNormalGainProblem(o, sorted, &params, &problem);
+    } else {
+      BuildProblem(o, sorted, &params, &problem);
+    }
+    std::vector<double> r;
+    EXPECT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), cost, &r,
+                                 nullptr, nullptr));
+    return r;
+  };
+  double cost = 0.0;
+  const std::vector<double> plain = residuals_of(options, false, &cost);
+  CalibrationOptions weighted_options = options;
+  weighted_options.noise.scale = 0.5e-3;
+  weighted_options.noise.probe = 2e-3;
+  const std::vector<double> weighted =
+      residuals_of(weighted_options, false, &cost);
+  const std::vector<double> gain = residuals_of(options, true, &cost);
+  ASSERT_EQ(plain.size(), data.size());
+  ASSERT_EQ(weighted.size(), data.size());
+  ASSERT_EQ(gain.size(), data.size());
+  double gain_cost = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const Eigen::Vector3d v =
+        sorted.scale[i] + a * sorted.deflection[i] +
+        truth.offset_in_machine[i < sorted.begin_of_orientation[1] ? 0 : 1] -
+        truth.sphere_center;
+    const double g = (a.transpose() * v.normalized()).norm();
+    const double sigma = std::sqrt(0.25e-6 + 4e-6 * g * g);
+    EXPECT_NEAR(weighted[i], plain[i] / sigma, 1e-12 * std::abs(plain[i]) / sigma + 1e-12)
+        << i;
+    EXPECT_NEAR(gain[i], g, 1e-14) << i;
+    gain_cost += 0.5 * g * g;
+  }
+  EXPECT_NEAR(cost, gain_cost, 1e-13 * gain_cost);
 }
 
 }  // namespace
