@@ -1,12 +1,15 @@
 // One calibration solve (calibration/calibrate_once.h): the result is the
 // solution evaluated on the data, a start the model cannot represent and a
-// non-physical optimum are refused with their reasons, and the hybrid
-// solver's cost is the problem's at its solution.
+// non-physical optimum are refused with their reasons, the hybrid
+// solver's cost is the problem's at its solution, a noise-weighted solve
+// reports its residuals in mm, and the probe-noise bias predicted without the
+// noise grows as the probe noise and sqrt(N).
 #include "calibration/calibrate_once.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -114,6 +117,68 @@ TEST(CalibrateOnce, TheHybridsCostIsTheProblemsAtItsSolution) {
   for (const double e : result.point_residuals) cost += 0.5 * e * e;
   const double n = static_cast<double>(data.size());
   EXPECT_NEAR(result.summary.final_cost, cost, n * kU * cost);
+}
+
+// Two orientations with 2 um probe noise (and 0.5 um on the scales).
+Dataset ProbeNoisy(std::uint64_t seed, int points_per_circle) {
+  sim::ErrorModel errors;
+  errors.seed = seed;
+  errors.scale_noise_mm = 0.5e-3;
+  errors.probe_noise_mm = 2e-3;
+  return SimulateOrDie(test::TwoOrientationTruth(),
+                       ObservablePlanWithStem(points_per_circle), errors);
+}
+
+TEST(CalibrateOnce, NoiseWeightedSolveReportsPlainResidualsInMm) {
+  const Dataset data = ProbeNoisy(7, 24);
+  CalibrationOptions options;
+  options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+  options.noise.scale = 0.5e-3;
+  options.noise.probe = 2e-3;
+  CalibrationResult result;
+  const Status status = CalibrateOnce(data, options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(result.summary.noise_weighted);
+  EXPECT_EQ(result.probe_noise_bias_sd, 0.0);
+  // The point residuals are the plain e_i (evaluate.h), and sigma is theirs,
+  // in mm, over the same degrees of freedom as the unweighted fit's.
+  std::vector<double> e;
+  ASSERT_TRUE(ComputePointResiduals(data, result.parameters, &e).ok());
+  EXPECT_EQ(e, result.point_residuals);
+  double sum_squares = 0.0;
+  for (const double r : e) sum_squares += r * r;
+  const double n = static_cast<double>(data.size());
+  EXPECT_EQ(result.residuals.sigma, std::sqrt(sum_squares / (n - 16)));
+  // The cost is 1/2 chi^2 for the noise as simulated: n/2 to within its
+  // relative sd sqrt(2 / n) (9% at 240 points); 4 of them bound it.
+  EXPECT_NEAR(result.summary.final_cost / (0.5 * n), 1.0, 4 * std::sqrt(2 / n));
+}
+
+// Without the noise the bias is predicted as if all the residual noise were
+// the probe's: it grows as that noise (q) and as sqrt(N) (the sds fall as
+// q / sqrt(N), the bias stays as q^2). The residual sigma of two seeds
+// differs by its relative sd sqrt(1 / (2 N)) (2-5% here) and the plans'
+// geometry by their discretisation, so the ratios hold to 10%.
+TEST(CalibrateOnce, ProbeNoiseBiasGrowsAsTheNoiseAndSqrtN) {
+  auto bias_of = [](double probe_noise, int points_per_circle) {
+    sim::ErrorModel errors;
+    errors.seed = 11;
+    errors.probe_noise_mm = probe_noise;
+    const Dataset data =
+        SimulateOrDie(test::TwoOrientationTruth(),
+                      ObservablePlanWithStem(points_per_circle), errors);
+    CalibrationOptions options;
+    options.sphere_radius = test::TwoOrientationTruth().sphere_radius;
+    CalibrationResult result;
+    const Status status = CalibrateOnce(data, options, &result);
+    EXPECT_TRUE(status.ok()) << status.message();
+    EXPECT_FALSE(result.summary.noise_weighted);
+    return result.probe_noise_bias_sd;
+  };
+  const double base = bias_of(1e-3, 64);
+  EXPECT_GT(base, 0.0);
+  EXPECT_NEAR(bias_of(2e-3, 64) / base, 2.0, 0.2);
+  EXPECT_NEAR(bias_of(1e-3, 256) / base, 2.0, 0.2);
 }
 
 }  // namespace

@@ -260,6 +260,39 @@ TEST(Calibrate, RobustLossIgnoresOutliersAndListsThem) {
   EXPECT_EQ(result.outliers.size(), 5u);
 }
 
+// The progressive driver weights the residuals in every stage: each stage's
+// cost is then 1/2 chi^2 of its points, (points - 13) / 2 in expectation with
+// a relative sd of sqrt(2 / (points - 13)); 5 of them bound it for the
+// stages of 100 points and more (an unweighted stage's cost, mm^2, would be
+// 1e-6 of that).
+TEST(Calibrate, ProgressiveStagesAreAllNoiseWeighted) {
+  sim::ErrorModel errors;
+  errors.seed = 21;
+  errors.scale_noise_mm = 0.5e-3;
+  errors.probe_noise_mm = 1e-3;
+  const Dataset data =
+      SimulateOrDie(sim::PaperTruth(), ObservablePlanWithStem(64), errors);
+  CalibrationOptions options;
+  options.sphere_radius = sim::PaperTruth().sphere_radius;
+  options.noise.scale = errors.scale_noise_mm;
+  options.noise.probe = errors.probe_noise_mm;
+  options.progressive = ProgressiveOrder::kSpread;
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(result.summary.noise_weighted);
+  EXPECT_EQ(result.probe_noise_bias_sd, 0.0);
+  int checked = 0;
+  for (const StageSummary& stage : result.summary.stages) {
+    if (stage.points < 100) continue;
+    const double dof = static_cast<double>(stage.points) - 13.0;
+    EXPECT_NEAR(stage.cost / (0.5 * dof), 1.0, 5.0 * std::sqrt(2.0 / dof))
+        << stage.points << " points";
+    ++checked;
+  }
+  EXPECT_GE(checked, 2);
+}
+
 // --- Bad input, rejected before solving. ----------------------------------
 
 Dataset GoodData() {
@@ -358,6 +391,17 @@ TEST(CalibrateBadInput, BadOptions) {
     options.stopping.initial_trust_region_radius = radius;
     ExpectInvalid(GoodData(), options, "initial trust region radius");
   }
+  // The hybrid's objective and the robust losses are unweighted.
+  options = Options();
+  options.noise.probe = 1e-3;
+  options.solver = SolverType::kSimplexGa;
+  ExpectInvalid(GoodData(), options,
+                "noise-weighted residuals are available with the ceres solver "
+                "only");
+  options = Options();
+  options.noise.scale = 1e-3;
+  options.loss = LossType::kHuber;
+  ExpectInvalid(GoodData(), options, "noise-weighted residuals take no robust loss");
 }
 
 }  // namespace
