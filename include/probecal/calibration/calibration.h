@@ -129,7 +129,10 @@ struct OutlierOptions {
 // and probe makers specify it. Given, each residual is weighted by its
 // predicted standard deviation sqrt(scale^2 + probe^2 |A^T u_i|^2) (u_i the
 // unit normal at the point; errors in variables) and the residuals are tested
-// against it (docs/adequacy.md).
+// against it (docs/adequacy.md). The sds then come from the weighted problem,
+// scaled by its chi^2 / dof: the noise's scale-to-probe ratio sets the
+// weights, the data their level. Ceres solver only, without a robust loss;
+// with the progressive driver every stage is weighted.
 struct NoiseOptions {
   std::optional<double> scale;  // of the machine's scale readings s
   std::optional<double> probe;  // of the probe's deflection readings p
@@ -183,6 +186,8 @@ struct ResidualStatistics {
   double form = 0.0;     // max - min, mm
   // sqrt(sum e^2 / (N - dof)) of the fit the covariance is scaled by, mm
   // (over the points the fit used: the inliers with OutlierOptions::exclude).
+  // Noise-weighted, the covariance is scaled by the weighted residuals'
+  // chi^2 / (N - dof) instead, and this stays the plain e_i's, mm.
   double sigma = 0.0;
   // rms of the points not flagged as outliers, mm (= rms without outliers).
   double rms_inliers = 0.0;
@@ -210,7 +215,8 @@ struct SolverSummary {
   int iterations = -1;
   int evaluations = -1;  // residual evaluations
   double seconds = -1.0;
-  double initial_cost = -1.0;  // 1/2 sum e_i^2, mm^2
+  // 1/2 sum e_i^2, mm^2; noise-weighted: 1/2 sum (e_i / sigma_i)^2, no unit.
+  double initial_cost = -1.0;
   double final_cost = -1.0;
   std::string ceres_report;  // Ceres' own FullReport, when Ceres ran
   // The robust loss as used: its scale, mm (0 without a loss), and whether
@@ -336,6 +342,9 @@ struct CalibrationResult {
   // probe-reading noise would cause, in its sds, were all the residual noise
   // the probe's (plain least squares shrinks the matrix; docs/adequacy.md).
   // Above about 1 the noise should be given. 0 when the noise is given.
+  // The largest over the matrix entries and the tip radius of |bias| / sd,
+  // bias = the first-order shift -(J^T J)^+ grad(1/2 q^2 sum |A^T u_i|^2)
+  // with q^2 = sigma^2 N / sum |A^T u_i|^2; it grows as q sqrt(N).
   double probe_noise_bias_sd = 0.0;
   SolverSummary summary;
 };
@@ -358,7 +367,10 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
 // Gaussian residual noise `sigma` (mm), fills `bound` with the standard
 // deviations of sigma^2 (J^T J)^-1 at `at`, its rank, condition number and
 // the quantities in rank-deficient directions (or above the undetermined
-// threshold).
+// threshold). With options.noise given the bound is the weighted problem's,
+// sigma^2 (J^T W J)^-1, W = diag(1 / sigma_i^2) with each residual's sd
+// sigma_i from the noise at `at` (NoiseOptions): `sigma` is then a factor on
+// those sds, 1 for the noise as given.
 Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
                       const CalibrationParameters& at, double sigma,
                       CalibrationUncertainty* bound);
