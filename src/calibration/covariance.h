@@ -11,6 +11,14 @@
 // residual sigma, or one the caller knows: the Cramer-Rao bound. Under a
 // robust loss the covariance is the M-estimator's (RobustCovariance), the
 // rank and the null directions still those of the plain J^T J.
+//
+// A problem weighted by the noise (BuildProblem with NoiseOptions given) has
+// residuals e_i / sigma_i: its normal matrix is J^T W J, W = diag(sigma_i^-2),
+// and its residual "sigma" is sqrt(chi^2 / dof), dimensionless. The
+// covariance is then scaled by chi^2 / dof, as the unweighted one by the
+// residual variance: the noise's ratio of scale to probe sets the weights,
+// its level is checked against the residuals (docs/adequacy.md) rather than
+// trusted (known_sigma = 1 takes it as given).
 #ifndef PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 #define PROBECAL_SRC_CALIBRATION_COVARIANCE_H_
 
@@ -34,11 +42,14 @@ namespace probecal::internal {
 // sqrt(2 cost / max(n - num_unknowns, 1)), cost = 1/2 sum e^2, or under a
 // robust loss its equivalent (RobustCovariance); set: known_sigma (the
 // Cramer-Rao bound for that noise, least squares' whatever the loss).
+// `covariance`, if not null, receives the parameter covariance in the
+// tangent space (the columns' order of problem.h), as scaled.
 double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        std::size_t n, double max_deflection, Parameters* params,
                        ceres::Problem* problem,
                        std::optional<double> known_sigma,
-                       CalibrationUncertainty* out);
+                       CalibrationUncertainty* out,
+                       Eigen::MatrixXd* covariance = nullptr);
 
 // The covariance of a robust loss' M-estimate in the column-scaled tangent
 // coordinates, from `robust`'s sums (normal_matrix.h) scaled into them, over

@@ -16,3 +16,6 @@ probecal_add_gtest(NAME adequacy_sim_test SOURCES adequacy_test.cc
 # the scatter over seeds.
 probecal_add_gtest(NAME robust_covariance_test SOURCES robust_covariance_test.cc
   LABELS sim LIBS probecal::probecal)
+# Errors in variables: probe noise on a large plan, plain and noise-weighted.
+probecal_add_gtest(NAME errors_in_variables_test
+  SOURCES errors_in_variables_test.cc LABELS sim LIBS probecal::probecal)
