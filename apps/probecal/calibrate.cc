@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "exit_codes.h"
 #include "max_points_option.h"
@@ -51,9 +52,24 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
   sub->add_option("--loss", o->loss, "Robust loss on each residual")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}))
       ->default_str("none");
-  sub->add_option("--loss-scale", o->loss_scale, "Robust loss scale, mm")
-      ->check(CLI::PositiveNumber)
-      ->default_str("0.001");
+  sub->add_option("--loss-scale", o->loss_scale,
+                  "Robust loss scale, mm (default: from the data, 1.345 "
+                  "robust sigmas for huber and 2.385 for cauchy, the robust "
+                  "sigma 1.4826 MAD of the residuals of a first plain fit)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--scale-noise", o->scale_noise,
+                  "Noise of the machine's scale readings, 1 sigma per axis, "
+                  "mm: residuals are weighted by their predicted sd and "
+                  "tested against it")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--probe-noise", o->probe_noise,
+                  "Noise of the probe's deflection readings, 1 sigma per "
+                  "axis, mm (with it, probe-reading noise no longer biases "
+                  "the matrix)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--exclude-outliers", o->exclude_outliers,
+                "Refit without the outliers: the estimates and their sds "
+                "then come from the inliers alone");
   sub->add_option("--undetermined-threshold", o->undetermined_threshold,
                   "A quantity whose sd (as an effect on a point) exceeds this "
                   "is reported undetermined, mm")
@@ -71,7 +87,8 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       ->check(CLI::Range(1, 256))
       ->default_str("1");
   sub->add_flag("--strict", o->strict,
-                "Exit 4 when any quantity is undetermined");
+                "Exit 4 when any quantity is undetermined or the model does "
+                "not fit the data");
   sub->add_flag("--full-report", o->full_report,
                 "Also print the solver's full report");
   AddMaxPointsOption(sub, &o->max_points);
@@ -83,9 +100,12 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       "  probecal calibrate scan.csv --sphere-radius 25 --report report.svg\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --solver simplex-ga "
       "--progressive spread\n"
-      "Exit codes: 0 calibrated (undetermined quantities are reported, not "
-      "fatal), 2 bad usage or bad input, 3 the solver failed, 4 with --strict "
-      "something is undetermined.");
+      "  probecal calibrate scan.csv --sphere-radius 25 --loss huber "
+      "--scale-noise 0.0002 --probe-noise 0.0003\n"
+      "Exit codes: 0 calibrated (undetermined quantities and a model that "
+      "does not fit are reported, not fatal), 2 bad usage or bad input, 3 the "
+      "solver failed, 4 with --strict something is undetermined or the model "
+      "does not fit the data.");
   return [o, sub]() -> int { return sub->parsed() ? RunCalibrate(*o) : -1; };
 }
 
@@ -104,6 +124,16 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.simplex_ga.seed = o.seed;
   options.tip_radius = o.tip_radius;
   options.loss_scale = o.loss_scale;
+  options.noise.scale = o.scale_noise;
+  options.noise.probe = o.probe_noise;
+  options.outliers.exclude = o.exclude_outliers;
+  if (options.noise.given() && !(o.scale_noise.value_or(0.0) > 0.0 ||
+                                 o.probe_noise.value_or(0.0) > 0.0)) {
+    std::fprintf(stderr,
+                 "probecal calibrate: --scale-noise and --probe-noise: at "
+                 "least one must be positive\n");
+    return kExitBadInput;
+  }
   options.num_threads = o.threads;
   options.identifiability.undetermined_threshold = o.undetermined_threshold;
   if (!o.initial_matrix.empty()) {
@@ -123,8 +153,9 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
 
   Dataset dataset;
-  Status status =
-      ReadDatasetCsv(o.data_path, &dataset, MaxPointsLimits(o.max_points));
+  std::vector<std::size_t> point_lines;  // for the JSON's outlier_lines
+  Status status = ReadDatasetCsv(o.data_path, &dataset,
+                                 MaxPointsLimits(o.max_points), &point_lines);
   if (!status.ok()) {
     std::fprintf(stderr, "probecal calibrate: %s\n", status.message().c_str());
     return kExitBadInput;
@@ -144,7 +175,7 @@ int RunCalibrate(const CalibrateOptions& o) {
               FormatCalibrationReport(result).c_str());
   if (o.full_report) std::printf("\n%s", result.summary.FullReport().c_str());
   if (!o.json_path.empty()) {
-    status = WriteCalibrationJson(o.json_path, result);
+    status = WriteCalibrationJson(o.json_path, result, point_lines);
     if (!status.ok()) {
       std::fprintf(stderr, "probecal calibrate: %s\n",
                    status.message().c_str());
@@ -165,6 +196,16 @@ int RunCalibrate(const CalibrateOptions& o) {
                  "probecal calibrate: --strict: %zu quantities are not "
                  "determined by the data\n",
                  result.uncertainty.undetermined.size());
+  }
+  if (o.strict && !result.adequacy.adequate) {
+    std::fprintf(stderr,
+                 "probecal calibrate: --strict: the model does not fit the "
+                 "data (%zu of %zu checks failed)\n",
+                 result.adequacy.inadequacies.size(),
+                 result.adequacy.checks.size());
+  }
+  if (o.strict &&
+      (!result.uncertainty.determined || !result.adequacy.adequate)) {
     return kExitUndetermined;
   }
   return kExitOk;

@@ -26,7 +26,10 @@ struct CalibrateOptions {
   std::optional<double> tip_radius;
   std::string initial_matrix;  // "a11,a12,...,a33"
   std::string loss = "none";
-  double loss_scale = 1e-3;
+  std::optional<double> loss_scale;  // unset: from the data
+  std::optional<double> scale_noise;  // 1 sigma per axis, mm
+  std::optional<double> probe_noise;
+  bool exclude_outliers = false;
   int threads = 1;
   double undetermined_threshold = 1e-3;
   std::string json_path;

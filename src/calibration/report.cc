@@ -1,7 +1,11 @@
 #include "probecal/calibration/report.h"
 
+#include <algorithm>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace probecal {
 namespace {
@@ -15,20 +19,72 @@ void Append(std::string* out, const char* fmt, ...) {
   *out += buffer;
 }
 
+// The loud block when the model does not fit (docs/adequacy.md): each failed
+// check with its detail (what was tested, the likely cause and the remedy).
+void AppendInadequacies(const ModelAdequacy& a, std::string* out) {
+  Append(out,
+         "!! WARNING: the model does not fit these data: %zu of %zu checks "
+         "failed (p below %.2g, docs/adequacy.md).\n"
+         "!! The estimates and their sds describe a probe these data do not "
+         "show.\n",
+         a.inadequacies.size(), a.checks.size(), a.p_threshold);
+  for (const AdequacyCheck& c : a.inadequacies) {
+    Append(out, "!!   %-18s p %.2g  ", c.check.c_str(), c.p_value);
+    *out += c.detail + "\n";
+  }
+  *out += "\n";
+}
+
+// Mean residuals of one breakdown, with their standard errors.
+void AppendBreakdowns(const char* title,
+                      const std::vector<ResidualBreakdown>& parts,
+                      bool depth, std::string* out) {
+  for (const ResidualBreakdown& b : parts) {
+    std::string label;
+    if (depth) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, "|p| %.3f-%.3f mm", b.depth_min,
+                    b.depth_max);
+      label = buffer;
+    } else {
+      label = std::string(title) + " " + std::to_string(b.id);
+    }
+    Append(out,
+           "  %-22s mean %+8.4f um  se %.4f um  rms %.4f um  %zu points\n",
+           label.c_str(), b.mean * 1e3, b.se * 1e3, b.rms * 1e3, b.count);
+  }
+}
+
 }  // namespace
 
 std::string FormatCalibrationReport(const CalibrationResult& r) {
   const CalibrationParameters& p = r.parameters;
   const CalibrationUncertainty& u = r.uncertainty;
   std::string out;
+  if (!r.adequacy.adequate) AppendInadequacies(r.adequacy, &out);
   if (!u.determined) {
     Append(&out,
            "!! WARNING: %zu quantit%s NOT DETERMINED by these data "
-           "(docs/physics.md P1-P4).\n"
-           "!! Do not use them: the scan plan cannot fix them at this noise "
-           "level.\n",
+           "(docs/physics.md P1-P4).\n",
            u.undetermined.size(),
            u.undetermined.size() == 1 ? "y is" : "ies are");
+    // Outliers left in a plain least-squares fit inflate the residual sigma
+    // the sds are scaled by: then the plan is not to blame.
+    if (r.summary.loss == LossType::kNone && !r.outliers.empty() &&
+        r.summary.excluded_points == 0) {
+      Append(&out,
+             "!! %zu outlier%s (%.2g%%) inflate%s the residual sigma: use "
+             "--loss huber or --exclude-outliers.\n",
+             r.outliers.size(), r.outliers.size() == 1 ? "" : "s",
+             100.0 * static_cast<double>(r.outliers.size()) /
+                 static_cast<double>(std::max<std::size_t>(
+                     r.residuals.count, 1)),
+             r.outliers.size() == 1 ? "s" : "");
+    } else {
+      out +=
+          "!! Do not use them: the scan plan cannot fix them at this noise "
+          "level.\n";
+    }
     for (const Undetermined& q : u.undetermined) {
       Append(&out, "!!   %-18s %s\n", q.quantity.c_str(), q.reason.c_str());
     }
@@ -71,7 +127,50 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
          "um\n",
          r.residuals.count, r.residuals.rms * 1e3, r.residuals.max_abs * 1e3,
          r.residuals.form * 1e3);
+  if (!r.outliers.empty()) {
+    Append(&out, "               rms without outliers %.4f um\n",
+           r.residuals.rms_inliers * 1e3);
+  }
   Append(&out, "outliers       %zu\n", r.outliers.size());
+  if (r.summary.excluded_points > 0) {
+    Append(&out, "excluded       %zu points left out of the fit\n",
+           r.summary.excluded_points);
+  }
+  const ModelAdequacy& a = r.adequacy;
+  if (a.by_orientation.size() > 1 || !a.by_depth.empty()) {
+    out += "mean residual by part of the data (se: its standard error)\n";
+    if (a.by_orientation.size() > 1) {
+      AppendBreakdowns("orientation", a.by_orientation, false, &out);
+    }
+    AppendBreakdowns("depth", a.by_depth, true, &out);
+  }
+  if (!a.checks.empty()) {
+    Append(&out, "model fit      %s: %zu of %zu checks failed (p below %.2g)\n",
+           a.adequate ? "yes" : "NO", a.inadequacies.size(), a.checks.size(),
+           a.p_threshold);
+  }
+  if (r.summary.loss != LossType::kNone) {
+    Append(&out, "loss           %s, scale %.4f um (%s)\n",
+           LossTypeName(r.summary.loss), r.summary.loss_scale * 1e3,
+           r.summary.loss_scale_from_data
+               ? r.summary.loss == LossType::kHuber
+                     ? "from the data: 1.345 robust sigmas"
+                     : "from the data: 2.385 robust sigmas"
+               : "given");
+  }
+  if (r.summary.noise_weighted) {
+    const NoiseOptions& n = r.summary.noise;
+    Append(&out,
+           "noise          scale %.4f um, probe %.4f um (1 sigma per axis, "
+           "given): residuals weighted by their predicted sd\n",
+           n.scale.value_or(0.0) * 1e3, n.probe.value_or(0.0) * 1e3);
+  }
+  if (r.probe_noise_bias_sd > 1.0) {
+    Append(&out,
+           "!! probe-reading noise may bias the matrix by up to %.2g sd at "
+           "this many points: give --probe-noise and --scale-noise\n",
+           r.probe_noise_bias_sd);
+  }
   Append(&out,
          "identifiability  rank %d of %d unknowns, condition %.3g, residual "
          "sigma %.4f um, max |p| %.4f mm\n",

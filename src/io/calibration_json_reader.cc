@@ -8,10 +8,12 @@
 #include <exception>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "io/json_schema_reader.h"
 #include "io/strict_json.h"
@@ -69,8 +71,150 @@ bool ParseName(const std::string& name, const Enum (&values)[N],
   return false;
 }
 
+// A residual breakdown list (calibration_json.cc's JsonBreakdowns): `key`
+// names the id, nullptr for the depth bands (ids their index).
+bool ReadBreakdowns(const json& v, const std::string& path, const char* key,
+                    internal::JsonSchemaReader& r,
+                    std::vector<ResidualBreakdown>* out) {
+  if (!r.Array(v, path)) return false;
+  std::vector<ResidualBreakdown> parts(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string at = Index(path, i);
+    const json& item = v[i];
+    ResidualBreakdown& b = parts[i];
+    const bool ok =
+        key != nullptr
+            ? r.Object(item, at, {key, "count", "mean", "rms", "se"}) &&
+                  r.Integer<int>(item[key], Join(at, key), 0, &b.id)
+            : r.Object(item, at,
+                       {"depth_min", "depth_max", "count", "mean", "rms",
+                        "se"}) &&
+                  r.Number(item["depth_min"], Join(at, "depth_min"),
+                           Nullable::kYes, &b.depth_min) &&
+                  r.Number(item["depth_max"], Join(at, "depth_max"),
+                           Nullable::kYes, &b.depth_max);
+    if (!ok ||
+        !r.Integer<std::size_t>(item["count"], Join(at, "count"), 0,
+                                &b.count) ||
+        !r.Number(item["mean"], Join(at, "mean"), Nullable::kYes, &b.mean) ||
+        !r.Number(item["rms"], Join(at, "rms"), Nullable::kYes, &b.rms) ||
+        !r.Number(item["se"], Join(at, "se"), Nullable::kYes, &b.se)) {
+      return false;
+    }
+    if (key == nullptr) b.id = static_cast<int>(i);
+  }
+  *out = std::move(parts);
+  return true;
+}
+
+// A list of adequacy checks; `with_failed`: each has its "failed" flag (the
+// "inadequacies" are the failed ones and have none).
+bool ReadChecks(const json& v, const std::string& path, bool with_failed,
+                internal::JsonSchemaReader& r,
+                std::vector<AdequacyCheck>* out) {
+  if (!r.Array(v, path)) return false;
+  std::vector<AdequacyCheck> checks(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string at = Index(path, i);
+    const json& item = v[i];
+    AdequacyCheck& c = checks[i];
+    c.failed = true;
+    const bool shape =
+        with_failed
+            ? r.Object(item, at,
+                       {"check", "detail", "statistic", "p_value", "failed"}) &&
+                  r.Bool(item["failed"], Join(at, "failed"), &c.failed)
+            : r.Object(item, at, {"check", "detail", "statistic", "p_value"});
+    if (!shape || !r.String(item["check"], Join(at, "check"), &c.check) ||
+        !r.String(item["detail"], Join(at, "detail"), &c.detail) ||
+        !r.Number(item["statistic"], Join(at, "statistic"), Nullable::kYes,
+                  &c.statistic) ||
+        !r.Number(item["p_value"], Join(at, "p_value"), Nullable::kYes,
+                  &c.p_value)) {
+      return false;
+    }
+  }
+  *out = std::move(checks);
+  return true;
+}
+
+// A noise as given: null when it was not.
+bool ReadOptionalNoise(const json& v, const std::string& path,
+                       internal::JsonSchemaReader& r,
+                       std::optional<double>* out) {
+  if (v.is_null()) {
+    out->reset();
+    return true;
+  }
+  double value = 0.0;
+  if (!r.Number(v, path, Nullable::kNo, &value)) return false;
+  if (!(value >= 0.0)) {
+    return r.Fail(path, "must be non-negative (mm) or null, got " + v.dump());
+  }
+  *out = value;
+  return true;
+}
+
+// The model-adequacy keys at the top level, each optional.
+bool ReadAdequacy(const json& doc, internal::JsonSchemaReader& r,
+                  CalibrationResult* result,
+                  std::vector<std::size_t>* outlier_lines) {
+  ModelAdequacy& a = result->adequacy;
+  if (doc.contains("adequate") &&
+      !r.Bool(doc["adequate"], "adequate", &a.adequate)) {
+    return false;
+  }
+  if (doc.contains("inadequacies") &&
+      !ReadChecks(doc["inadequacies"], "inadequacies", false, r,
+                  &a.inadequacies)) {
+    return false;
+  }
+  if (a.adequate != a.inadequacies.empty()) {
+    return r.Fail("inadequacies",
+                  std::string("\"adequate\" is ") +
+                      (a.adequate ? "true" : "false") + " but " +
+                      std::to_string(a.inadequacies.size()) +
+                      " inadequacies are listed");
+  }
+  if (doc.contains("adequacy")) {
+    const json& ad = doc["adequacy"];
+    if (!r.Object(ad, "adequacy", {"p_threshold", "checks"}) ||
+        !r.Number(ad["p_threshold"], "adequacy.p_threshold", Nullable::kYes,
+                  &a.p_threshold) ||
+        !ReadChecks(ad["checks"], "adequacy.checks", true, r, &a.checks)) {
+      return false;
+    }
+  }
+  if (doc.contains("probe_noise_bias_sd") &&
+      !r.Number(doc["probe_noise_bias_sd"], "probe_noise_bias_sd",
+                Nullable::kYes, &result->probe_noise_bias_sd)) {
+    return false;
+  }
+  std::vector<std::size_t> lines;
+  if (doc.contains("outlier_lines")) {
+    const json& v = doc["outlier_lines"];
+    if (!r.Array(v, "outlier_lines")) return false;
+    if (v.size() != result->outliers.size()) {
+      return r.Fail("outlier_lines",
+                    "expected one per outlier (" +
+                        std::to_string(result->outliers.size()) + "), got " +
+                        Describe(v));
+    }
+    lines.resize(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!r.Integer<std::size_t>(v[i], Index("outlier_lines", i), 1,
+                                  &lines[i])) {
+        return false;
+      }
+    }
+  }
+  if (outlier_lines != nullptr) *outlier_lines = std::move(lines);
+  return true;
+}
+
 bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
-                         CalibrationResult* result) {
+                         CalibrationResult* result,
+                         std::vector<std::size_t>* outlier_lines) {
   // The calibration proper: one frame, shared by every orientation.
   CalibrationParameters* out = &result->parameters;
   ProbeFrame& frame = out->frame();
@@ -146,7 +290,8 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   CalibrationUncertainty* unc = &result->uncertainty;
   FrameUncertainty& frame_sd = unc->frame();
   const json& res = doc["residuals"];
-  if (!r.Object(res, "residuals", {"count", "rms", "max_abs", "form"}) ||
+  if (!r.Object(res, "residuals", {"count", "rms", "max_abs", "form"},
+                {"rms_inliers", "by_orientation", "by_depth", "by_group"}) ||
       !r.Integer<std::size_t>(res["count"], "residuals.count", 0,
                               &result->residuals.count) ||
       !r.Number(res["rms"], "residuals.rms", Nullable::kYes,
@@ -155,6 +300,21 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                 &result->residuals.max_abs) ||
       !r.Number(res["form"], "residuals.form", Nullable::kYes,
                 &result->residuals.form)) {
+    return false;
+  }
+  ModelAdequacy& adequacy = result->adequacy;
+  if ((res.contains("rms_inliers") &&
+       !r.Number(res["rms_inliers"], "residuals.rms_inliers", Nullable::kYes,
+                 &result->residuals.rms_inliers)) ||
+      (res.contains("by_orientation") &&
+       !ReadBreakdowns(res["by_orientation"], "residuals.by_orientation",
+                       "orientation", r, &adequacy.by_orientation)) ||
+      (res.contains("by_depth") &&
+       !ReadBreakdowns(res["by_depth"], "residuals.by_depth", nullptr, r,
+                       &adequacy.by_depth)) ||
+      (res.contains("by_group") &&
+       !ReadBreakdowns(res["by_group"], "residuals.by_group", "group", r,
+                       &adequacy.by_group))) {
     return false;
   }
 
@@ -257,7 +417,10 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   if (!r.Object(sv, "solver",
                 {"name", "progressive", "stages", "start", "iterations",
                  "evaluations", "seconds", "termination", "message",
-                 "initial_cost", "final_cost"}) ||
+                 "initial_cost", "final_cost"},
+                {"loss", "loss_scale", "loss_scale_from_data",
+                 "excluded_points", "noise_weighted", "scale_noise",
+                 "probe_noise"}) ||
       !r.String(sv["name"], "solver.name", &solver) ||
       !r.String(sv["progressive"], "solver.progressive", &progressive) ||
       !r.String(sv["start"], "solver.start", &start) ||
@@ -308,6 +471,34 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                                             Quoted(termination) +
                                             "; expected " + expected);
   }
+  if (sv.contains("loss")) {
+    std::string loss;
+    if (!r.String(sv["loss"], "solver.loss", &loss)) return false;
+    if (!ParseLossType(loss, &s.loss)) {
+      return r.Fail("solver.loss", "unknown loss " + Quoted(loss) +
+                                       "; expected none, huber or cauchy");
+    }
+  }
+  if ((sv.contains("loss_scale") &&
+       !r.Number(sv["loss_scale"], "solver.loss_scale", Nullable::kYes,
+                 &s.loss_scale)) ||
+      (sv.contains("loss_scale_from_data") &&
+       !r.Bool(sv["loss_scale_from_data"], "solver.loss_scale_from_data",
+               &s.loss_scale_from_data)) ||
+      (sv.contains("excluded_points") &&
+       !r.Integer<std::size_t>(sv["excluded_points"], "solver.excluded_points",
+                               0, &s.excluded_points)) ||
+      (sv.contains("noise_weighted") &&
+       !r.Bool(sv["noise_weighted"], "solver.noise_weighted",
+               &s.noise_weighted)) ||
+      (sv.contains("scale_noise") &&
+       !ReadOptionalNoise(sv["scale_noise"], "solver.scale_noise", r,
+                          &s.noise.scale)) ||
+      (sv.contains("probe_noise") &&
+       !ReadOptionalNoise(sv["probe_noise"], "solver.probe_noise", r,
+                          &s.noise.probe))) {
+    return false;
+  }
   const json& stages = sv["stages"];
   if (!r.Array(stages, "solver.stages")) return false;
   s.stages.resize(stages.size());
@@ -330,11 +521,12 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
       return false;
     }
   }
-  return true;
+  return ReadAdequacy(doc, r, result, outlier_lines);
 }
 
 Status ParseDocument(std::string_view text, std::string_view source,
-                     CalibrationResult* result) {
+                     CalibrationResult* result,
+                     std::vector<std::size_t>* outlier_lines) {
   json doc;
   internal::StrictJsonError error;
   if (!internal::ParseStrictJson(text, &doc, &error)) {
@@ -378,7 +570,9 @@ Status ParseDocument(std::string_view text, std::string_view source,
           {"format", "version", "model", "sphere_radius", "tip_radius",
            "sphere_center", "matrix", "axes", "offsets", "model_parameters",
            "residuals", "std_dev", "identifiability", "determined",
-           "undetermined", "undetermined_reasons", "outliers", "solver"}) ||
+           "undetermined", "undetermined_reasons", "outliers", "solver"},
+          {"outlier_lines", "adequate", "inadequacies", "adequacy",
+           "probe_noise_bias_sd"}) ||
       !r.Integer<int>(doc["version"], "version", 0, &version)) {
     return r.status();
   }
@@ -389,35 +583,39 @@ Status ParseDocument(std::string_view text, std::string_view source,
     return r.status();
   }
   CalibrationResult out;
-  if (!ReadCalibrationBody(doc, r, &out)) return r.status();
+  std::vector<std::size_t> lines;
+  if (!ReadCalibrationBody(doc, r, &out, &lines)) return r.status();
   *result = std::move(out);
+  if (outlier_lines != nullptr) *outlier_lines = std::move(lines);
   return Status::Ok();
 }
 
 }  // namespace
 
 Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
-                            CalibrationResult* result) {
+                            CalibrationResult* result,
+                            std::vector<std::size_t>* outlier_lines) {
   if (result == nullptr) {
     return Status::InvalidArgument("ParseCalibrationJson: result is null");
   }
   // nlohmann reports through the SAX builder and the reader checks types
   // before every access; this is the boundary's guard all the same.
   try {
-    return ParseDocument(text, source_name, result);
+    return ParseDocument(text, source_name, result, outlier_lines);
   } catch (const std::exception& e) {
     return Status::ParseError(std::string(source_name) + ": " + e.what());
   }
 }
 
-Status ReadCalibrationJson(const std::string& path, CalibrationResult* result) {
+Status ReadCalibrationJson(const std::string& path, CalibrationResult* result,
+                           std::vector<std::size_t>* outlier_lines) {
   if (result == nullptr) {
     return Status::InvalidArgument("ReadCalibrationJson: result is null");
   }
   std::string text;
   const Status status = ReadFile(path, &text);
   if (!status.ok()) return status;
-  return ParseCalibrationJson(text, path, result);
+  return ParseCalibrationJson(text, path, result, outlier_lines);
 }
 
 }  // namespace probecal

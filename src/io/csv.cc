@@ -39,12 +39,15 @@ constexpr int kExtraSlot = kNumSlots;
 // text, each row's text and line number recorded; `rows` starts empty).
 class DatasetParser final : public internal::CsvWindowParser {
  public:
+  // With `line_numbers`, each row's 1-based line number too.
   DatasetParser(std::string_view source_name, const CsvReadLimits& limits,
-                Dataset* out, DatasetRows* rows = nullptr)
+                Dataset* out, DatasetRows* rows = nullptr,
+                std::vector<std::size_t>* line_numbers = nullptr)
       : lines_(source_name, internal::CsvLineOptionsFor(limits)),
         max_points_(limits.max_points),
         out_(out),
-        rows_(rows) {}
+        rows_(rows),
+        line_numbers_out_(line_numbers) {}
 
   Status Feed(std::string_view window, bool at_end, std::size_t remaining,
               std::size_t* consumed) override;
@@ -65,6 +68,8 @@ class DatasetParser final : public internal::CsvWindowParser {
   std::vector<int> slot_of_column_;
   Dataset* out_;
   DatasetRows* rows_;  // Non-null: keep other columns and the rows' text.
+  std::vector<std::size_t>* line_numbers_out_;  // Non-null: fill on success.
+  std::vector<std::size_t> line_numbers_;
   Dataset dataset_;
   bool reserved_ = false;
 };
@@ -273,6 +278,9 @@ Status DatasetParser::ParseRow() {
     rows_->row_end.push_back(rows_->text.size());
     rows_->line.push_back(lines_.line_number());
   }
+  if (line_numbers_out_ != nullptr) {
+    line_numbers_.push_back(lines_.line_number());
+  }
   return Status::Ok();
 }
 
@@ -315,6 +323,7 @@ Status DatasetParser::Finish() {
   }
   if (lines_.num_rows() == 0 && rows_ == nullptr) return lines_.NoRowsError();
   if (out_ != nullptr) std::swap(*out_, dataset_);
+  if (line_numbers_out_ != nullptr) std::swap(*line_numbers_out_, line_numbers_);
   return Status::Ok();
 }
 
@@ -358,11 +367,12 @@ Status ParseRows(std::string_view source_name, const CsvReadLimits& limits,
 }  // namespace
 
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
-                       Dataset* dataset, const CsvReadLimits& limits) {
+                       Dataset* dataset, const CsvReadLimits& limits,
+                       std::vector<std::size_t>* lines) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ParseDatasetCsv: dataset is null");
   }
-  DatasetParser parser(source_name, limits, dataset);
+  DatasetParser parser(source_name, limits, dataset, nullptr, lines);
   return internal::ParseCsvText(text, &parser);
 }
 
@@ -377,11 +387,12 @@ Status ReadDatasetCsvStream(const CsvChunkReader& read,
 }
 
 Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
-                      const CsvReadLimits& limits) {
+                      const CsvReadLimits& limits,
+                      std::vector<std::size_t>* lines) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ReadDatasetCsv: dataset is null");
   }
-  DatasetParser parser(path, limits, dataset);
+  DatasetParser parser(path, limits, dataset, nullptr, lines);
   return internal::StreamCsvFile(path, &parser);
 }
 

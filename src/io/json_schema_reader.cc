@@ -52,13 +52,23 @@ bool JsonSchemaReader::FailDocument(const std::string& message) {
 
 bool JsonSchemaReader::Object(const json& v, const std::string& path,
                               std::initializer_list<const char*> keys) {
+  return Object(v, path, keys, {});
+}
+
+bool JsonSchemaReader::Object(const json& v, const std::string& path,
+                              std::initializer_list<const char*> keys,
+                              std::initializer_list<const char*> optional) {
   if (!v.is_object()) {
     return Fail(path, "expected an object, got " + Describe(v));
   }
+  auto known = [&](const std::string& key) {
+    auto is = [&](const char* k) { return key == k; };
+    return std::any_of(keys.begin(), keys.end(), is) ||
+           std::any_of(optional.begin(), optional.end(), is);
+  };
   std::string unknown;
   for (const auto& item : v.items()) {
-    if (std::none_of(keys.begin(), keys.end(),
-                     [&](const char* k) { return item.key() == k; })) {
+    if (!known(item.key())) {
       unknown = item.key();
       break;
     }
@@ -73,8 +83,10 @@ bool JsonSchemaReader::Object(const json& v, const std::string& path,
   }
   if (!unknown.empty()) {
     std::string expected;
-    for (const char* k : keys)
-      expected += (expected.empty() ? "" : ", ") + std::string(k);
+    for (const auto& list : {keys, optional}) {
+      for (const char* k : list)
+        expected += (expected.empty() ? "" : ", ") + std::string(k);
+    }
     return FailDocument("unknown key '" + Join(path, unknown) +
                         "'; expected only " + expected);
   }

@@ -53,6 +53,11 @@ class JsonSchemaReader {
   // `v` is an object with exactly `keys`.
   bool Object(const nlohmann::json& v, const std::string& path,
               std::initializer_list<const char*> keys);
+  // `v` is an object with every one of `keys`, any of `optional` and no
+  // other key.
+  bool Object(const nlohmann::json& v, const std::string& path,
+              std::initializer_list<const char*> keys,
+              std::initializer_list<const char*> optional);
   // A finite number (or null, as NaN, if `nullable`).
   bool Number(const nlohmann::json& v, const std::string& path,
               Nullable nullable, double* out);

@@ -92,6 +92,9 @@ std::string CalibrationReportSvg(const Dataset& dataset,
     const double range = std::ceil(max_abs * 1.05 / step) * step;
     y = internal::DrawResidualAnglePlot(&body, dataset, r, angles, groups,
                                         is_outlier, range, step, y);
+    y = internal::DrawResidualDepthPlot(&body, dataset, r, is_outlier, range,
+                                        step, y);
+    y = internal::DrawOrientationMeans(&body, r, y);
     y = internal::DrawResidualHistogram(&body, r, is_outlier, range, step, y);
   }
   body.Text(kReportMargin, y,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "io/svg_plot.h"
 #include "io/svg_report_style.h"
@@ -12,6 +13,54 @@ namespace probecal::internal {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Groups past this many are summarised in the legend ("... N more").
+constexpr std::size_t kMaxLegendGroups = 480;
+
+// The group legend in columns across the page from `y` (swatch, id, rms);
+// returns the y below it.
+double DrawGroupLegendBelow(Svg* svg, const std::vector<ResidualGroup>& groups,
+                            double y) {
+  constexpr double kCellWidth = 112.0;
+  constexpr double kRow = 15.0;
+  const double left = kPlotLeft;
+  const std::size_t columns = static_cast<std::size_t>(
+      (kReportWidth - kReportMargin - left) / kCellWidth);
+  svg->Text(left, y,
+            StringPrintf("%zu groups: id and rms (\xC2\xB5m), in the traces' "
+                         "colours",
+                         groups.size()),
+            StringPrintf(R"(fill="%s" font-size="11")", kGrey));
+  y += 16;
+  const std::size_t shown = std::min(groups.size(), kMaxLegendGroups);
+  svg->Raw("<g class=\"legend\">\n");
+  for (std::size_t g = 0; g < shown; ++g) {
+    const double x = left + static_cast<double>(g % columns) * kCellWidth;
+    const double row_y = y + static_cast<double>(g / columns) * kRow;
+    svg->Line(x, row_y - 4, x + 14, row_y - 4,
+              StringPrintf(R"(stroke="%s" stroke-width="3")",
+                           TraceColor(g).c_str()));
+    svg->Text(x + 18, row_y,
+              StringPrintf("%-5d%8.3f", groups[g].id, groups[g].rms * 1e3),
+              std::string(kMono) + R"( font-size="11" xml:space="preserve")");
+  }
+  svg->Raw("</g>\n");
+  y += static_cast<double>((shown + columns - 1) / columns) * kRow;
+  if (shown < groups.size()) {
+    svg->Text(left, y,
+              StringPrintf("... %zu more groups", groups.size() - shown),
+              StringPrintf(R"(fill="%s" font-size="11")", kGrey));
+    y += kRow;
+  }
+  return y + 24;
+}
+
+// An error bar at x from lo to hi (pixels) with caps.
+void ErrorBar(Svg* svg, double x, double lo, double hi, double cap) {
+  svg->Line(x, lo, x, hi, "");
+  svg->Line(x - cap, lo, x + cap, lo, "");
+  svg->Line(x - cap, hi, x + cap, hi, "");
+}
 
 }  // namespace
 
@@ -49,11 +98,11 @@ double DrawResidualAnglePlot(Svg* svg, const Dataset& dataset,
   const bool markers = dataset.size() <= 4000;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const ResidualGroup& group = groups[g];
-    const char* colour = TraceColor(g);
+    const std::string colour = TraceColor(g);
     svg->Raw(
         StringPrintf("<g class=\"trace\" data-group=\"%d\" stroke=\"%s\" "
                      "fill=\"%s\" clip-path=\"url(#angle-plot)\">\n",
-                     group.id, colour, colour));
+                     group.id, colour.c_str(), colour.c_str()));
     svg->Raw(StringPrintf(
         "<title>group %d: %zu points, rms %.4f \xC2\xB5m</title>\n", group.id,
         group.points.size(), group.rms * 1e3));
@@ -167,30 +216,31 @@ double DrawResidualAnglePlot(Svg* svg, const Dataset& dataset,
   }
   svg->Raw("</g>\n");
 
-  // Legend: one row per group.
+  // Legend: one row per group beside the plot or, for more groups than fit
+  // there, in columns under it.
   const double lx = p.left + p.width + 16;
   double ly = p.top + 10;
-  svg->Text(lx + 22, ly, "group points  rms/\xC2\xB5m",
-            StringPrintf(R"(%s fill="%s" font-size="11" xml:space="preserve")",
-                         kMono, kGrey));
-  ly += 16;
   const std::size_t capacity = static_cast<std::size_t>((p.height - 40) / 15.0);
-  const std::size_t shown =
-      groups.size() <= capacity ? groups.size() : capacity - 1;
-  for (std::size_t g = 0; g < shown; ++g) {
-    svg->Line(lx, ly - 4, lx + 16, ly - 4,
-              StringPrintf(R"(stroke="%s" stroke-width="2.5")", TraceColor(g)));
-    svg->Text(lx + 22, ly,
-              StringPrintf("%-5d%7zu%9.3f", groups[g].id,
-                           groups[g].points.size(), groups[g].rms * 1e3),
-              std::string(kMono) + R"( font-size="11" xml:space="preserve")");
-    ly += 15;
-  }
-  if (shown < groups.size()) {
-    svg->Text(lx, ly,
-              StringPrintf("... %zu more groups", groups.size() - shown),
-              StringPrintf(R"(fill="%s" font-size="11")", kGrey));
-    ly += 15;
+  const bool beside = groups.size() <= capacity;
+  double bottom = p.top + p.height + 50;
+  if (beside) {
+    svg->Text(
+        lx + 22, ly, "group points  rms/\xC2\xB5m",
+        StringPrintf(R"(%s fill="%s" font-size="11" xml:space="preserve")",
+                     kMono, kGrey));
+    ly += 16;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      svg->Line(lx, ly - 4, lx + 16, ly - 4,
+                StringPrintf(R"(stroke="%s" stroke-width="2.5")",
+                             TraceColor(g).c_str()));
+      svg->Text(lx + 22, ly,
+                StringPrintf("%-5d%7zu%9.3f", groups[g].id,
+                             groups[g].points.size(), groups[g].rms * 1e3),
+                std::string(kMono) + R"( font-size="11" xml:space="preserve")");
+      ly += 15;
+    }
+  } else {
+    bottom = DrawGroupLegendBelow(svg, groups, p.top + p.height + 52);
   }
   if (!r.outliers.empty()) {
     ly += 6;
@@ -201,7 +251,7 @@ double DrawResidualAnglePlot(Svg* svg, const Dataset& dataset,
     svg->Text(lx + 22, ly, StringPrintf("outlier (%zu)", r.outliers.size()),
               StringPrintf(R"(fill="%s" font-size="11")", kRed));
   }
-  return p.top + p.height + 50;
+  return bottom;
 }
 
 double DrawResidualHistogram(Svg* svg, const CalibrationResult& r,
@@ -332,6 +382,162 @@ double DrawResidualHistogram(Svg* svg, const CalibrationResult& r,
          kRed);
     if (beyond > 0) note(StringPrintf("(%zu beyond the range)", beyond), kRed);
   }
+  return p.top + p.height + 50;
+}
+
+double DrawResidualDepthPlot(Svg* svg, const Dataset& dataset,
+                             const CalibrationResult& r,
+                             const std::vector<bool>& is_outlier,
+                             double range_um, double step_um, double y) {
+  svg->Text(kReportMargin, y + 16, "Residual against the deflection",
+            R"(font-size="15" font-weight="bold")");
+  svg->Text(
+      kPlotLeft + kPlotWidth, y + 16,
+      "dark: mean of each depth band, bars \xC2\xB1" "2 standard errors",
+      StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
+  y += 30;
+  double max_depth = r.max_deflection;
+  for (const Eigen::Vector3d& d : dataset.deflection_in_probe) {
+    max_depth = std::max(max_depth, d.norm());
+  }
+  if (!(max_depth > 0.0) || !std::isfinite(max_depth)) max_depth = 1.0;
+  const double depth_step = NiceStep(max_depth * 1.05 / 6.0);
+  const double depth_max = std::ceil(max_depth * 1.05 / depth_step) * depth_step;
+  const Plot p{kPlotLeft, y,         kPlotWidth, 240.0,
+               0.0,       depth_max, -range_um,  range_um};
+  DrawFrame(svg, p);
+  DrawXTicks(svg, p, depth_step, depth_step);
+  DrawYTicks(svg, p, step_um);
+  svg->Text(p.left + p.width / 2, p.top + p.height + 34,
+            "deflection |p| (mm)", R"(font-size="12" text-anchor="middle")");
+  svg->Text(26, p.top + p.height / 2, "residual e (\xC2\xB5m)",
+            StringPrintf("font-size=\"12\" text-anchor=\"middle\" "
+                         "transform=\"rotate(-90 26 %.1f)\"",
+                         p.top + p.height / 2));
+  // The points, outliers left out (the angle plot marks them): a few as
+  // dots, many as each pixel column's range.
+  const std::size_t n =
+      std::min(dataset.size(), r.point_residuals.size());
+  std::string marks;
+  if (n <= 4000) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (is_outlier[i]) continue;
+      marks += StringPrintf(
+          R"(<circle cx="%.1f" cy="%.1f" r="1.5"/>)",
+          p.X(dataset.deflection_in_probe[i].norm()),
+          p.Y(p.ClampY(r.point_residuals[i] * 1e3)));
+    }
+  } else {
+    const std::size_t columns = static_cast<std::size_t>(p.width) + 1;
+    std::vector<double> lo(columns, 0.0), hi(columns, 0.0);
+    std::vector<bool> used(columns, false);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (is_outlier[i]) continue;
+      const double x = p.X(dataset.deflection_in_probe[i].norm()) - p.left;
+      const std::size_t c = static_cast<std::size_t>(
+          std::clamp(x, 0.0, static_cast<double>(columns - 1)));
+      const double e = p.ClampY(r.point_residuals[i] * 1e3);
+      lo[c] = used[c] ? std::min(lo[c], e) : e;
+      hi[c] = used[c] ? std::max(hi[c], e) : e;
+      used[c] = true;
+    }
+    for (std::size_t c = 0; c < columns; ++c) {
+      if (!used[c]) continue;
+      const double x = p.left + static_cast<double>(c) + 0.5;
+      marks += StringPrintf(
+          R"(<rect x="%.1f" y="%.1f" width="1" height="%.1f"/>)", x - 0.5,
+          p.Y(hi[c]), std::max(1.0, p.Y(lo[c]) - p.Y(hi[c])));
+    }
+  }
+  svg->Raw("<g class=\"depth-points\" fill=\"#9aa7b4\" stroke=\"none\">" +
+           marks + "</g>\n");
+  // The depth bands' means: a segment over the band's |p| range, and the
+  // error bar at its middle.
+  svg->Raw(
+      "<g class=\"depth-means\" stroke=\"#1b2a3a\" fill=\"#1b2a3a\" "
+      "stroke-width=\"1.6\">\n");
+  for (std::size_t b = 0; b < r.adequacy.by_depth.size(); ++b) {
+    const ResidualBreakdown& band = r.adequacy.by_depth[b];
+    const double mean = band.mean * 1e3;
+    const double bar = 2.0 * band.se * 1e3;
+    const double x0 = p.X(band.depth_min);
+    const double x1 = std::max(p.X(band.depth_max), x0 + 2.0);
+    const double xm = (x0 + x1) / 2.0;
+    svg->Raw(StringPrintf(
+        "<g class=\"depth-band\" data-band=\"%zu\"><title>|p| %.4f-%.4f mm: "
+        "%zu points, mean %.4f \xC2\xB1 %.4f \xC2\xB5m (se), rms %.4f "
+        "\xC2\xB5m</title>\n",
+        b, band.depth_min, band.depth_max, band.count, mean, band.se * 1e3,
+        band.rms * 1e3));
+    svg->Line(x0, p.Y(p.ClampY(mean)), x1, p.Y(p.ClampY(mean)),
+              R"(stroke-width="2.5")");
+    ErrorBar(svg, xm, p.Y(p.ClampY(mean - bar)), p.Y(p.ClampY(mean + bar)),
+             4.0);
+    svg->Raw(StringPrintf(R"(<circle cx="%.1f" cy="%.1f" r="3"/>)", xm,
+                          p.Y(p.ClampY(mean))));
+    svg->Raw("</g>\n");
+  }
+  svg->Raw("</g>\n");
+  if (r.adequacy.by_depth.empty()) {
+    svg->Text(p.left + p.width + 16, p.top + 14, "no depth bands",
+              StringPrintf(R"(fill="%s" font-size="11")", kGrey));
+  } else {
+    svg->Text(p.left + p.width + 16, p.top + 14,
+              StringPrintf("%zu depth bands", r.adequacy.by_depth.size()),
+              StringPrintf(R"(fill="%s" font-size="11")", kGrey));
+  }
+  return p.top + p.height + 50;
+}
+
+double DrawOrientationMeans(Svg* svg, const CalibrationResult& r, double y) {
+  const std::vector<ResidualBreakdown>& parts = r.adequacy.by_orientation;
+  if (parts.empty()) return y;
+  svg->Text(kReportMargin, y + 16, "Mean residual per head orientation",
+            R"(font-size="15" font-weight="bold")");
+  svg->Text(
+      kPlotLeft + kPlotWidth, y + 16,
+      "bars \xC2\xB1" "2 standard errors; the offsets make each 0 in a fit",
+      StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
+  y += 30;
+  double extent = 0.0;
+  for (const ResidualBreakdown& o : parts) {
+    extent = std::max(extent, std::abs(o.mean * 1e3) + 2.0 * o.se * 1e3);
+  }
+  if (!(extent > 0.0) || !std::isfinite(extent)) extent = 1e-3;
+  const double step = NiceStep(extent * 1.1 / 2.0);
+  const double range = std::ceil(extent * 1.1 / step) * step;
+  const double count = static_cast<double>(parts.size());
+  const Plot p{kPlotLeft, y,           kPlotWidth, 140.0,
+               -0.5,      count - 0.5, -range,     range};
+  DrawFrame(svg, p);
+  DrawYTicks(svg, p, step);
+  svg->Text(26, p.top + p.height / 2, "mean e (\xC2\xB5m)",
+            StringPrintf("font-size=\"12\" text-anchor=\"middle\" "
+                         "transform=\"rotate(-90 26 %.1f)\"",
+                         p.top + p.height / 2));
+  svg->Raw(
+      "<g class=\"orientation-means\" stroke=\"#1b2a3a\" fill=\"#1b2a3a\" "
+      "stroke-width=\"1.6\">\n");
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const ResidualBreakdown& o = parts[k];
+    const double x = p.X(static_cast<double>(k));
+    const double mean = o.mean * 1e3;
+    const double bar = 2.0 * o.se * 1e3;
+    svg->Raw(StringPrintf(
+        "<g class=\"orientation-mean\" data-orientation=\"%d\"><title>"
+        "orientation %d: %zu points, mean %.4f \xC2\xB1 %.4f \xC2\xB5m (se), "
+        "rms %.4f \xC2\xB5m</title>\n",
+        o.id, o.id, o.count, mean, o.se * 1e3, o.rms * 1e3));
+    ErrorBar(svg, x, p.Y(mean - bar), p.Y(mean + bar), 5.0);
+    svg->Raw(StringPrintf(R"(<circle cx="%.1f" cy="%.1f" r="3.5"/>)", x,
+                          p.Y(mean)));
+    svg->Raw("</g>\n");
+    svg->Text(x, p.top + p.height + 16, StringPrintf("%d", o.id),
+              R"(font-size="11" text-anchor="middle")");
+  }
+  svg->Raw("</g>\n");
+  svg->Text(p.left + p.width / 2, p.top + p.height + 34, "head orientation",
+            R"(font-size="12" text-anchor="middle")");
   return p.top + p.height + 50;
 }
 

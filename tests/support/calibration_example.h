@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 
@@ -87,6 +88,58 @@ inline CalibrationResult Example(core::ModelType model, int num_orientations) {
   r.summary.initial_cost = 6.766602425274239e-06;
   r.summary.final_cost = 6.766039633791631e-06;
   return r;
+}
+
+// Fills the model-adequacy fields of `r` (an Example with at least two
+// orientations): breakdowns, a failed and a passed check, the loss and the
+// noise as used, rms without outliers and the probe-noise bias.
+inline void AddAdequacyExample(CalibrationResult* r) {
+  r->residuals.rms_inliers = 1.25e-4;
+  ModelAdequacy& a = r->adequacy;
+  auto part = [](int id, std::size_t count, double mean, double rms,
+                 double se, double depth_min, double depth_max) {
+    ResidualBreakdown b;
+    b.id = id;
+    b.count = count;
+    b.mean = mean;
+    b.rms = rms;
+    b.se = se;
+    b.depth_min = depth_min;
+    b.depth_max = depth_max;
+    return b;
+  };
+  a.by_orientation = {part(0, 600, 1.0 / 3.0 * 1e-5, 1.4e-4, 6e-6, 0.05, 0.5),
+                      part(1, 634, -2e-5, 1.5e-4, 5.9e-6, 0.1, 0.3)};
+  a.by_depth = {part(0, 400, -1.4e-4, 2.8e-4, 8.2e-6, 0.095, 0.105),
+                part(1, 434, 2.7e-4, 3.1e-4, 8.0e-6, 0.295, 0.305),
+                part(2, 400, -1.4e-4, 2.9e-4, 8.1e-6, 0.495, 0.5)};
+  a.by_group = {part(0, 617, 1e-6, 1.4e-4, 5.6e-6, 0.05, 0.3),
+                part(7, 617, -1e-6, 1.5e-4, 6e-6, 0.1, 0.5)};
+  AdequacyCheck failed;
+  failed.check = "depth_means";
+  failed.detail =
+      "mean residual per depth band differs from 0 by 33 se: the probe is "
+      "non-linear; use a non-linear model or one depth";
+  failed.statistic = 1089.5;
+  failed.p_value = 1e-200;
+  failed.failed = true;
+  AdequacyCheck passed;
+  passed.check = "orientation_means";
+  passed.detail = "mean residual per orientation";
+  passed.statistic = 0.5;
+  passed.p_value = 0.48;
+  a.checks = {failed, passed};
+  a.inadequacies = {failed};
+  a.adequate = false;
+  a.p_threshold = 5e-4;
+  r->probe_noise_bias_sd = 2.25;
+  r->summary.loss = LossType::kHuber;
+  r->summary.loss_scale = 3.7e-4;
+  r->summary.loss_scale_from_data = true;
+  r->summary.excluded_points = 2;
+  r->summary.noise_weighted = true;
+  r->summary.noise.scale = 2e-4;
+  r->summary.noise.probe = 0.0;
 }
 
 // Bit-for-bit equality of doubles (distinguishes -0 from 0).

@@ -65,6 +65,8 @@ foreach(unit problem stopping_rules ceres_solve normal_matrix covariance
 endforeach()
 probecal_add_gtest(NAME evaluate_test SOURCES evaluate_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME report_test SOURCES report_test.cc
+  LABELS unit LIBS probecal::probecal)
 
 # Optimizers.
 probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc

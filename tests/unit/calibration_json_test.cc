@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "probecal/core/probe_model.h"
 #include "probecal/io/csv.h"
@@ -102,6 +103,58 @@ void ExpectSameCalibration(const CalibrationResult& a,
   EXPECT_TRUE(Same(s.seconds, t.seconds));
   EXPECT_TRUE(Same(s.initial_cost, t.initial_cost));
   EXPECT_TRUE(Same(s.final_cost, t.final_cost));
+  EXPECT_EQ(s.loss, t.loss);
+  EXPECT_TRUE(Same(s.loss_scale, t.loss_scale));
+  EXPECT_EQ(s.loss_scale_from_data, t.loss_scale_from_data);
+  EXPECT_EQ(s.excluded_points, t.excluded_points);
+  EXPECT_EQ(s.noise_weighted, t.noise_weighted);
+  EXPECT_EQ(s.noise.scale, t.noise.scale);
+  EXPECT_EQ(s.noise.probe, t.noise.probe);
+  EXPECT_TRUE(Same(a.residuals.rms_inliers, b.residuals.rms_inliers));
+  EXPECT_TRUE(Same(a.probe_noise_bias_sd, b.probe_noise_bias_sd));
+  const ModelAdequacy& p = a.adequacy;
+  const ModelAdequacy& q = b.adequacy;
+  EXPECT_EQ(p.adequate, q.adequate);
+  EXPECT_TRUE(Same(p.p_threshold, q.p_threshold));
+  auto same_checks = [](const std::vector<AdequacyCheck>& x,
+                        const std::vector<AdequacyCheck>& y) {
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].check, y[i].check) << i;
+      EXPECT_EQ(x[i].detail, y[i].detail) << i;
+      EXPECT_TRUE(Same(x[i].statistic, y[i].statistic)) << i;
+      EXPECT_TRUE(Same(x[i].p_value, y[i].p_value)) << i;
+      EXPECT_EQ(x[i].failed, y[i].failed) << i;
+    }
+  };
+  same_checks(p.checks, q.checks);
+  same_checks(p.inadequacies, q.inadequacies);
+  auto same_parts = [](const std::vector<ResidualBreakdown>& x,
+                       const std::vector<ResidualBreakdown>& y, bool depth) {
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].id, y[i].id) << i;
+      EXPECT_EQ(x[i].count, y[i].count) << i;
+      EXPECT_TRUE(Same(x[i].mean, y[i].mean)) << i;
+      EXPECT_TRUE(Same(x[i].rms, y[i].rms)) << i;
+      EXPECT_TRUE(Same(x[i].se, y[i].se)) << i;
+      // Only the depth bands carry their |p| range into the file.
+      if (depth) {
+        EXPECT_TRUE(Same(x[i].depth_min, y[i].depth_min)) << i;
+        EXPECT_TRUE(Same(x[i].depth_max, y[i].depth_max)) << i;
+      }
+    }
+  };
+  same_parts(p.by_orientation, q.by_orientation, false);
+  same_parts(p.by_depth, q.by_depth, true);
+  same_parts(p.by_group, q.by_group, false);
+}
+
+// An example with every model-adequacy field filled.
+CalibrationResult AdequacyExample() {
+  CalibrationResult r = Example(core::ModelType::kLinear, 2);
+  test::AddAdequacyExample(&r);
+  return r;
 }
 
 class RoundTripTest : public ::testing::TestWithParam<core::ModelType> {};
@@ -150,6 +203,89 @@ TEST(CalibrationJsonTest, RoundTripOfARealCalibration) {
   const Status status = ParseCalibrationJson(text, kSource, &read);
   ASSERT_TRUE(status.ok()) << status.message();
   ExpectSameCalibration(written, read);
+}
+
+TEST(CalibrationJsonTest, ModelAdequacyRoundTripsBitForBit) {
+  const CalibrationResult written = AdequacyExample();
+  const std::string text = CalibrationToJson(written);
+  CalibrationResult read;
+  const Status status = ParseCalibrationJson(text, kSource, &read);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ExpectSameCalibration(written, read);
+  EXPECT_EQ(CalibrationToJson(read), text);
+  const json doc = json::parse(text);
+  EXPECT_EQ(doc["adequate"], false);
+  EXPECT_EQ(doc["inadequacies"][0]["check"], "depth_means");
+  EXPECT_FALSE(doc["inadequacies"][0].contains("failed"));
+  EXPECT_EQ(doc["residuals"]["by_orientation"][1]["orientation"], 1);
+  EXPECT_EQ(doc["residuals"]["by_group"][1]["group"], 7);
+  EXPECT_EQ(doc["residuals"]["by_depth"][2]["depth_max"], 0.5);
+  EXPECT_EQ(doc["solver"]["loss"], "huber");
+  EXPECT_EQ(doc["solver"]["probe_noise"], 0.0);
+}
+
+TEST(CalibrationJsonTest, NoiseNotGivenIsNull) {
+  CalibrationResult written = AdequacyExample();
+  written.summary.noise = NoiseOptions();
+  const std::string text = CalibrationToJson(written);
+  const json doc = json::parse(text);
+  EXPECT_TRUE(doc["solver"]["scale_noise"].is_null());
+  EXPECT_TRUE(doc["solver"]["probe_noise"].is_null());
+  CalibrationResult read;
+  ASSERT_TRUE(ParseCalibrationJson(text, kSource, &read).ok());
+  EXPECT_FALSE(read.summary.noise.given());
+}
+
+TEST(CalibrationJsonTest, OutlierLinesFromThePointLines) {
+  const CalibrationResult written = AdequacyExample();  // outliers 3, 1233
+  std::vector<std::size_t> point_lines(written.residuals.count);
+  for (std::size_t i = 0; i < point_lines.size(); ++i) point_lines[i] = 2 * i + 5;
+  const std::string text = CalibrationToJson(written, point_lines);
+  EXPECT_EQ(json::parse(text)["outlier_lines"], json::array({11, 2471}));
+  CalibrationResult read;
+  std::vector<std::size_t> lines;
+  const Status status = ParseCalibrationJson(text, kSource, &read, &lines);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(lines, (std::vector<std::size_t>{11, 2471}));
+  // Without point lines, or too few for the outliers, the key is left out.
+  EXPECT_FALSE(json::parse(CalibrationToJson(written)).contains("outlier_lines"));
+  point_lines.resize(1000);
+  EXPECT_FALSE(json::parse(CalibrationToJson(written, point_lines))
+                   .contains("outlier_lines"));
+  ASSERT_TRUE(
+      ParseCalibrationJson(CalibrationToJson(written), kSource, &read, &lines)
+          .ok());
+  EXPECT_TRUE(lines.empty());
+}
+
+// A file written before the model-adequacy keys existed still reads, with a
+// result's defaults for them.
+TEST(CalibrationJsonTest, FileWithoutModelAdequacyKeysReads) {
+  json doc = json::parse(CalibrationToJson(AdequacyExample()));
+  for (const char* key : {"adequate", "inadequacies", "adequacy",
+                          "probe_noise_bias_sd", "outlier_lines"}) {
+    doc.erase(key);
+  }
+  for (const char* key :
+       {"rms_inliers", "by_orientation", "by_depth", "by_group"}) {
+    doc["residuals"].erase(key);
+  }
+  for (const char* key :
+       {"loss", "loss_scale", "loss_scale_from_data", "excluded_points",
+        "noise_weighted", "scale_noise", "probe_noise"}) {
+    doc["solver"].erase(key);
+  }
+  CalibrationResult read;
+  const Status status = ParseCalibrationJson(doc.dump(2), kSource, &read);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(read.adequacy.adequate);
+  EXPECT_TRUE(read.adequacy.checks.empty());
+  EXPECT_TRUE(read.adequacy.by_depth.empty());
+  EXPECT_EQ(read.summary.loss, LossType::kNone);
+  EXPECT_FALSE(read.summary.noise.given());
+  EXPECT_EQ(read.probe_noise_bias_sd, 0.0);
+  EXPECT_EQ(read.parameters.frame().tip_radius,
+            AdequacyExample().parameters.frame().tip_radius);
 }
 
 TEST(CalibrationJsonTest, NullStatisticsReadAsNaN) {
@@ -343,6 +479,74 @@ INSTANTIATE_TEST_SUITE_P(
                 [](json& d) { d["identifiability"]["rank"] = 14; },
                 "key 'identifiability.rank': rank 14 exceeds the 13 "
                 "unknowns"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      return std::string(info.param.name);
+    });
+
+// The model-adequacy example's JSON (with outlier lines) changed by
+// `mutate`, parsed.
+Status ParseMutatedAdequacy(const std::function<void(json&)>& mutate) {
+  std::vector<std::size_t> point_lines(AdequacyExample().residuals.count, 7);
+  json doc = json::parse(CalibrationToJson(AdequacyExample(), point_lines));
+  mutate(doc);
+  return ParseText(doc.dump(2));
+}
+
+class RejectAdequacyTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(RejectAdequacyTest, NamesTheFileAndTheKey) {
+  const Status status = ParseMutatedAdequacy(GetParam().mutate);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.code(), StatusCode::kParseError);
+  EXPECT_EQ(status.message().rfind(std::string(kSource) + ": ", 0), 0u)
+      << status.message();
+  EXPECT_NE(status.message().find(GetParam().message), std::string::npos)
+      << status.message();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, RejectAdequacyTest,
+    ::testing::Values(
+        BadCase{"adequate_with_inadequacies",
+                [](json& d) { d["adequate"] = true; },
+                "key 'inadequacies': \"adequate\" is true but 1 "
+                "inadequacies are listed"},
+        BadCase{"inadequacy_without_detail",
+                [](json& d) { d["inadequacies"][0].erase("detail"); },
+                "missing key 'inadequacies[0].detail'"},
+        BadCase{"check_failed_as_string",
+                [](json& d) { d["adequacy"]["checks"][1]["failed"] = "no"; },
+                "key 'adequacy.checks[1].failed': expected true or false"},
+        BadCase{"depth_band_without_range",
+                [](json& d) { d["residuals"]["by_depth"][1].erase("depth_min"); },
+                "missing key 'residuals.by_depth[1].depth_min'"},
+        BadCase{"orientation_negative",
+                [](json& d) {
+                  d["residuals"]["by_orientation"][0]["orientation"] = -1;
+                },
+                "key 'residuals.by_orientation[0].orientation': integer -1 "
+                "is out of range"},
+        BadCase{"unknown_breakdown_key",
+                [](json& d) { d["residuals"]["by_group"][0]["median"] = 0; },
+                "unknown key 'residuals.by_group[0].median'"},
+        BadCase{"outlier_lines_count",
+                [](json& d) { d["outlier_lines"].erase(0); },
+                "key 'outlier_lines': expected one per outlier (2), got an "
+                "array of 1 element"},
+        BadCase{"outlier_line_zero",
+                [](json& d) { d["outlier_lines"][1] = 0; },
+                "key 'outlier_lines[1]': integer 0 is out of range"},
+        BadCase{"unknown_loss",
+                [](json& d) { d["solver"]["loss"] = "tukey"; },
+                "key 'solver.loss': unknown loss 'tukey'; expected none, "
+                "huber or cauchy"},
+        BadCase{"negative_noise",
+                [](json& d) { d["solver"]["scale_noise"] = -1e-4; },
+                "key 'solver.scale_noise': must be non-negative (mm) or "
+                "null"},
+        BadCase{"excluded_as_bool",
+                [](json& d) { d["solver"]["excluded_points"] = true; },
+                "key 'solver.excluded_points': expected an integer"}),
     [](const ::testing::TestParamInfo<BadCase>& info) {
       return std::string(info.param.name);
     });

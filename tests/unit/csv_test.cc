@@ -293,6 +293,35 @@ TEST(ParseDatasetCsvTest, ColumnsInAnyOrderCommentsCrlfAndBlanks) {
   EXPECT_EQ(dataset.orientation, (std::vector<int>{1, 0}));
 }
 
+TEST(ParseDatasetCsvTest, LineNumbersCountCommentsAndBlankLines) {
+  const std::string text =
+      "# comment\r\n"
+      "sx,sy,sz,px,py,pz\r\n"
+      "1,2,3,4,5,6\r\n"
+      "\r\n"
+      "# between rows\n"
+      "7,8,9,1,2,3\n"
+      "4,5,6,7,8,9";  // No final newline.
+  Dataset dataset;
+  std::vector<std::size_t> lines = {99};
+  const Status status =
+      ParseDatasetCsv(text, "any.csv", &dataset, CsvReadLimits(), &lines);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(dataset.size(), 3u);
+  EXPECT_EQ(lines, (std::vector<std::size_t>{3, 6, 7}));
+}
+
+TEST(ParseDatasetCsvTest, LineNumbersLeftAloneOnError) {
+  Dataset dataset = Sentinel();
+  std::vector<std::size_t> lines = {99};
+  const Status status =
+      ParseDatasetCsv("sx,sy,sz,px,py,pz\n1,2,3,4,5,6\n1,2,x,4,5,6\n",
+                      "bad.csv", &dataset, CsvReadLimits(), &lines);
+  EXPECT_EQ(status.code(), StatusCode::kParseError);
+  EXPECT_EQ(lines, (std::vector<std::size_t>{99}));
+  EXPECT_TRUE(SameContent(dataset, Sentinel()));
+}
+
 TEST(ParseDatasetCsvTest, OnlyGroupColumn) {
   Dataset dataset;
   ASSERT_TRUE(ParseDatasetCsv("group,sx,sy,sz,px,py,pz\n2147483647,1,2,3,4,5,6",
@@ -306,9 +335,12 @@ TEST(ReadDatasetCsvTest, ReadsDataFile) {
   const std::string path =
       std::string(PROBECAL_SOURCE_DIR) + "/tests/data/csv/two_orientations.csv";
   Dataset dataset;
-  const Status status = ReadDatasetCsv(path, &dataset);
+  std::vector<std::size_t> lines;
+  const Status status =
+      ReadDatasetCsv(path, &dataset, CsvReadLimits(), &lines);
   ASSERT_TRUE(status.ok()) << status.message();
   ASSERT_EQ(dataset.size(), 4u);
+  EXPECT_EQ(lines, (std::vector<std::size_t>{3, 4, 6, 7}));
   EXPECT_EQ(dataset.scale_in_machine[3], Eigen::Vector3d(100, 200.5, -30.25));
   EXPECT_EQ(dataset.deflection_in_probe[3], Eigen::Vector3d(0, 0, -0.3));
   EXPECT_EQ(dataset.group, (std::vector<int>{0, 0, 1, 1}));

@@ -47,6 +47,17 @@ TEST(JsonSchemaReaderTest, ObjectWithExactlyTheKeys) {
             "f.json: key 'o': expected an object, got an array of 0 elements");
 }
 
+TEST(JsonSchemaReaderTest, ObjectWithOptionalKeys) {
+  JsonSchemaReader r("f.json");
+  EXPECT_TRUE(r.Object(json{{"a", 1}}, "o", {"a"}, {"b", "c"}));
+  EXPECT_TRUE(r.Object(json{{"a", 1}, {"c", 2}}, "o", {"a"}, {"b", "c"}));
+  EXPECT_FALSE(r.Object(json{{"c", 2}}, "o", {"a"}, {"b", "c"}));
+  EXPECT_EQ(r.status().message(), "f.json: missing key 'o.a'");
+  EXPECT_FALSE(r.Object(json{{"a", 1}, {"d", 2}}, "o", {"a"}, {"b", "c"}));
+  EXPECT_EQ(r.status().message(),
+            "f.json: unknown key 'o.d'; expected only a, b, c");
+}
+
 TEST(JsonSchemaReaderTest, NumbersAndNull) {
   JsonSchemaReader r("f.json");
   double v = 7.0;

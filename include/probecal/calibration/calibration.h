@@ -222,6 +222,8 @@ struct SolverSummary {
   std::size_t excluded_points = 0;
   // Residuals weighted by their predicted sd (NoiseOptions given).
   bool noise_weighted = false;
+  // The noise as given (CalibrationOptions::noise), for the record.
+  NoiseOptions noise;
 
   // Convergence, or an iteration limit reached at a finite cost.
   bool IsSolutionUsable() const;

@@ -4,56 +4,88 @@
 // {"model", "sphere_radius", "tip_radius", "sphere_center": [3],
 //  "matrix": [[3],[3],[3]], "axes": {"x": [3], "y": [3], "z": [3]},
 //  "offsets": [[3], ...] (index = orientation, [0] = [0,0,0]),
-//  "residuals": {"count", "rms", "max_abs", "form"},
+//  "residuals": {"count", "rms", "max_abs", "form", "rms_inliers",
+//                "by_orientation": [{"orientation", "count", "mean", "rms",
+//                                    "se"}],
+//                "by_depth": [{"depth_min", "depth_max", "count", "mean",
+//                              "rms", "se"}],
+//                "by_group": [{"group", "count", "mean", "rms", "se"}]},
 //  "std_dev": {"tip_radius", "sphere_center": [3], "matrix": [[3],[3],[3]],
 //              "axes": {...}, "offsets": [[3], ...]},
 //  "identifiability": {"unknowns", "rank", "condition_number",
 //                      "residual_sigma", "max_deflection"},
 //  "determined": bool, "undetermined": [strings], "outliers": [indices],
+//  "outlier_lines": [1-based lines of the outliers in the dataset file],
+//  "adequate": bool,
+//  "inadequacies": [{"check", "detail", "statistic", "p_value"}],
+//  "adequacy": {"p_threshold", "checks": [{"check", "detail", "statistic",
+//                                          "p_value", "failed"}]},
+//  "probe_noise_bias_sd",
 //  "solver": {"name", "progressive", "stages": [{"points", "iterations",
 //             "evaluations", "seconds", "cost"}], "start", "iterations",
 //             "evaluations", "seconds",
-//             "termination", "message", "initial_cost", "final_cost"}}
+//             "termination", "message", "initial_cost", "final_cost",
+//             "loss", "loss_scale", "loss_scale_from_data",
+//             "excluded_points", "noise_weighted", "scale_noise",
+//             "probe_noise"}}
 //
 // Reading accepts exactly that: every key present, no other key, no key
 // twice, "format" "probecal-calibration" and "version" 1, arrays of the
 // documented shapes, integers where integers are written, a known model and
-// start and termination names. The calibration proper (radii, centre, matrix,
-// axes, offsets, model parameters) must be finite, the radii positive,
-// offsets[0] zero, the matrix that of the model's parameters and the axes its
-// unit columns (relative tolerance 1e-9, as core::FormTolerance). Statistics
-// (residuals, std_dev, identifiability, solver times and costs) may be null,
-// which the writer writes for a non-finite value; they read as NaN.
+// start and termination names. The model-adequacy keys (residuals'
+// "rms_inliers" and breakdowns, "outlier_lines", "adequate", "inadequacies",
+// "adequacy", "probe_noise_bias_sd", the solver's loss and noise keys) may be
+// absent, as in files written before they existed: they then read as a
+// result's defaults (adequate, no checks, no loss, no noise given).
+// "scale_noise" and "probe_noise" are null when not given. The calibration
+// proper (radii, center, matrix, axes, offsets, model parameters) must be
+// finite, the radii positive, offsets[0] zero, the matrix that of the
+// model's parameters and the axes its unit columns (relative tolerance 1e-9,
+// as core::FormTolerance). Statistics (residuals, std_dev, identifiability,
+// solver times and costs, the adequacy's statistics and p-values) may be
+// null, which the writer writes for a non-finite value; they read as NaN.
 //
 // The calibration as the core's apply struct: io/core_calibration.h; as a C
 // header: io/c_header_export.h.
 #ifndef PROBECAL_IO_CALIBRATION_JSON_H_
 #define PROBECAL_IO_CALIBRATION_JSON_H_
 
+#include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "probecal/calibration/calibration.h"
 #include "probecal/status.h"
 
 namespace probecal {
 
-std::string CalibrationToJson(const CalibrationResult& result);
+// `point_lines`: each point's 1-based line in its dataset file (dataset
+// order, as ReadDatasetCsv gives them), for "outlier_lines"; empty (or too
+// short for an outlier): the key is left out.
+std::string CalibrationToJson(
+    const CalibrationResult& result,
+    const std::vector<std::size_t>& point_lines = {});
 
-// Writes CalibrationToJson(result) to `path`, whole or not at all.
+// Writes CalibrationToJson(result, point_lines) to `path`, whole or not at
+// all.
 Status WriteCalibrationJson(const std::string& path,
-                            const CalibrationResult& result);
+                            const CalibrationResult& result,
+                            const std::vector<std::size_t>& point_lines = {});
 
 // Parses calibration JSON held in memory; `source_name` is used in messages.
 // On error `result` is left untouched and the message names the source and
 // either `line:column` (not JSON) or the key, e.g. `std_dev.matrix[2][0]`.
 // Fields the file does not hold (point_residuals, summary.ceres_report) are
-// left empty.
+// left empty. With `outlier_lines`, the file's "outlier_lines" (empty when
+// the file has none).
 Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
-                            CalibrationResult* result);
+                            CalibrationResult* result,
+                            std::vector<std::size_t>* outlier_lines = nullptr);
 
 // Reads a calibration written by WriteCalibrationJson.
-Status ReadCalibrationJson(const std::string& path, CalibrationResult* result);
+Status ReadCalibrationJson(const std::string& path, CalibrationResult* result,
+                           std::vector<std::size_t>* outlier_lines = nullptr);
 
 }  // namespace probecal
 

@@ -62,14 +62,19 @@ using CsvChunkReader = std::function<Status(char* buffer, std::size_t capacity,
 
 // --- Datasets ----------------------------------------------------------------
 
-// Reads a dataset from `path`, in pieces.
+// Reads a dataset from `path`, in pieces. With `lines`, also each point's
+// 1-based line number in the file (dataset order; comments and blank lines
+// counted), so that a tool can name a point where the user finds it.
 Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
-                      const CsvReadLimits& limits = CsvReadLimits());
+                      const CsvReadLimits& limits = CsvReadLimits(),
+                      std::vector<std::size_t>* lines = nullptr);
 
-// Parses dataset CSV held in memory; `source_name` is used in messages.
+// Parses dataset CSV held in memory; `source_name` is used in messages;
+// `lines` as ReadDatasetCsv's.
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
                        Dataset* dataset,
-                       const CsvReadLimits& limits = CsvReadLimits());
+                       const CsvReadLimits& limits = CsvReadLimits(),
+                       std::vector<std::size_t>* lines = nullptr);
 
 // Parses dataset CSV as `read` delivers it, in pieces of any size (what
 // ReadDatasetCsv does with a file); the same result and messages as

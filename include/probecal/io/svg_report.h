@@ -10,6 +10,10 @@
 //    is drawn in red and listed with its reason (docs/physics.md P4);
 //  - the residual e_i (um) versus the angle along each group, one trace per
 //    group (circle), outliers ringed in red;
+//  - the residual against the deflection |p| with the mean of each depth
+//    band and its +-2 standard-error bar (ModelAdequacy::by_depth);
+//  - the mean residual of each head orientation with its +-2 se bar
+//    (ModelAdequacy::by_orientation), when the result has them;
 //  - a histogram of the residuals with the normal density of the same mean
 //    and standard deviation, outliers as red ticks under the axis.
 //

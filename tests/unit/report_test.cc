@@ -1,0 +1,145 @@
+// The text report (probecal/calibration/report.h) of results filled by hand:
+// the loud blocks, the residual breakdowns, the loss and noise as used.
+#include "probecal/calibration/report.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "support/calibration_example.h"
+
+namespace probecal {
+namespace {
+
+using test::AddAdequacyExample;
+using test::Example;
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+CalibrationResult Determined() {
+  CalibrationResult r = Example(core::ModelType::kLinear, 2);
+  r.uncertainty.determined = true;
+  r.uncertainty.undetermined.clear();
+  r.summary.loss = LossType::kNone;
+  return r;
+}
+
+TEST(CalibrationReportTest, PlainResultHasNoNewBlocks) {
+  CalibrationResult r = Determined();
+  r.outliers.clear();
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_FALSE(Has(text, "!!")) << text;
+  EXPECT_FALSE(Has(text, "model fit")) << text;
+  EXPECT_FALSE(Has(text, "mean residual")) << text;
+  EXPECT_FALSE(Has(text, "rms without outliers")) << text;
+  EXPECT_FALSE(Has(text, "loss ")) << text;
+  EXPECT_TRUE(Has(text,
+                  "residuals      1234 points  rms 0.1473 um  max |e| "))
+      << text;
+  EXPECT_TRUE(Has(text, "outliers       0\n")) << text;
+  EXPECT_TRUE(Has(text, "determined     yes\n")) << text;
+}
+
+TEST(CalibrationReportTest, ModelThatDoesNotFitIsLoudWithEachDetail) {
+  CalibrationResult r = Determined();
+  AddAdequacyExample(&r);
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_EQ(text.rfind("!! WARNING: the model does not fit these data: 1 of 2 "
+                       "checks failed (p below 0.0005, docs/adequacy.md).\n",
+                       0),
+            0u)
+      << text;
+  EXPECT_TRUE(Has(text,
+                  "!!   depth_means        p 1e-200  mean residual per depth "
+                  "band differs from 0 by 33 se: the probe is non-linear; use "
+                  "a non-linear model or one depth\n"))
+      << text;
+  // The passed check is counted, not listed.
+  EXPECT_FALSE(Has(text, "!!   orientation_means")) << text;
+  EXPECT_TRUE(Has(text, "model fit      NO: 1 of 2 checks failed (p below "
+                        "0.0005)\n"))
+      << text;
+}
+
+TEST(CalibrationReportTest, BreakdownsLossNoiseAndBias) {
+  CalibrationResult r = Determined();
+  AddAdequacyExample(&r);
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "               rms without outliers 0.1250 um\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "  orientation 0          mean  +0.0033 um  se "
+                        "0.0060 um  rms 0.1400 um  600 points\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "  orientation 1          mean  -0.0200 um")) << text;
+  EXPECT_TRUE(Has(text, "  |p| 0.295-0.305 mm     mean  +0.2700 um  se "
+                        "0.0080 um  rms 0.3100 um  434 points\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "excluded       2 points left out of the fit\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "loss           huber, scale 0.3700 um (from the "
+                        "data: 1.345 robust sigmas)\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "noise          scale 0.2000 um, probe 0.0000 um"))
+      << text;
+  EXPECT_TRUE(Has(text, "!! probe-reading noise may bias the matrix by up to "
+                        "2.2 sd at this many points: give --probe-noise and "
+                        "--scale-noise\n"))
+      << text;
+}
+
+TEST(CalibrationReportTest, OneOrientationHasNoOrientationBreakdown) {
+  CalibrationResult r = Determined();
+  AddAdequacyExample(&r);
+  r.adequacy.by_orientation.resize(1);
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_FALSE(Has(text, "orientation 0")) << text;
+  EXPECT_TRUE(Has(text, "|p| 0.095-0.105 mm")) << text;
+}
+
+TEST(CalibrationReportTest, GivenLossScaleAndNoBias) {
+  CalibrationResult r = Determined();
+  r.summary.loss = LossType::kCauchy;
+  r.summary.loss_scale = 1e-3;
+  r.probe_noise_bias_sd = 0.9;
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "loss           cauchy, scale 1.0000 um (given)\n"))
+      << text;
+  EXPECT_FALSE(Has(text, "probe-reading noise")) << text;
+}
+
+// Outliers left in a plain fit inflate sigma: the block names them, not the
+// plan.
+TEST(CalibrationReportTest, UndeterminedByOutliersBlamesTheOutliers) {
+  CalibrationResult r = Example(core::ModelType::kLinear, 2);  // undetermined
+  r.summary.loss = LossType::kNone;
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "!! WARNING: 2 quantities are NOT DETERMINED by these "
+                        "data (docs/physics.md P1-P4).\n"
+                        "!! 2 outliers (0.16%) inflate the residual sigma: use "
+                        "--loss huber or --exclude-outliers.\n"))
+      << text;
+  EXPECT_FALSE(Has(text, "scan plan")) << text;
+  r.outliers = {5};
+  EXPECT_TRUE(Has(FormatCalibrationReport(r),
+                  "!! 1 outlier (0.081%) inflates the residual sigma"));
+}
+
+TEST(CalibrationReportTest, UndeterminedWithRobustLossOrNoOutliersBlamesPlan) {
+  const std::string plan =
+      "!! Do not use them: the scan plan cannot fix them at this noise "
+      "level.\n";
+  CalibrationResult r = Example(core::ModelType::kLinear, 2);
+  r.summary.loss = LossType::kHuber;
+  EXPECT_TRUE(Has(FormatCalibrationReport(r), plan));
+  r.summary.loss = LossType::kNone;
+  r.summary.excluded_points = 2;  // the outliers were left out
+  EXPECT_TRUE(Has(FormatCalibrationReport(r), plan));
+  r.summary.excluded_points = 0;
+  r.outliers.clear();
+  EXPECT_TRUE(Has(FormatCalibrationReport(r), plan));
+}
+
+}  // namespace
+}  // namespace probecal
