@@ -1,12 +1,15 @@
 #include "calibrate.h"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "exit_codes.h"
 #include "max_points_option.h"
+#include "number_options.h"
 #include "probecal/calibration/calibration.h"
 #include "probecal/calibration/report.h"
 #include "probecal/io/calibration_json.h"
@@ -61,12 +64,12 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
                   "Noise of the machine's scale readings, 1 sigma per axis, "
                   "mm: residuals are weighted by their predicted sd and "
                   "tested against it")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   sub->add_option("--probe-noise", o->probe_noise,
                   "Noise of the probe's deflection readings, 1 sigma per "
                   "axis, mm (with it, probe-reading noise no longer biases "
                   "the matrix)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   sub->add_flag("--exclude-outliers", o->exclude_outliers,
                 "Refit without the outliers: the estimates and their sds "
                 "then come from the inliers alone");
@@ -127,6 +130,17 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.noise.scale = o.scale_noise;
   options.noise.probe = o.probe_noise;
   options.outliers.exclude = o.exclude_outliers;
+  for (const auto& [name, value] :
+       {std::pair{"--scale-noise", o.scale_noise},
+        std::pair{"--probe-noise", o.probe_noise}}) {
+    if (value && !std::isfinite(*value)) {
+      std::fprintf(stderr,
+                   "probecal calibrate: %s: expected a finite number, got "
+                   "%g\n",
+                   name, *value);
+      return kExitBadInput;
+    }
+  }
   if (options.noise.given() && !(o.scale_noise.value_or(0.0) > 0.0 ||
                                  o.probe_noise.value_or(0.0) > 0.0)) {
     std::fprintf(stderr,
@@ -171,6 +185,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     }
     return kExitBadInput;
   }
+  // The noise as given, for the report and the JSON.
+  result.summary.noise = options.noise;
   std::printf("%s: calibration\n\n%s", o.data_path.c_str(),
               FormatCalibrationReport(result).c_str());
   if (o.full_report) std::printf("\n%s", result.summary.FullReport().c_str());

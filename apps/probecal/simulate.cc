@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "exit_codes.h"
+#include "number_options.h"
 #include "probecal/dataset.h"
 #include "probecal/io/matrix_text.h"
 #include "probecal/io/truth_json.h"
@@ -137,32 +138,6 @@ std::string OptionsNamedIn(const std::string& message) {
     names += names.empty() ? option : std::string(", ") + option;
   }
   return names;
-}
-
-// CLI11's PositiveNumber and NonNegativeNumber print DBL_MAX in their
-// messages; these say what is wanted.
-CLI::Validator Positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        double value = 0.0;
-        if (!CLI::detail::lexical_cast(text, value) || !(value > 0.0)) {
-          return "expected a number > 0, got " + text;
-        }
-        return {};
-      },
-      "> 0");
-}
-
-CLI::Validator NonNegative() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        double value = 0.0;
-        if (!CLI::detail::lexical_cast(text, value) || !(value >= 0.0)) {
-          return "expected a number >= 0, got " + text;
-        }
-        return {};
-      },
-      ">= 0");
 }
 
 // CLI11's unsigned conversion wraps a negative seed around and clamps one

@@ -26,7 +26,7 @@ inline constexpr const char* kMono = "font-family=\"monospace\"";
 
 // The colour of the i-th trace: a qualitative palette without red for the
 // first 12, then hues a golden angle apart (the hues near red skipped) at
-// three lightnesses, so that no two of a few hundred traces share a colour
+// three lightnesses, so that no two of the first 300 traces share a colour
 // and neighbours in the legend differ.
 inline std::string TraceColor(std::size_t i) {
   static constexpr const char* kPalette[] = {

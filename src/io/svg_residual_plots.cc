@@ -21,7 +21,7 @@ constexpr std::size_t kMaxLegendGroups = 480;
 // returns the y below it.
 double DrawGroupLegendBelow(Svg* svg, const std::vector<ResidualGroup>& groups,
                             double y) {
-  constexpr double kCellWidth = 112.0;
+  constexpr double kCellWidth = 128.0;
   constexpr double kRow = 15.0;
   const double left = kPlotLeft;
   const std::size_t columns = static_cast<std::size_t>(

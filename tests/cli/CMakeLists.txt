@@ -122,6 +122,67 @@ probecal_cli_test(NAME calibrate_simplex_with_loss CODE 2
   ARGS calibrate ${data}/sample.csv --sphere-radius 25 --solver simplex-ga
        --loss huber
   STDERR "robust loss is available with the ceres solver only")
+# The noise, outlier and loss options.
+probecal_cli_test(NAME calibrate_scale_noise_negative CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --scale-noise -1
+  STDERR "--scale-noise: expected a number >= 0, got -1")
+probecal_cli_test(NAME calibrate_probe_noise_not_a_number CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --probe-noise abc
+  STDERR "--probe-noise: expected a number >= 0, got abc")
+probecal_cli_test(NAME calibrate_probe_noise_infinite CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --probe-noise inf
+  STDERR "--probe-noise: expected a finite number")
+probecal_cli_test(NAME calibrate_noise_both_zero CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --scale-noise 0
+       --probe-noise 0
+  STDERR "--scale-noise and --probe-noise: at least one must be positive")
+probecal_cli_test(NAME calibrate_loss_scale_zero CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --loss huber
+       --loss-scale 0
+  STDERR "--loss-scale")
+probecal_cli_test(NAME calibrate_huber_scale_from_data CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --loss huber
+  STDOUT "determined +yes")
+probecal_cli_test(NAME calibrate_noise_given CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --scale-noise 0.0001
+       --probe-noise 0.0002 --json ${out}/noise_cal.json
+  STDOUT "determined +yes")
+add_test(NAME cli.calibrate_noise_json
+  COMMAND ${CMAKE_COMMAND} -DJSON=${out}/noise_cal.json
+          -DEXPECT_SCALE_NOISE=0.0001 -DEXPECT_PROBE_NOISE=0.0002
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
+set_tests_properties(cli.calibrate_noise_json PROPERTIES LABELS cli
+  DEPENDS cli.calibrate_noise_given)
+probecal_cli_test(NAME calibrate_help_names_the_new_options CODE 0
+  ARGS calibrate --help
+  STDOUT "--scale-noise.*--probe-noise.*--exclude-outliers.*model does not fit")
+
+# One outlier of 30 um: its line in the file, in the JSON and the report; in
+# a plain fit it inflates the residual sigma until the frame is undetermined,
+# and the report says so rather than blame the plan.
+add_test(NAME cli.fixture_outlier_data
+  COMMAND ${CMAKE_COMMAND} -DIN=${data}/sample.csv
+          -DOUT=${out}/sample_outlier.csv
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/write_outlier_dataset.cmake)
+set_tests_properties(cli.fixture_outlier_data PROPERTIES LABELS cli
+  FIXTURES_SETUP outlier_data)
+probecal_cli_test(NAME calibrate_outlier CODE 0
+  ARGS calibrate ${out}/sample_outlier.csv --sphere-radius 25
+       --json ${out}/outlier_cal.json
+  STDOUT "1 outlier \\(0.16%\\) inflates the residual sigma: use --loss huber or --exclude-outliers.*rms without outliers [0-9.]+ um\noutliers +1\n")
+probecal_cli_test(NAME calibrate_outlier_excluded CODE 0
+  ARGS calibrate ${out}/sample_outlier.csv --sphere-radius 25
+       --exclude-outliers
+  STDOUT "outliers +1\n")
+set_tests_properties(cli.calibrate_outlier cli.calibrate_outlier_excluded
+  PROPERTIES FIXTURES_REQUIRED outlier_data)
+add_test(NAME cli.calibrate_outlier_json
+  COMMAND ${CMAKE_COMMAND} -DJSON=${out}/outlier_cal.json
+          -DEXPECT_OUTLIER_LINE=13
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
+set_tests_properties(cli.calibrate_outlier_json PROPERTIES LABELS cli
+  DEPENDS cli.calibrate_outlier)
+
 add_test(NAME cli.calibrate_json_stages
   COMMAND ${CMAKE_COMMAND} -DJSON=${out}/sga.json -DEXPECT_STAGES=ON
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)

@@ -2,7 +2,8 @@
 # (include/probecal/io/calibration_json.h), with CMake's own JSON parser.
 file(READ "${JSON}" doc)
 foreach(key model sphere_radius tip_radius sphere_center matrix axes offsets
-            residuals std_dev determined undetermined outliers solver)
+            residuals std_dev determined undetermined outliers solver
+            outlier_lines adequate inadequacies adequacy probe_noise_bias_sd)
   string(JSON type ERROR_VARIABLE err TYPE "${doc}" ${key})
   if(err)
     message(FATAL_ERROR "missing key '${key}' in ${JSON}: ${err}")
@@ -12,7 +13,12 @@ foreach(path "residuals;count" "residuals;rms" "residuals;max_abs"
              "residuals;form" "std_dev;tip_radius" "std_dev;sphere_center"
              "std_dev;matrix" "std_dev;offsets" "solver;name"
              "solver;iterations" "solver;evaluations" "solver;seconds"
-             "solver;termination" "axes;x" "axes;y" "axes;z")
+             "solver;termination" "axes;x" "axes;y" "axes;z"
+             "residuals;rms_inliers" "residuals;by_orientation"
+             "residuals;by_depth" "residuals;by_group" "adequacy;p_threshold"
+             "adequacy;checks" "solver;loss" "solver;loss_scale"
+             "solver;loss_scale_from_data" "solver;excluded_points"
+             "solver;noise_weighted" "solver;scale_noise" "solver;probe_noise")
   string(JSON type ERROR_VARIABLE err TYPE "${doc}" ${path})
   if(err)
     message(FATAL_ERROR "missing key '${path}' in ${JSON}: ${err}")
@@ -25,13 +31,33 @@ string(JSON offset0 GET "${doc}" offsets 0 0)
 if(NOT rows EQUAL 3 OR NOT cols EQUAL 3)
   message(FATAL_ERROR "matrix is not 3x3")
 endif()
-if(NOT determined STREQUAL "ON")
+if(NOT DEFINED EXPECT_OUTLIER_LINE AND NOT determined STREQUAL "ON")
   message(FATAL_ERROR "the sample calibration should be determined: ${determined}")
+endif()
+string(JSON outliers LENGTH "${doc}" outliers)
+string(JSON outlier_lines LENGTH "${doc}" outlier_lines)
+if(NOT outliers EQUAL outlier_lines)
+  message(FATAL_ERROR "${outliers} outliers but ${outlier_lines} outlier_lines")
 endif()
 if(NOT offset0 EQUAL 0)
   message(FATAL_ERROR "offsets[0] must be zero")
 endif()
 message("calibration JSON has every documented key")
+if(DEFINED EXPECT_OUTLIER_LINE)
+  string(JSON line GET "${doc}" outlier_lines 0)
+  string(JSON index GET "${doc}" outliers 0)
+  if(NOT outliers EQUAL 1 OR NOT line EQUAL EXPECT_OUTLIER_LINE)
+    message(FATAL_ERROR "expected one outlier on line ${EXPECT_OUTLIER_LINE}: ${outliers} outliers, the first on line ${line} (point ${index})")
+  endif()
+  message("the outlier is point ${index}, line ${line}")
+endif()
+if(DEFINED EXPECT_SCALE_NOISE)
+  string(JSON scale_noise GET "${doc}" solver scale_noise)
+  string(JSON probe_noise GET "${doc}" solver probe_noise)
+  if(NOT scale_noise EQUAL EXPECT_SCALE_NOISE OR NOT probe_noise EQUAL EXPECT_PROBE_NOISE)
+    message(FATAL_ERROR "noise as given: scale ${scale_noise}, probe ${probe_noise}; expected ${EXPECT_SCALE_NOISE}, ${EXPECT_PROBE_NOISE}")
+  endif()
+endif()
 if(EXPECT_STAGES)
   string(JSON stages LENGTH "${doc}" solver stages)
   math(EXPR last "${stages} - 1")

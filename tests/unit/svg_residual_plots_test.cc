@@ -1,10 +1,14 @@
 // The SVG report's residual panels (src/io/svg_residual_plots.h) on a
 // hand-made set of residuals: one trace per group, outliers in and beyond
-// the range, the legend; the histogram's bins, notes and outlier ticks.
+// the range, the legend (also for many groups); the residual against depth
+// with the depth bands' means, the orientations' means; the histogram's bins,
+// notes and outlier ticks.
 #include "io/svg_residual_plots.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <set>
 #include <string>
@@ -85,6 +89,135 @@ TEST(DrawResidualAnglePlotTest, TracesOutliersAndLegend) {
   bool legend = false;
   for (const Element& e : elements) legend |= e.text == "3          8    0.100";
   EXPECT_TRUE(legend);
+}
+
+// Past the rows beside the plot, every group is still named, in columns
+// under it, and no two traces share a colour.
+TEST(DrawResidualAnglePlotTest, ManyGroupsLegendUnderThePlot) {
+  Dataset data;
+  CalibrationResult r;
+  std::vector<double> angles;
+  std::vector<ResidualGroup> groups;
+  constexpr int kGroups = 40;
+  for (int g = 0; g < kGroups; ++g) {
+    ResidualGroup group;
+    group.id = 100 + g;
+    for (int j = 0; j < 4; ++j) {
+      group.points.push_back(data.size());
+      data.Add(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), group.id);
+      angles.push_back(-180.0 + 90.0 * j);
+      r.point_residuals.push_back(1e-4);
+    }
+    group.rms = 1e-4;
+    groups.push_back(group);
+  }
+  const std::vector<bool> is_outlier(data.size(), false);
+  Svg svg;
+  const double bottom = DrawResidualAnglePlot(&svg, data, r, angles, groups,
+                                              is_outlier, 0.5, 0.2, 0.0);
+  const std::vector<Element> elements = AsDocument(svg);
+  std::set<std::string> named, colours;
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    const Element& e = elements[i];
+    if (Attribute(e, "class") == "trace") {
+      colours.insert(Attribute(e, "stroke"));
+    }
+    if (e.parent >= 0 && Attribute(elements[e.parent], "class") == "legend" &&
+        e.name == "text") {
+      named.insert(e.text.substr(0, e.text.find(' ')));
+    }
+  }
+  EXPECT_EQ(named.size(), static_cast<std::size_t>(kGroups));
+  EXPECT_EQ(named.count("100"), 1u);
+  EXPECT_EQ(named.count("139"), 1u);
+  EXPECT_EQ(colours.size(), static_cast<std::size_t>(kGroups));
+  EXPECT_EQ(colours.count(kRed), 0u);
+  // 40 groups in 7 columns: 6 rows under the plot.
+  EXPECT_GT(bottom, 30.0 + 320.0 + 6 * 15.0);
+}
+
+TEST(TraceColorTest, ThreeHundredDistinctNoneRed) {
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < 300; ++i) {
+    const std::string c = TraceColor(i);
+    ASSERT_EQ(c.size(), 7u) << i;
+    seen.insert(c);
+    // Red keeps its meaning (outliers): no generated colour (past the 12
+    // chosen by hand) has a saturated hue within 20 degrees of red's.
+    EXPECT_NE(c, kRed);
+    if (i < 12) continue;
+    const double red = std::stoi(c.substr(1, 2), nullptr, 16);
+    const double green = std::stoi(c.substr(3, 2), nullptr, 16);
+    const double blue = std::stoi(c.substr(5, 2), nullptr, 16);
+    const double high = std::max({red, green, blue});
+    const double low = std::min({red, green, blue});
+    if (high == red && high - low > 40.0) {
+      const double hue = 60.0 * (green - blue) / (high - low);  // (-60, 60)
+      EXPECT_GE(std::abs(hue), 20.0) << i << " " << c;
+    }
+  }
+  EXPECT_EQ(seen.size(), 300u);
+}
+
+// Three depth bands, their means drawn with bars; the points as dots, the
+// outliers left out.
+TEST(DrawResidualDepthPlotTest, BandsAndPoints) {
+  Residuals in;
+  for (std::size_t i = 0; i < in.data.size(); ++i) {
+    in.data.deflection_in_probe[i] = Eigen::Vector3d(0.0, 0.0, 0.1 + 0.01 * i);
+  }
+  for (int b = 0; b < 3; ++b) {
+    ResidualBreakdown band;
+    band.id = b;
+    band.depth_min = 0.1 + 0.05 * b;
+    band.depth_max = 0.14 + 0.05 * b;
+    band.count = 5;
+    band.mean = 1e-4 * (b - 1);
+    band.se = 1e-5;
+    in.r.adequacy.by_depth.push_back(band);
+  }
+  Svg svg;
+  const double bottom = DrawResidualDepthPlot(&svg, in.data, in.r,
+                                              in.is_outlier, 0.5, 0.2, 10.0);
+  EXPECT_GT(bottom, 10.0 + 240.0);
+  const std::vector<Element> elements = AsDocument(svg);
+  std::set<std::string> bands;
+  std::size_t dots = 0;
+  for (const Element& e : elements) {
+    if (Attribute(e, "class") == "depth-band") {
+      bands.insert(Attribute(e, "data-band"));
+    }
+    if (e.name == "circle" && e.parent >= 0 &&
+        Attribute(elements[e.parent], "class") == "depth-points") {
+      ++dots;
+    }
+  }
+  EXPECT_EQ(bands, (std::set<std::string>{"0", "1", "2"}));
+  EXPECT_EQ(dots, in.data.size() - 2);  // two outliers
+}
+
+TEST(DrawOrientationMeansTest, OneMarkPerOrientationNothingWithout) {
+  CalibrationResult r;
+  Svg empty;
+  EXPECT_EQ(DrawOrientationMeans(&empty, r, 50.0), 50.0);
+  EXPECT_TRUE(empty.str().empty());
+  for (int k = 0; k < 3; ++k) {
+    ResidualBreakdown o;
+    o.id = k;
+    o.count = 10;
+    o.mean = 1e-5 * k;
+    o.se = 2e-6;
+    r.adequacy.by_orientation.push_back(o);
+  }
+  Svg svg;
+  EXPECT_GT(DrawOrientationMeans(&svg, r, 50.0), 50.0 + 140.0);
+  std::set<std::string> marks;
+  for (const Element& e : AsDocument(svg)) {
+    if (Attribute(e, "class") == "orientation-mean") {
+      marks.insert(Attribute(e, "data-orientation"));
+    }
+  }
+  EXPECT_EQ(marks, (std::set<std::string>{"0", "1", "2"}));
 }
 
 TEST(DrawResidualHistogramTest, BinsNotesAndOutlierTicks) {
