@@ -39,7 +39,11 @@ int RunReport(const ReportOptions& o) {
     return kExitBadInput;
   }
   // The residuals, statistics and outliers of these data under the
-  // calibration, by the same rules as calibrate's.
+  // calibration, by the same rules as calibrate's. The saved residual
+  // breakdowns and checks describe the calibration's own data: dropped, so
+  // that the report shows only what these data give.
+  calibration.adequacy = ModelAdequacy();
+  calibration.residuals.rms_inliers = 0.0;
   status = EvaluateCalibration(dataset, CalibrationOptions(), &calibration);
   if (!status.ok()) {
     std::fprintf(stderr, "probecal report: %s with calibration %s: %s\n",

@@ -66,6 +66,18 @@ void DrawRow(Svg* svg, const HeaderLayout& l, double y, const Row& row) {
   }
 }
 
+// A light red box of `height` at `y` across the page, with a bold red
+// heading: the loud blocks (a model that does not fit, undetermined
+// quantities).
+void DrawWarningBox(Svg* svg, double y, double height,
+                    const std::string& heading) {
+  svg->Rect(kReportMargin, y, kReportWidth - 2 * kReportMargin, height,
+            StringPrintf(R"(rx="4" fill="#fdecea" stroke="%s")", kRed));
+  svg->Text(
+      kReportMargin + 10, y + 20, heading,
+      StringPrintf(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
+}
+
 }  // namespace
 
 double DrawReportHeader(Svg* svg, const Dataset& dataset,
@@ -255,6 +267,45 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   y += kReportLine;
   svg->Raw("</g>\n");
 
+  // A model that does not fit the data, loud (docs/adequacy.md): each failed
+  // check with its detail (the likely cause and the remedy).
+  const ModelAdequacy& adequacy = r.adequacy;
+  if (!adequacy.adequate) {
+    const double line = 15.0;
+    const double height =
+        34.0 + line * static_cast<double>(adequacy.inadequacies.size());
+    y += 6;
+    svg->Raw("<g class=\"inadequacies\">\n");
+    DrawWarningBox(
+        svg, y, height,
+        StringPrintf("The model does not fit these data: %zu of %zu checks "
+                     "failed (p below %.2g, docs/adequacy.md)",
+                     adequacy.inadequacies.size(), adequacy.checks.size(),
+                     adequacy.p_threshold));
+    for (std::size_t i = 0; i < adequacy.inadequacies.size(); ++i) {
+      const AdequacyCheck& c = adequacy.inadequacies[i];
+      const double yy = y + 20 + line * static_cast<double>(i + 1);
+      svg->Text(
+          kReportMargin + 10, yy, c.check,
+          StringPrintf(R"(%s fill="%s" font-size="11" font-weight="bold")",
+                       kMono, kRed));
+      std::string detail = StringPrintf("p %.2g  ", c.p_value) + c.detail;
+      constexpr std::size_t kMaxChars = 118;
+      if (detail.size() > kMaxChars) {
+        std::size_t cut = kMaxChars - 3;  // not inside a UTF-8 character
+        while (cut > 0 && (static_cast<unsigned char>(detail[cut]) & 0xC0) ==
+                              0x80) {
+          --cut;
+        }
+        detail = detail.substr(0, cut) + "...";
+      }
+      svg->Text(kReportMargin + 150, yy, detail,
+                StringPrintf(R"(fill="%s" font-size="11")", kRed));
+    }
+    svg->Raw("</g>\n");
+    y += height;
+  }
+
   // The undetermined quantities, loud (docs/physics.md P4).
   if (!unc.undetermined.empty()) {
     constexpr std::size_t kMaxListed = 40;
@@ -265,16 +316,13 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     const double height = 34.0 + line * static_cast<double>(per_column) +
                           (unc.undetermined.size() > listed ? line : 0.0);
     y += 6;
-    svg->Rect(kReportMargin, y, kReportWidth - 2 * kReportMargin, height,
-              StringPrintf(R"(rx="4" fill="#fdecea" stroke="%s")", kRed));
-    svg->Text(
-        kReportMargin + 10, y + 20,
+    DrawWarningBox(
+        svg, y, height,
         StringPrintf("%zu quantit%s NOT DETERMINED by these data: do not use "
                      "%s (docs/physics.md P4)",
                      unc.undetermined.size(),
                      unc.undetermined.size() == 1 ? "y is" : "ies are",
-                     unc.undetermined.size() == 1 ? "it" : "them"),
-        StringPrintf(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
+                     unc.undetermined.size() == 1 ? "it" : "them"));
     const double column_width =
         (kReportWidth - 2 * kReportMargin - 20) / columns;
     for (std::size_t i = 0; i < listed; ++i) {

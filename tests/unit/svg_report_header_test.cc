@@ -10,6 +10,7 @@
 
 #include "io/svg_report_style.h"
 #include "io/svg_writer.h"
+#include "support/calibration_example.h"
 #include "support/small_scan.h"
 #include "support/xml_checker.h"
 
@@ -49,6 +50,31 @@ TEST(DrawReportHeaderTest, DeterminedHasNoRed) {
   EXPECT_TRUE(verdict);
   EXPECT_TRUE(title);
   EXPECT_TRUE(points);
+}
+
+TEST(DrawReportHeaderTest, ModelThatDoesNotFitInRedWithEachDetail) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  CalibrationResult result = CalibrateOrFail(data);
+  test::AddAdequacyExample(&result);
+  // Another failed check whose detail is too long, a two-byte character
+  // where it is cut (at 115 bytes, "p 1e-200  " included).
+  AdequacyCheck long_detail = result.adequacy.inadequacies[0];
+  long_detail.check = "serial_correlation";
+  long_detail.detail =
+      std::string(104, 'x') + "\xC2\xB5" + std::string(20, 'y');
+  result.adequacy.inadequacies.push_back(long_detail);
+  result.adequacy.checks.push_back(long_detail);
+  const std::vector<Element> elements = Header(data, result);
+  const std::vector<std::string> red = TextsFilled(elements, kRed);
+  EXPECT_TRUE(AnyContains(red, "The model does not fit these data: 2 of 3 "
+                               "checks failed (p below 0.0005"));
+  EXPECT_TRUE(AnyContains(red, "depth_means"));
+  EXPECT_TRUE(AnyContains(red, "p 1e-200  mean residual per depth band"));
+  EXPECT_FALSE(AnyContains(red, "orientation_means"));
+  // The long detail is cut, with "...", on a character boundary (the
+  // document parsed as UTF-8).
+  EXPECT_TRUE(AnyContains(red, std::string(104, 'x') + "..."));
+  EXPECT_FALSE(AnyContains(red, "yy"));
 }
 
 TEST(DrawReportHeaderTest, UndeterminedQuantitiesInRed) {
