@@ -36,7 +36,8 @@ double DrawGroupLegendBelow(Svg* svg, const std::vector<ResidualGroup>& groups,
   svg->Raw("<g class=\"legend\">\n");
   for (std::size_t g = 0; g < shown; ++g) {
     const double x = left + static_cast<double>(g % columns) * kCellWidth;
-    const double row_y = y + static_cast<double>(g / columns) * kRow;
+    const std::size_t row = g / columns;
+    const double row_y = y + static_cast<double>(row) * kRow;
     svg->Line(x, row_y - 4, x + 14, row_y - 4,
               StringPrintf(R"(stroke="%s" stroke-width="3")",
                            TraceColor(g).c_str()));
@@ -45,7 +46,8 @@ double DrawGroupLegendBelow(Svg* svg, const std::vector<ResidualGroup>& groups,
               std::string(kMono) + R"( font-size="11" xml:space="preserve")");
   }
   svg->Raw("</g>\n");
-  y += static_cast<double>((shown + columns - 1) / columns) * kRow;
+  const std::size_t rows = (shown + columns - 1) / columns;
+  y += static_cast<double>(rows) * kRow;
   if (shown < groups.size()) {
     svg->Text(left, y,
               StringPrintf("... %zu more groups", groups.size() - shown),
@@ -449,8 +451,8 @@ double DrawResidualDepthPlot(Svg* svg, const Dataset& dataset,
           p.Y(hi[c]), std::max(1.0, p.Y(lo[c]) - p.Y(hi[c])));
     }
   }
-  svg->Raw("<g class=\"depth-points\" fill=\"#9aa7b4\" stroke=\"none\">" +
-           marks + "</g>\n");
+  svg->Raw(R"(<g class="depth-points" fill="#9aa7b4" stroke="none">)" + marks +
+           "</g>\n");
   // The depth bands' means: a segment over the band's |p| range, and the
   // error bar at its middle.
   svg->Raw(
