@@ -185,8 +185,6 @@ int RunCalibrate(const CalibrateOptions& o) {
     }
     return kExitBadInput;
   }
-  // The noise as given, for the report and the JSON.
-  result.summary.noise = options.noise;
   std::printf("%s: calibration\n\n%s", o.data_path.c_str(),
               FormatCalibrationReport(result).c_str());
   if (o.full_report) std::printf("\n%s", result.summary.FullReport().c_str());

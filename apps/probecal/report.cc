@@ -10,7 +10,9 @@
 
 #include "exit_codes.h"
 #include "max_points_option.h"
+#include "probecal/calibration/adequacy.h"
 #include "probecal/calibration/calibration.h"
+#include "probecal/calibration/evaluate.h"
 #include "probecal/io/calibration_json.h"
 #include "probecal/io/csv.h"
 #include "probecal/io/svg_report.h"
@@ -38,13 +40,16 @@ int RunReport(const ReportOptions& o) {
     std::fprintf(stderr, "probecal report: %s\n", status.message().c_str());
     return kExitBadInput;
   }
-  // The residuals, statistics and outliers of these data under the
-  // calibration, by the same rules as calibrate's. The saved residual
-  // breakdowns and checks describe the calibration's own data: dropped, so
-  // that the report shows only what these data give.
-  calibration.adequacy = ModelAdequacy();
-  calibration.residuals.rms_inliers = 0.0;
-  status = EvaluateCalibration(dataset, CalibrationOptions(), &calibration);
+  // The residuals, statistics, outliers and adequacy checks of these data
+  // under the calibration, by the same rules as calibrate's (with the noise
+  // the calibration was given), replacing those saved for its own data.
+  CalibrationOptions options;
+  options.noise = calibration.summary.noise;
+  status = EvaluateCalibration(dataset, options, &calibration);
+  if (status.ok()) {
+    status = AssessAdequacy(dataset, options, calibration,
+                            &calibration.adequacy);
+  }
   if (!status.ok()) {
     std::fprintf(stderr, "probecal report: %s with calibration %s: %s\n",
                  o.data_path.c_str(), o.calibration_path.c_str(),
@@ -59,11 +64,12 @@ int RunReport(const ReportOptions& o) {
     return kExitBadInput;
   }
   std::printf(
-      "%s: %zu points of %s, rms %.4f um, max |e| %.4f um, %zu outliers%s\n",
+      "%s: %zu points of %s, rms %.4f um, max |e| %.4f um, %zu outliers%s%s\n",
       o.output_path.c_str(), dataset.size(), o.data_path.c_str(),
       calibration.residuals.rms * 1e3, calibration.residuals.max_abs * 1e3,
       calibration.outliers.size(),
-      calibration.uncertainty.determined ? "" : "; calibration NOT DETERMINED");
+      calibration.uncertainty.determined ? "" : "; calibration NOT DETERMINED",
+      calibration.adequacy.adequate ? "" : "; the model does NOT FIT these data");
   return kExitOk;
 }
 

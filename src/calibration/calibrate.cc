@@ -217,6 +217,7 @@ Status Calibrate(const Dataset& dataset, const CalibrationOptions& options,
   const Status status = ValidateCalibrationInput(dataset, options);
   if (!status.ok()) return status;
   const Status solved = internal::CalibrateRobust(dataset, options, result);
+  result->summary.noise = options.noise;
   if (!solved.ok()) return solved;
   // A solution that cannot be a probe's is refused (plausibility.h).
   const Status plausible = internal::CheckResultPlausibility(*result);

@@ -132,6 +132,28 @@ probecal_cli_test(NAME simulate_anisotropic_calibrates CODE 0
   STDOUT "determined +yes")
 probecal_sim_requires(simulate_anisotropic_calibrates sim_anisotropic)
 
+# A model that does not fit (docs/adequacy.md): a sphere lobed by 1 um
+# (third order) against 0.3 um scale noise leaves smooth arcs along every
+# circle; everything is determined, yet --strict exits 4 and names the
+# serial-correlation check. The same scan's noise, stated as half of what it
+# is, fails the noise check.
+probecal_cli_test(NAME simulate_lobed CODE 0
+  ARGS simulate -o ${sim}/lobed.csv --latitudes 30,60 --depths 0.05,0.3
+       --friction 0.2 --scale-noise 0.0003 --lobing-amplitude 0.001 --seed 3
+  STDOUT "points")
+probecal_sim_provides(simulate_lobed sim_lobed)
+probecal_cli_test(NAME simulate_lobed_does_not_fit CODE 4
+  ARGS calibrate ${sim}/lobed.csv --sphere-radius 25 --strict
+       --json ${sim}/lobed_cal.json
+  STDOUT "model does not fit these data.*serial_correlation.*determined +yes"
+  STDERR "--strict: the model does not fit")
+probecal_sim_requires(simulate_lobed_does_not_fit sim_lobed)
+probecal_cli_test(NAME simulate_lobed_noise_understated CODE 4
+  ARGS calibrate ${sim}/lobed.csv --sphere-radius 25 --strict
+       --scale-noise 0.00015
+  STDOUT "noise +p .*exceed the expected noise")
+probecal_sim_requires(simulate_lobed_noise_understated sim_lobed)
+
 # Bad usage and bad settings: exit 2, the option named, no file written.
 # probecal_sim_rejects(<name> <stderr regex> <args...>)
 function(probecal_sim_rejects name stderr)
