@@ -187,7 +187,9 @@ struct ResidualStatistics {
   // sqrt(sum e^2 / (N - dof)) of the fit the covariance is scaled by, mm
   // (over the points the fit used: the inliers with OutlierOptions::exclude).
   // Noise-weighted, the covariance is scaled by the weighted residuals'
-  // chi^2 / (N - dof) instead, and this stays the plain e_i's, mm.
+  // chi^2 / (N - dof) instead, and this stays the plain e_i's, mm. Under a
+  // robust loss: Huber's equivalent K sqrt(sum psi^2 / (N - dof)) / mean psi'
+  // (the covariance is the M-estimator's sandwich, docs/adequacy.md).
   double sigma = 0.0;
   // rms of the points not flagged as outliers, mm (= rms without outliers).
   double rms_inliers = 0.0;
