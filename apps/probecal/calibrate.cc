@@ -167,7 +167,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
 
   Dataset dataset;
-  std::vector<std::size_t> point_lines;  // for the JSON's outlier_lines
+  DatasetLines point_lines;  // for the JSON's outlier_lines
   Status status = ReadDatasetCsv(o.data_path, &dataset,
                                  MaxPointsLimits(o.max_points), &point_lines);
   if (!status.ok()) {

@@ -57,7 +57,7 @@ json JsonOptional(const std::optional<double>& v) {
 }  // namespace
 
 std::string CalibrationToJson(const CalibrationResult& r,
-                              const std::vector<std::size_t>& point_lines) {
+                              const DatasetLines& point_lines) {
   const CalibrationParameters& p = r.parameters;
   const CalibrationUncertainty& unc = r.uncertainty;
   // The file holds one frame: the reference orientation's.
@@ -161,7 +161,7 @@ std::string CalibrationToJson(const CalibrationResult& r,
 
 Status WriteCalibrationJson(const std::string& path,
                             const CalibrationResult& result,
-                            const std::vector<std::size_t>& point_lines) {
+                            const DatasetLines& point_lines) {
   return WriteFileAtomically(path, CalibrationToJson(result, point_lines));
 }
 

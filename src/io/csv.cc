@@ -42,7 +42,7 @@ class DatasetParser final : public internal::CsvWindowParser {
   // With `line_numbers`, each row's 1-based line number too.
   DatasetParser(std::string_view source_name, const CsvReadLimits& limits,
                 Dataset* out, DatasetRows* rows = nullptr,
-                std::vector<std::size_t>* line_numbers = nullptr)
+                DatasetLines* line_numbers = nullptr)
       : lines_(source_name, internal::CsvLineOptionsFor(limits)),
         max_points_(limits.max_points),
         out_(out),
@@ -68,8 +68,8 @@ class DatasetParser final : public internal::CsvWindowParser {
   std::vector<int> slot_of_column_;
   Dataset* out_;
   DatasetRows* rows_;  // Non-null: keep other columns and the rows' text.
-  std::vector<std::size_t>* line_numbers_out_;  // Non-null: fill on success.
-  std::vector<std::size_t> line_numbers_;
+  DatasetLines* line_numbers_out_;  // Non-null: fill on success.
+  DatasetLines line_numbers_;
   Dataset dataset_;
   bool reserved_ = false;
 };
@@ -279,7 +279,7 @@ Status DatasetParser::ParseRow() {
     rows_->line.push_back(lines_.line_number());
   }
   if (line_numbers_out_ != nullptr) {
-    line_numbers_.push_back(lines_.line_number());
+    line_numbers_.Append(lines_.line_number());
   }
   return Status::Ok();
 }
@@ -368,7 +368,7 @@ Status ParseRows(std::string_view source_name, const CsvReadLimits& limits,
 
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
                        Dataset* dataset, const CsvReadLimits& limits,
-                       std::vector<std::size_t>* lines) {
+                       DatasetLines* lines) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ParseDatasetCsv: dataset is null");
   }
@@ -388,7 +388,7 @@ Status ReadDatasetCsvStream(const CsvChunkReader& read,
 
 Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
                       const CsvReadLimits& limits,
-                      std::vector<std::size_t>* lines) {
+                      DatasetLines* lines) {
   if (dataset == nullptr) {
     return Status::InvalidArgument("ReadDatasetCsv: dataset is null");
   }

@@ -238,8 +238,10 @@ TEST(CalibrationJsonTest, NoiseNotGivenIsNull) {
 
 TEST(CalibrationJsonTest, OutlierLinesFromThePointLines) {
   const CalibrationResult written = AdequacyExample();  // outliers 3, 1233
-  std::vector<std::size_t> point_lines(written.residuals.count);
-  for (std::size_t i = 0; i < point_lines.size(); ++i) point_lines[i] = 2 * i + 5;
+  DatasetLines point_lines;
+  for (std::size_t i = 0; i < written.residuals.count; ++i) {
+    point_lines.Append(2 * i + 5);
+  }
   const std::string text = CalibrationToJson(written, point_lines);
   EXPECT_EQ(json::parse(text)["outlier_lines"], json::array({11, 2471}));
   CalibrationResult read;
@@ -249,8 +251,9 @@ TEST(CalibrationJsonTest, OutlierLinesFromThePointLines) {
   EXPECT_EQ(lines, (std::vector<std::size_t>{11, 2471}));
   // Without point lines, or too few for the outliers, the key is left out.
   EXPECT_FALSE(json::parse(CalibrationToJson(written)).contains("outlier_lines"));
-  point_lines.resize(1000);
-  EXPECT_FALSE(json::parse(CalibrationToJson(written, point_lines))
+  DatasetLines too_few;
+  for (std::size_t i = 0; i < 1000; ++i) too_few.Append(2 * i + 5);
+  EXPECT_FALSE(json::parse(CalibrationToJson(written, too_few))
                    .contains("outlier_lines"));
   ASSERT_TRUE(
       ParseCalibrationJson(CalibrationToJson(written), kSource, &read, &lines)
@@ -486,7 +489,10 @@ INSTANTIATE_TEST_SUITE_P(
 // The model-adequacy example's JSON (with outlier lines) changed by
 // `mutate`, parsed.
 Status ParseMutatedAdequacy(const std::function<void(json&)>& mutate) {
-  std::vector<std::size_t> point_lines(AdequacyExample().residuals.count, 7);
+  DatasetLines point_lines;
+  for (std::size_t i = 0; i < AdequacyExample().residuals.count; ++i) {
+    point_lines.Append(i + 7);
+  }
   json doc = json::parse(CalibrationToJson(AdequacyExample(), point_lines));
   mutate(doc);
   return ParseText(doc.dump(2));

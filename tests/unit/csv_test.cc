@@ -23,6 +23,13 @@
 namespace probecal {
 namespace {
 
+// The lines of `lines`, point by point.
+std::vector<std::size_t> AllLines(const DatasetLines& lines) {
+  std::vector<std::size_t> all;
+  for (std::size_t i = 0; i < lines.size(); ++i) all.push_back(lines[i]);
+  return all;
+}
+
 using test::Pieces;
 using test::TempDir;
 
@@ -303,22 +310,33 @@ TEST(ParseDatasetCsvTest, LineNumbersCountCommentsAndBlankLines) {
       "7,8,9,1,2,3\n"
       "4,5,6,7,8,9";  // No final newline.
   Dataset dataset;
-  std::vector<std::size_t> lines = {99};
+  DatasetLines lines;
+  lines.Append(99);
   const Status status =
       ParseDatasetCsv(text, "any.csv", &dataset, CsvReadLimits(), &lines);
   ASSERT_TRUE(status.ok()) << status.message();
   ASSERT_EQ(dataset.size(), 3u);
-  EXPECT_EQ(lines, (std::vector<std::size_t>{3, 6, 7}));
+  EXPECT_EQ(AllLines(lines), (std::vector<std::size_t>{3, 6, 7}));
+}
+
+TEST(DatasetLinesTest, RunsOfConsecutiveLines) {
+  DatasetLines lines;
+  EXPECT_TRUE(lines.empty());
+  const std::vector<std::size_t> given = {2, 3, 4, 7, 8, 20, 22, 23, 24, 25};
+  for (const std::size_t line : given) lines.Append(line);
+  EXPECT_EQ(lines.size(), given.size());
+  EXPECT_EQ(AllLines(lines), given);
 }
 
 TEST(ParseDatasetCsvTest, LineNumbersLeftAloneOnError) {
   Dataset dataset = Sentinel();
-  std::vector<std::size_t> lines = {99};
+  DatasetLines lines;
+  lines.Append(99);
   const Status status =
       ParseDatasetCsv("sx,sy,sz,px,py,pz\n1,2,3,4,5,6\n1,2,x,4,5,6\n",
                       "bad.csv", &dataset, CsvReadLimits(), &lines);
   EXPECT_EQ(status.code(), StatusCode::kParseError);
-  EXPECT_EQ(lines, (std::vector<std::size_t>{99}));
+  EXPECT_EQ(AllLines(lines), (std::vector<std::size_t>{99}));
   EXPECT_TRUE(SameContent(dataset, Sentinel()));
 }
 
@@ -335,12 +353,12 @@ TEST(ReadDatasetCsvTest, ReadsDataFile) {
   const std::string path =
       std::string(PROBECAL_SOURCE_DIR) + "/tests/data/csv/two_orientations.csv";
   Dataset dataset;
-  std::vector<std::size_t> lines;
+  DatasetLines lines;
   const Status status =
       ReadDatasetCsv(path, &dataset, CsvReadLimits(), &lines);
   ASSERT_TRUE(status.ok()) << status.message();
   ASSERT_EQ(dataset.size(), 4u);
-  EXPECT_EQ(lines, (std::vector<std::size_t>{3, 4, 6, 7}));
+  EXPECT_EQ(AllLines(lines), (std::vector<std::size_t>{3, 4, 6, 7}));
   EXPECT_EQ(dataset.scale_in_machine[3], Eigen::Vector3d(100, 200.5, -30.25));
   EXPECT_EQ(dataset.deflection_in_probe[3], Eigen::Vector3d(0, 0, -0.3));
   EXPECT_EQ(dataset.group, (std::vector<int>{0, 0, 1, 1}));

@@ -56,6 +56,7 @@
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/io/csv.h"
 #include "probecal/status.h"
 
 namespace probecal {
@@ -65,13 +66,13 @@ namespace probecal {
 // short for an outlier): the key is left out.
 std::string CalibrationToJson(
     const CalibrationResult& result,
-    const std::vector<std::size_t>& point_lines = {});
+    const DatasetLines& point_lines = DatasetLines());
 
 // Writes CalibrationToJson(result, point_lines) to `path`, whole or not at
 // all.
 Status WriteCalibrationJson(const std::string& path,
                             const CalibrationResult& result,
-                            const std::vector<std::size_t>& point_lines = {});
+                            const DatasetLines& point_lines = DatasetLines());
 
 // Parses calibration JSON held in memory; `source_name` is used in messages.
 // On error `result` is left untouched and the message names the source and

@@ -19,6 +19,7 @@
 #ifndef PROBECAL_IO_CSV_H_
 #define PROBECAL_IO_CSV_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -62,19 +63,53 @@ using CsvChunkReader = std::function<Status(char* buffer, std::size_t capacity,
 
 // --- Datasets ----------------------------------------------------------------
 
+// Each point's 1-based line number in its file, held as runs of consecutive
+// lines (a comment or blank line between rows starts a new run): a few bytes
+// a file, not 8 a point, so that asking for them does not raise what a large
+// file costs.
+class DatasetLines {
+ public:
+  // Appends the next point's line; lines increase from point to point.
+  void Append(std::size_t line) {
+    if (runs_.empty() ||
+        line != runs_.back().line + (size_ - runs_.back().first_point)) {
+      runs_.push_back({size_, line});
+    }
+    ++size_;
+  }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  // The line of point `i`, i < size().
+  std::size_t operator[](std::size_t i) const {
+    const auto run = std::upper_bound(
+        runs_.begin(), runs_.end(), i,
+        [](std::size_t point, const Run& r) { return point < r.first_point; });
+    const Run& r = *(run - 1);
+    return r.line + (i - r.first_point);
+  }
+
+ private:
+  struct Run {
+    std::size_t first_point;
+    std::size_t line;
+  };
+  std::vector<Run> runs_;
+  std::size_t size_ = 0;
+};
+
 // Reads a dataset from `path`, in pieces. With `lines`, also each point's
 // 1-based line number in the file (dataset order; comments and blank lines
 // counted), so that a tool can name a point where the user finds it.
 Status ReadDatasetCsv(const std::string& path, Dataset* dataset,
                       const CsvReadLimits& limits = CsvReadLimits(),
-                      std::vector<std::size_t>* lines = nullptr);
+                      DatasetLines* lines = nullptr);
 
 // Parses dataset CSV held in memory; `source_name` is used in messages;
 // `lines` as ReadDatasetCsv's.
 Status ParseDatasetCsv(std::string_view text, std::string_view source_name,
                        Dataset* dataset,
                        const CsvReadLimits& limits = CsvReadLimits(),
-                       std::vector<std::size_t>* lines = nullptr);
+                       DatasetLines* lines = nullptr);
 
 // Parses dataset CSV as `read` delivers it, in pieces of any size (what
 // ReadDatasetCsv does with a file); the same result and messages as
