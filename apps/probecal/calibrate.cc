@@ -180,7 +180,11 @@ int RunCalibrate(const CalibrateOptions& o) {
     std::fprintf(stderr, "probecal calibrate: %s: %s\n", o.data_path.c_str(),
                  status.message().c_str());
     if (status.code() == StatusCode::kNumericalError) {
-      std::fprintf(stderr, "%s", result.summary.FullReport().c_str());
+      // The solver's report explains a solver failure; a converged result
+      // refused as implausible is explained by the message alone.
+      if (!result.summary.IsSolutionUsable()) {
+        std::fprintf(stderr, "%s", result.summary.FullReport().c_str());
+      }
       return kExitSolverFailed;
     }
     return kExitBadInput;

@@ -114,10 +114,12 @@ std::string SolverSummary::BriefReport() const {
   char buffer[256];
   std::snprintf(buffer, sizeof buffer,
                 "%s (start %s): %s after %d iterations, %d evaluations, "
-                "%.3f ms; cost %.6g -> %.6g mm^2",
+                "%.3f ms; cost %.6g -> %.6g %s",
                 SolverTypeName(solver), StartKindName(start),
                 TerminationTypeName(termination), iterations, evaluations,
-                seconds * 1e3, initial_cost, final_cost);
+                seconds * 1e3, initial_cost, final_cost,
+                // Residuals divided by their predicted sds: half a chi-square.
+                noise_weighted ? "(half chi-square)" : "mm^2");
   return buffer;
 }
 

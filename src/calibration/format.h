@@ -4,6 +4,7 @@
 #define PROBECAL_SRC_CALIBRATION_FORMAT_H_
 
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace probecal::internal {
@@ -13,6 +14,12 @@ inline std::string Format(const char* fmt, double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, fmt, value);
   return buffer;
+}
+
+// "p 0.0012", or "p < 1e-307" for a tail that underflowed (not "p 0").
+inline std::string PValueText(double p) {
+  if (p < std::numeric_limits<double>::min()) return "p < 1e-307";
+  return Format("p %.2g", p);
 }
 
 }  // namespace probecal::internal

@@ -4,8 +4,11 @@
 #include <cstdarg>
 #include <cstddef>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "calibration/format.h"
 
 namespace probecal {
 namespace {
@@ -19,6 +22,14 @@ void Append(std::string* out, const char* fmt, ...) {
   *out += buffer;
 }
 
+// A given noise in um, or "not given".
+std::string NoiseText(const std::optional<double>& mm) {
+  if (!mm.has_value()) return "not given";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4f um", *mm * 1e3);
+  return buffer;
+}
+
 // The loud block when the model does not fit (docs/adequacy.md): each failed
 // check with its detail (what was tested, the likely cause and the remedy).
 void AppendInadequacies(const ModelAdequacy& a, std::string* out) {
@@ -29,7 +40,8 @@ void AppendInadequacies(const ModelAdequacy& a, std::string* out) {
          "show.\n",
          a.inadequacies.size(), a.checks.size(), a.p_threshold);
   for (const AdequacyCheck& c : a.inadequacies) {
-    Append(out, "!!   %-18s p %.2g  ", c.check.c_str(), c.p_value);
+    Append(out, "!!   %-18s %s  ", c.check.c_str(),
+           internal::PValueText(c.p_value).c_str());
     *out += c.detail + "\n";
   }
   *out += "\n";
@@ -161,9 +173,9 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   if (r.summary.noise_weighted) {
     const NoiseOptions& n = r.summary.noise;
     Append(&out,
-           "noise          scale %.4f um, probe %.4f um (1 sigma per axis, "
-           "given): residuals weighted by their predicted sd\n",
-           n.scale.value_or(0.0) * 1e3, n.probe.value_or(0.0) * 1e3);
+           "noise          scale %s, probe %s (1 sigma per axis): "
+           "residuals weighted by their predicted sd\n",
+           NoiseText(n.scale).c_str(), NoiseText(n.probe).c_str());
   }
   if (r.probe_noise_bias_sd > 1.0) {
     Append(&out,

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/format.h"
 #include "io/svg_report_style.h"
 #include "probecal/core/probe_model.h"
 
@@ -99,12 +100,15 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   svg->Text(kReportMargin, y + 22, "Probe calibration report",
             R"(font-size="22" font-weight="bold")");
   {
-    const bool ok = unc.determined && unc.undetermined.empty();
-    const std::string verdict =
-        ok ? std::string("DETERMINED")
-           : StringPrintf("NOT DETERMINED: %zu quantit%s",
-                          unc.undetermined.size(),
-                          unc.undetermined.size() == 1 ? "y" : "ies");
+    // Green only when the data determine everything and the model fits.
+    const bool determined = unc.determined && unc.undetermined.empty();
+    const bool ok = determined && r.adequacy.adequate;
+    std::string verdict =
+        determined ? std::string("DETERMINED")
+                   : StringPrintf("NOT DETERMINED: %zu quantit%s",
+                                  unc.undetermined.size(),
+                                  unc.undetermined.size() == 1 ? "y" : "ies");
+    if (!r.adequacy.adequate) verdict += ", MODEL DOES NOT FIT";
     const double w = 20.0 + 9.6 * static_cast<double>(verdict.size());
     svg->Rect(kReportWidth - kReportMargin - w, y + 4, w, 26,
               StringPrintf(R"(rx="4" fill="%s")", ok ? kGreen : kRed));
@@ -289,7 +293,7 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
           kReportMargin + 10, yy, c.check,
           StringPrintf(R"(%s fill="%s" font-size="11" font-weight="bold")",
                        kMono, kRed));
-      std::string detail = StringPrintf("p %.2g  ", c.p_value) + c.detail;
+      std::string detail = internal::PValueText(c.p_value) + "  " + c.detail;
       constexpr std::size_t kMaxChars = 118;
       if (detail.size() > kMaxChars) {
         std::size_t cut = kMaxChars - 3;  // not inside a UTF-8 character

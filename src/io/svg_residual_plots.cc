@@ -12,6 +12,20 @@
 namespace probecal::internal {
 namespace {
 
+// A panel's bold title at the left and, if given, a grey note at the right
+// end of the plot; returns where the plot starts.
+double DrawPanelHeading(Svg* svg, const std::string& title,
+                        const std::string& note, double y) {
+  svg->Text(kReportMargin, y + 16, title,
+            R"(font-size="15" font-weight="bold")");
+  if (!note.empty()) {
+    svg->Text(
+        kPlotLeft + kPlotWidth, y + 16, note,
+        StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
+  }
+  return y + 30;
+}
+
 constexpr double kPi = 3.14159265358979323846;
 
 // Groups past this many are summarised in the legend ("... N more").
@@ -72,13 +86,9 @@ double DrawResidualAnglePlot(Svg* svg, const Dataset& dataset,
                              const std::vector<ResidualGroup>& groups,
                              const std::vector<bool>& is_outlier,
                              double range_um, double step_um, double y) {
-  svg->Text(kReportMargin, y + 16, "Residual along each group",
-            R"(font-size="15" font-weight="bold")");
-  svg->Text(
-      kPlotLeft + kPlotWidth, y + 16,
-      "e = |s + A p + offset - c| - (R + r), one trace per group",
-      StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
-  y += 30;
+  y = DrawPanelHeading(
+      svg, "Residual along each group",
+      "e = |s + A p + offset - c| - (R + r), one trace per group", y);
   const Plot p{kPlotLeft, y,     kPlotWidth, 320.0,
                -180.0,    180.0, -range_um,  range_um};
   DrawFrame(svg, p);
@@ -260,9 +270,7 @@ double DrawResidualHistogram(Svg* svg, const CalibrationResult& r,
                              const std::vector<bool>& is_outlier,
                              double range_um, double step_um, double y) {
   const std::vector<double>& e = r.point_residuals;
-  svg->Text(kReportMargin, y + 16, "Distribution of the residuals",
-            R"(font-size="15" font-weight="bold")");
-  y += 30;
+  y = DrawPanelHeading(svg, "Distribution of the residuals", "", y);
 
   // Bins over the plotted range; values beyond it are outliers, drawn as
   // ticks at the edge.
@@ -391,13 +399,10 @@ double DrawResidualDepthPlot(Svg* svg, const Dataset& dataset,
                              const CalibrationResult& r,
                              const std::vector<bool>& is_outlier,
                              double range_um, double step_um, double y) {
-  svg->Text(kReportMargin, y + 16, "Residual against the deflection",
-            R"(font-size="15" font-weight="bold")");
-  svg->Text(
-      kPlotLeft + kPlotWidth, y + 16,
-      "dark: mean of each depth band, bars \xC2\xB1" "2 standard errors",
-      StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
-  y += 30;
+  y = DrawPanelHeading(svg, "Residual against the deflection",
+                       "dark: mean of each depth band, bars \xC2\xB1"
+                       "2 standard errors",
+                       y);
   double max_depth = r.max_deflection;
   for (const Eigen::Vector3d& d : dataset.deflection_in_probe) {
     max_depth = std::max(max_depth, d.norm());
@@ -494,13 +499,10 @@ double DrawResidualDepthPlot(Svg* svg, const Dataset& dataset,
 double DrawOrientationMeans(Svg* svg, const CalibrationResult& r, double y) {
   const std::vector<ResidualBreakdown>& parts = r.adequacy.by_orientation;
   if (parts.empty()) return y;
-  svg->Text(kReportMargin, y + 16, "Mean residual per head orientation",
-            R"(font-size="15" font-weight="bold")");
-  svg->Text(
-      kPlotLeft + kPlotWidth, y + 16,
-      "bars \xC2\xB1" "2 standard errors; the offsets make each 0 in a fit",
-      StringPrintf(R"(fill="%s" font-size="11" text-anchor="end")", kGrey));
-  y += 30;
+  y = DrawPanelHeading(svg, "Mean residual per head orientation",
+                       "bars \xC2\xB1"
+                       "2 standard errors; the offsets make each 0 in a fit",
+                       y);
   double extent = 0.0;
   for (const ResidualBreakdown& o : parts) {
     extent = std::max(extent, std::abs(o.mean * 1e3) + 2.0 * o.se * 1e3);

@@ -122,6 +122,21 @@ probecal_cli_test(NAME calibrate_swapped_columns CODE 2
        --json ${implausible}/swapped.json
   STDERR "swapped.csv: s and p may be swapped: the s cloud is not a sphere of radius R \\+ r"
   NO_FILE ${implausible}/swapped.json)
+# A converged fit refused as non-physical (a simulated probe with gains
+# 0.25: deflections not in mm): exit 3 with the reason, and not the solver's
+# report, which explains solver failures.
+probecal_cli_test(NAME simulate_quarter_gains CODE 0
+  ARGS simulate -o ${implausible}/quarter_gains.csv
+       --matrix 0.25,0,0,0,0.25,0,0,0,0.25 --depths 0.05,0.2)
+set_tests_properties(cli.simulate_quarter_gains PROPERTIES
+  FIXTURES_REQUIRED implausible_data FIXTURES_SETUP quarter_gains)
+probecal_cli_test(NAME calibrate_gains_not_a_probe CODE 3
+  ARGS calibrate ${implausible}/quarter_gains.csv --sphere-radius 25
+       --json ${implausible}/quarter_gains.json
+  STDERR "^probecal calibrate: [^\n]*quarter_gains.csv: the calibration is non-physical, not a probe's: the gain of probe axis X is 0.25, outside 0.5 to 2 [^\n]*\n$"
+  NO_FILE ${implausible}/quarter_gains.json)
+set_tests_properties(cli.calibrate_gains_not_a_probe PROPERTIES
+  FIXTURES_REQUIRED quarter_gains)
 set_tests_properties(cli.calibrate_micrometres cli.calibrate_swapped_columns
   PROPERTIES FIXTURES_REQUIRED implausible_data)
 

@@ -89,6 +89,31 @@ TEST(CalibrationReportTest, BreakdownsLossNoiseAndBias) {
       << text;
 }
 
+TEST(CalibrationReportTest, NoiseNotGivenAndUnderflowedPValueAreSaidInWords) {
+  CalibrationResult r = Determined();
+  AddAdequacyExample(&r);
+  r.summary.noise.probe.reset();
+  r.adequacy.inadequacies[0].p_value = 0.0;
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "noise          scale 0.2000 um, probe not given "
+                        "(1 sigma per axis): residuals weighted"))
+      << text;
+  EXPECT_TRUE(Has(text, "!!   depth_means        p < 1e-307  mean residual"))
+      << text;
+  EXPECT_FALSE(Has(text, " p 0 ")) << text;
+}
+
+TEST(CalibrationReportTest, NoiseWeightedCostIsHalfAChiSquareNotMm2) {
+  CalibrationResult r = Determined();
+  r.summary.noise_weighted = true;
+  EXPECT_NE(r.summary.BriefReport().find("(half chi-square)"),
+            std::string::npos)
+      << r.summary.BriefReport();
+  EXPECT_EQ(r.summary.BriefReport().find("mm^2"), std::string::npos);
+  r.summary.noise_weighted = false;
+  EXPECT_NE(r.summary.BriefReport().find("mm^2"), std::string::npos);
+}
+
 TEST(CalibrationReportTest, OneOrientationHasNoOrientationBreakdown) {
   CalibrationResult r = Determined();
   AddAdequacyExample(&r);

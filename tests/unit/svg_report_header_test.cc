@@ -68,6 +68,15 @@ TEST(DrawReportHeaderTest, ModelThatDoesNotFitInRedWithEachDetail) {
   const std::vector<std::string> red = TextsFilled(elements, kRed);
   EXPECT_TRUE(AnyContains(red, "The model does not fit these data: 2 of 3 "
                                "checks failed (p below 0.0005"));
+  // The verdict badge (white text on the rect drawn before it) is red too:
+  // determined, but the model does not fit.
+  bool red_badge = false;
+  for (std::size_t i = 1; i < elements.size(); ++i) {
+    red_badge |= elements[i].text == "DETERMINED, MODEL DOES NOT FIT" &&
+                 elements[i - 1].name == "rect" &&
+                 test::Attribute(elements[i - 1], "fill") == kRed;
+  }
+  EXPECT_TRUE(red_badge);
   EXPECT_TRUE(AnyContains(red, "depth_means"));
   EXPECT_TRUE(AnyContains(red, "p 1e-200  mean residual per depth band"));
   EXPECT_FALSE(AnyContains(red, "orientation_means"));
