@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -166,6 +167,16 @@ int RunCalibrate(const CalibrateOptions& o) {
     return kExitBadInput;
   }
 
+  std::string calibrated_at;  // for the JSON's calibrated_at
+  if (!o.json_path.empty()) {
+    const Status status = CalibrationDate(&calibrated_at);
+    if (!status.ok()) {
+      std::fprintf(stderr, "probecal calibrate: %s\n",
+                   status.message().c_str());
+      return kExitBadInput;
+    }
+  }
+
   Dataset dataset;
   DatasetLines point_lines;  // for the JSON's outlier_lines
   Status status = ReadDatasetCsv(o.data_path, &dataset,
@@ -189,7 +200,8 @@ int RunCalibrate(const CalibrateOptions& o) {
               FormatCalibrationReport(result).c_str());
   if (o.full_report) std::printf("\n%s", result.summary.FullReport().c_str());
   if (!o.json_path.empty()) {
-    status = WriteCalibrationJson(o.json_path, result, point_lines);
+    status =
+        WriteCalibrationJson(o.json_path, result, point_lines, calibrated_at);
     if (!status.ok()) {
       std::fprintf(stderr, "probecal calibrate: %s\n",
                    status.message().c_str());

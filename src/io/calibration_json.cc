@@ -1,9 +1,16 @@
 #include "probecal/io/calibration_json.h"
 
 #include <algorithm>
+#include <charconv>
+#include <chrono>
 #include <cstddef>
+#include <cstdint>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -54,10 +61,74 @@ json JsonOptional(const std::optional<double>& v) {
   return v ? internal::JsonNumber(*v) : json(nullptr);
 }
 
+// `value` in decimal, zero-padded to `width` digits.
+std::string Padded(std::int64_t value, int width) {
+  std::string digits = std::to_string(value);
+  if (static_cast<int>(digits.size()) < width) {
+    digits.insert(0, static_cast<std::size_t>(width) - digits.size(), '0');
+  }
+  return digits;
+}
+
+constexpr char kDateEpochVariable[] = "SOURCE_DATE_EPOCH";
+
 }  // namespace
 
+std::string UtcDateText(std::int64_t seconds) {
+  seconds = std::clamp<std::int64_t>(seconds, 0, kMaxDateSeconds);
+  const std::int64_t day_seconds = seconds % 86400;
+  // The proleptic Gregorian date of a day count (H. Hinnant's
+  // civil_from_days), in eras of 400 years from 0000-03-01.
+  const std::int64_t z = seconds / 86400 + 719468;
+  const std::int64_t era = z / 146097;
+  const std::int64_t day_of_era = z - era * 146097;
+  const std::int64_t year_of_era =
+      (day_of_era - day_of_era / 1460 + day_of_era / 36524 -
+       day_of_era / 146096) /
+      365;
+  const std::int64_t day_of_year =
+      day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+  const std::int64_t month_from_march = (5 * day_of_year + 2) / 153;
+  const std::int64_t day = day_of_year - (153 * month_from_march + 2) / 5 + 1;
+  const std::int64_t month =
+      month_from_march < 10 ? month_from_march + 3 : month_from_march - 9;
+  const std::int64_t year = year_of_era + era * 400 + (month <= 2 ? 1 : 0);
+  return Padded(year, 4) + "-" + Padded(month, 2) + "-" + Padded(day, 2) +
+         "T" + Padded(day_seconds / 3600, 2) + ":" +
+         Padded(day_seconds / 60 % 60, 2) + ":" + Padded(day_seconds % 60, 2) +
+         "Z";
+}
+
+Status CalibrationDate(std::string* utc) {
+  if (utc == nullptr) {
+    return Status::InvalidArgument("CalibrationDate: utc is null");
+  }
+  const char* epoch = std::getenv(kDateEpochVariable);
+  std::int64_t seconds = 0;
+  if (epoch == nullptr) {
+    seconds = std::chrono::duration_cast<std::chrono::seconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();
+  } else {
+    const std::string_view text(epoch);
+    const auto [end, error] =
+        std::from_chars(text.data(), text.data() + text.size(), seconds);
+    if (text.empty() || text.front() == '-' || error != std::errc() ||
+        end != text.data() + text.size() || seconds > kMaxDateSeconds) {
+      return Status::InvalidArgument(
+          std::string(kDateEpochVariable) + " is '" + std::string(text) +
+          "'; expected the seconds since 1970-01-01T00:00:00Z, a decimal "
+          "integer from 0 to " +
+          std::to_string(kMaxDateSeconds));
+    }
+  }
+  *utc = UtcDateText(seconds);
+  return Status::Ok();
+}
+
 std::string CalibrationToJson(const CalibrationResult& r,
-                              const DatasetLines& point_lines) {
+                              const DatasetLines& point_lines,
+                              std::string_view calibrated_at) {
   const CalibrationParameters& p = r.parameters;
   const CalibrationUncertainty& unc = r.uncertainty;
   // The file holds one frame: the reference orientation's.
@@ -155,14 +226,17 @@ std::string CalibrationToJson(const CalibrationResult& r,
     for (const std::size_t i : r.outliers) lines.push_back(point_lines[i]);
     doc["outlier_lines"] = std::move(lines);
   }
+  if (!calibrated_at.empty()) doc["calibrated_at"] = calibrated_at;
   // 17 significant digits: doubles read back bit for bit.
   return doc.dump(2) + "\n";
 }
 
 Status WriteCalibrationJson(const std::string& path,
                             const CalibrationResult& result,
-                            const DatasetLines& point_lines) {
-  return WriteFileAtomically(path, CalibrationToJson(result, point_lines));
+                            const DatasetLines& point_lines,
+                            std::string_view calibrated_at) {
+  return WriteFileAtomically(
+      path, CalibrationToJson(result, point_lines, calibrated_at));
 }
 
 }  // namespace probecal

@@ -155,6 +155,28 @@ bool ReadOptionalNoise(const json& v, const std::string& path,
   return true;
 }
 
+// `text` is "YYYY-MM-DDTHH:MM:SSZ", a date of the Gregorian calendar from
+// year 1970 on and a time of day (no leap second).
+bool IsUtcDate(const std::string& text) {
+  static constexpr char kPattern[] = "dddd-dd-ddTdd:dd:ddZ";
+  if (text.size() != sizeof(kPattern) - 1) return false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const bool digit = text[i] >= '0' && text[i] <= '9';
+    if (kPattern[i] == 'd' ? !digit : text[i] != kPattern[i]) return false;
+  }
+  const auto field = [&](std::size_t at, std::size_t width) {
+    return std::stoi(text.substr(at, width));
+  };
+  const int year = field(0, 4), month = field(5, 2), day = field(8, 2);
+  static constexpr int kMonthDays[] = {31, 28, 31, 30, 31, 30,
+                                       31, 31, 30, 31, 30, 31};
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  if (year < 1970 || month < 1 || month > 12 || day < 1) return false;
+  const int month_days = kMonthDays[month - 1] + (month == 2 && leap ? 1 : 0);
+  return day <= month_days && field(11, 2) < 24 && field(14, 2) < 60 &&
+         field(17, 2) < 60;
+}
+
 // The model-adequacy keys at the top level, each optional.
 bool ReadAdequacy(const json& doc, internal::JsonSchemaReader& r,
                   CalibrationResult* result,
@@ -524,9 +546,27 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   return ReadAdequacy(doc, r, result, outlier_lines);
 }
 
+// The optional "calibrated_at" date; empty when the file has none.
+bool ReadDate(const json& doc, internal::JsonSchemaReader& r,
+              std::string* date) {
+  date->clear();
+  if (!doc.contains("calibrated_at")) return true;
+  std::string text;
+  if (!r.String(doc["calibrated_at"], "calibrated_at", &text)) return false;
+  if (!IsUtcDate(text)) {
+    return r.Fail("calibrated_at",
+                  "expected a UTC date \"YYYY-MM-DDTHH:MM:SSZ\" from 1970 "
+                  "on, got " +
+                      Quoted(text));
+  }
+  *date = std::move(text);
+  return true;
+}
+
 Status ParseDocument(std::string_view text, std::string_view source,
                      CalibrationResult* result,
-                     std::vector<std::size_t>* outlier_lines) {
+                     std::vector<std::size_t>* outlier_lines,
+                     std::string* calibrated_at) {
   json doc;
   internal::StrictJsonError error;
   if (!internal::ParseStrictJson(text, &doc, &error)) {
@@ -572,7 +612,7 @@ Status ParseDocument(std::string_view text, std::string_view source,
            "residuals", "std_dev", "identifiability", "determined",
            "undetermined", "undetermined_reasons", "outliers", "solver"},
           {"outlier_lines", "adequate", "inadequacies", "adequacy",
-           "probe_noise_bias_sd"}) ||
+           "probe_noise_bias_sd", "calibrated_at"}) ||
       !r.Integer<int>(doc["version"], "version", 0, &version)) {
     return r.status();
   }
@@ -584,9 +624,13 @@ Status ParseDocument(std::string_view text, std::string_view source,
   }
   CalibrationResult out;
   std::vector<std::size_t> lines;
-  if (!ReadCalibrationBody(doc, r, &out, &lines)) return r.status();
+  std::string date;
+  if (!ReadCalibrationBody(doc, r, &out, &lines) || !ReadDate(doc, r, &date)) {
+    return r.status();
+  }
   *result = std::move(out);
   if (outlier_lines != nullptr) *outlier_lines = std::move(lines);
+  if (calibrated_at != nullptr) *calibrated_at = std::move(date);
   return Status::Ok();
 }
 
@@ -594,28 +638,32 @@ Status ParseDocument(std::string_view text, std::string_view source,
 
 Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
                             CalibrationResult* result,
-                            std::vector<std::size_t>* outlier_lines) {
+                            std::vector<std::size_t>* outlier_lines,
+                            std::string* calibrated_at) {
   if (result == nullptr) {
     return Status::InvalidArgument("ParseCalibrationJson: result is null");
   }
   // nlohmann reports through the SAX builder and the reader checks types
   // before every access; this is the boundary's guard all the same.
   try {
-    return ParseDocument(text, source_name, result, outlier_lines);
+    return ParseDocument(text, source_name, result, outlier_lines,
+                         calibrated_at);
   } catch (const std::exception& e) {
     return Status::ParseError(std::string(source_name) + ": " + e.what());
   }
 }
 
 Status ReadCalibrationJson(const std::string& path, CalibrationResult* result,
-                           std::vector<std::size_t>* outlier_lines) {
+                           std::vector<std::size_t>* outlier_lines,
+                           std::string* calibrated_at) {
   if (result == nullptr) {
     return Status::InvalidArgument("ReadCalibrationJson: result is null");
   }
   std::string text;
   const Status status = ReadFile(path, &text);
   if (!status.ok()) return status;
-  return ParseCalibrationJson(text, path, result, outlier_lines);
+  return ParseCalibrationJson(text, path, result, outlier_lines,
+                              calibrated_at);
 }
 
 }  // namespace probecal

@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <stdlib.h>  // setenv, unsetenv
+
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -627,6 +631,127 @@ TEST(CalibrationJsonTest, MissingFileNamesThePath) {
 TEST(CalibrationJsonTest, NullOutputIsAnError) {
   EXPECT_EQ(ParseCalibrationJson("{}", kSource, nullptr).code(),
             StatusCode::kInvalidArgument);
+}
+
+TEST(CalibrationJsonTest, UtcDateText) {
+  EXPECT_EQ(UtcDateText(0), "1970-01-01T00:00:00Z");
+  EXPECT_EQ(UtcDateText(951782400), "2000-02-29T00:00:00Z");  // a leap day
+  EXPECT_EQ(UtcDateText(951868799), "2000-02-29T23:59:59Z");
+  EXPECT_EQ(UtcDateText(1781654400), "2026-06-17T00:00:00Z");
+  EXPECT_EQ(UtcDateText(kMaxDateSeconds), "9999-12-31T23:59:59Z");
+}
+
+// SOURCE_DATE_EPOCH set for the test's scope, and restored.
+class ScopedDateEpoch {
+ public:
+  explicit ScopedDateEpoch(const char* value) {
+    const char* old = std::getenv("SOURCE_DATE_EPOCH");
+    if (old != nullptr) old_ = old;
+    had_ = old != nullptr;
+    if (value != nullptr) {
+      ::setenv("SOURCE_DATE_EPOCH", value, 1);
+    } else {
+      ::unsetenv("SOURCE_DATE_EPOCH");
+    }
+  }
+  ~ScopedDateEpoch() {
+    if (had_) {
+      ::setenv("SOURCE_DATE_EPOCH", old_.c_str(), 1);
+    } else {
+      ::unsetenv("SOURCE_DATE_EPOCH");
+    }
+  }
+  ScopedDateEpoch(const ScopedDateEpoch&) = delete;
+  ScopedDateEpoch& operator=(const ScopedDateEpoch&) = delete;
+
+ private:
+  bool had_ = false;
+  std::string old_;
+};
+
+TEST(CalibrationJsonTest, CalibrationDateHonoursSourceDateEpoch) {
+  std::string date;
+  {
+    const ScopedDateEpoch epoch("951782400");
+    ASSERT_TRUE(CalibrationDate(&date).ok());
+    EXPECT_EQ(date, "2000-02-29T00:00:00Z");
+  }
+  for (const char* bad : {"", "-1", "1.5", "12x", " 12", "253402300800",
+                          "99999999999999999999999"}) {
+    const ScopedDateEpoch epoch(bad);
+    date = "unchanged";
+    const Status status = CalibrationDate(&date);
+    ASSERT_FALSE(status.ok()) << bad;
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(status.message().find(std::string("SOURCE_DATE_EPOCH is '") +
+                                    bad + "'; expected the seconds since"),
+              std::string::npos)
+        << status.message();
+    EXPECT_EQ(date, "unchanged");
+  }
+  // Unset: the clock's date, after this code was written.
+  const ScopedDateEpoch unset(nullptr);
+  ASSERT_TRUE(CalibrationDate(&date).ok());
+  EXPECT_GT(date, "2026-12-01T00:00:00Z");
+  EXPECT_LT(date, "9999-12-31T23:59:59Z");
+  EXPECT_EQ(date.size(), 20u);
+}
+
+TEST(CalibrationJsonTest, CalibratedAtRoundTrips) {
+  const CalibrationResult written = Example(core::ModelType::kLinear, 2);
+  const std::string text =
+      CalibrationToJson(written, DatasetLines(), "2026-12-17T11:42:28Z");
+  EXPECT_EQ(json::parse(text)["calibrated_at"], "2026-12-17T11:42:28Z");
+  CalibrationResult read;
+  std::string date = "unchanged";
+  ASSERT_TRUE(ParseCalibrationJson(text, kSource, &read, nullptr, &date).ok());
+  EXPECT_EQ(date, "2026-12-17T11:42:28Z");
+  ExpectSameCalibration(written, read);
+  // Without a date the key is left out, and a file without it has none.
+  const std::string undated = CalibrationToJson(written);
+  EXPECT_FALSE(json::parse(undated).contains("calibrated_at"));
+  ASSERT_TRUE(
+      ParseCalibrationJson(undated, kSource, &read, nullptr, &date).ok());
+  EXPECT_EQ(date, "");
+  // The rest of the text is the same with and without the date.
+  json dated = json::parse(text);
+  dated.erase("calibrated_at");
+  EXPECT_EQ(dated.dump(2) + "\n", undated);
+}
+
+TEST(CalibrationJsonTest, BadCalibratedAtNamesTheKey) {
+  const CalibrationResult written = Example(core::ModelType::kLinear, 2);
+  for (const char* bad :
+       {"2026-02-29T00:00:00Z", "2000-13-01T00:00:00Z", "2000-00-10T00:00:00Z",
+        "2000-04-31T00:00:00Z", "2000-01-01T24:00:00Z", "2000-01-01T00:60:00Z",
+        "2000-01-01T00:00:60Z", "1969-12-31T23:59:59Z", "2000-01-01 00:00:00Z",
+        "2000-01-01T00:00:00", "2000-01-01T00:00:00+01:00",
+        "+200-01-01T00:00:00Z", ""}) {
+    json doc = json::parse(CalibrationToJson(written));
+    doc["calibrated_at"] = bad;
+    const Status status = ParseText(doc.dump(2));
+    ASSERT_FALSE(status.ok()) << bad;
+    EXPECT_NE(status.message().find(
+                  std::string("cal.json: key 'calibrated_at': expected a UTC "
+                              "date \"YYYY-MM-DDTHH:MM:SSZ\" from 1970 on, "
+                              "got '") +
+                  bad + "'"),
+              std::string::npos)
+        << status.message();
+  }
+  json doc = json::parse(CalibrationToJson(written));
+  doc["calibrated_at"] = 20261217;
+  const Status status = ParseText(doc.dump(2));
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("key 'calibrated_at': expected a string"),
+            std::string::npos)
+      << status.message();
+  // A leap day of a leap year reads.
+  CalibrationResult read;
+  ASSERT_TRUE(ParseCalibrationJson(
+                  CalibrationToJson(written, {}, "2024-02-29T23:59:59Z"),
+                  kSource, &read)
+                  .ok());
 }
 
 }  // namespace

@@ -27,16 +27,18 @@
 //             "termination", "message", "initial_cost", "final_cost",
 //             "loss", "loss_scale", "loss_scale_from_data",
 //             "excluded_points", "noise_weighted", "scale_noise",
-//             "probe_noise"}}
+//             "probe_noise"}},
+//  "calibrated_at": "YYYY-MM-DDTHH:MM:SSZ" (UTC)}
 //
 // Reading accepts exactly that: every key present, no other key, no key
 // twice, "format" "probecal-calibration" and "version" 1, arrays of the
 // documented shapes, integers where integers are written, a known model and
 // start and termination names. The model-adequacy keys (residuals'
 // "rms_inliers" and breakdowns, "outlier_lines", "adequate", "inadequacies",
-// "adequacy", "probe_noise_bias_sd", the solver's loss and noise keys) may be
-// absent, as in files written before they existed: they then read as a
-// result's defaults (adequate, no checks, no loss, no noise given).
+// "adequacy", "probe_noise_bias_sd", the solver's loss and noise keys) and
+// "calibrated_at" may be absent, as in files written before they existed:
+// they then read as a result's defaults (adequate, no checks, no loss, no
+// noise given) and no date.
 // "scale_noise" and "probe_noise" are null when not given. The calibration
 // proper (radii, center, matrix, axes, offsets, model parameters) must be
 // finite, the radii positive, offsets[0] zero, the matrix that of the
@@ -51,6 +53,7 @@
 #define PROBECAL_IO_CALIBRATION_JSON_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -63,30 +66,50 @@ namespace probecal {
 
 // `point_lines`: each point's 1-based line in its dataset file (dataset
 // order, as ReadDatasetCsv gives them), for "outlier_lines"; empty (or too
-// short for an outlier): the key is left out.
+// short for an outlier): the key is left out. `calibrated_at`: the
+// "calibrated_at" date (CalibrationDate); empty: the key is left out.
 std::string CalibrationToJson(
     const CalibrationResult& result,
-    const DatasetLines& point_lines = DatasetLines());
+    const DatasetLines& point_lines = DatasetLines(),
+    std::string_view calibrated_at = std::string_view());
 
-// Writes CalibrationToJson(result, point_lines) to `path`, whole or not at
-// all.
+// Writes CalibrationToJson(result, point_lines, calibrated_at) to `path`,
+// whole or not at all.
 Status WriteCalibrationJson(const std::string& path,
                             const CalibrationResult& result,
-                            const DatasetLines& point_lines = DatasetLines());
+                            const DatasetLines& point_lines = DatasetLines(),
+                            std::string_view calibrated_at =
+                                std::string_view());
+
+// "YYYY-MM-DDTHH:MM:SSZ" for `seconds` since 1970-01-01T00:00:00Z, in
+// [0, kMaxDateSeconds] (years 1970 to 9999).
+inline constexpr std::int64_t kMaxDateSeconds = 253402300799;
+std::string UtcDateText(std::int64_t seconds);
+
+// The date a calibration made now records: SOURCE_DATE_EPOCH's (seconds
+// since 1970, UTC) when that environment variable is set, so that outputs
+// can be reproduced, else the clock's. kInvalidArgument, naming the
+// variable, when it is set but not a decimal integer in [0,
+// kMaxDateSeconds].
+Status CalibrationDate(std::string* utc);
 
 // Parses calibration JSON held in memory; `source_name` is used in messages.
 // On error `result` is left untouched and the message names the source and
 // either `line:column` (not JSON) or the key, e.g. `std_dev.matrix[2][0]`.
 // Fields the file does not hold (point_residuals, summary.ceres_report) are
 // left empty. With `outlier_lines`, the file's "outlier_lines" (empty when
-// the file has none).
+// the file has none); with `calibrated_at`, its "calibrated_at" (empty when
+// it has none; a date that is not of the form above, or not a date of the
+// calendar, is an error).
 Status ParseCalibrationJson(std::string_view text, std::string_view source_name,
                             CalibrationResult* result,
-                            std::vector<std::size_t>* outlier_lines = nullptr);
+                            std::vector<std::size_t>* outlier_lines = nullptr,
+                            std::string* calibrated_at = nullptr);
 
 // Reads a calibration written by WriteCalibrationJson.
 Status ReadCalibrationJson(const std::string& path, CalibrationResult* result,
-                           std::vector<std::size_t>* outlier_lines = nullptr);
+                           std::vector<std::size_t>* outlier_lines = nullptr,
+                           std::string* calibrated_at = nullptr);
 
 }  // namespace probecal
 
