@@ -22,7 +22,7 @@ static int near(double a, double b, double tol) { return fabs(a - b) <= tol; }
 
 int main(void) {
   probecal_calibration cal;
-  memset(&cal, 0, sizeof cal);
+  probecal_calibration_init(&cal);
   /* A = [[0,-1,0],[1,0,0],[0,0,2]] row-major; r = 2; offset[1] = (10,20,30). */
   const double a[9] = {0, -1, 0, 1, 0, 0, 0, 0, 2};
   memcpy(cal.machine_from_probe, a, sizeof a);
@@ -57,7 +57,8 @@ int main(void) {
   CHECK(probecal_tip_center(NULL, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
   CHECK(probecal_tip_center(&cal, s, p, 0, NULL) == PROBECAL_INVALID_ARGUMENT);
   cal.num_orientations = PROBECAL_C_MAX_ORIENTATIONS + 1;
-  CHECK(probecal_tip_center(&cal, s, p, 0, tip) == PROBECAL_INVALID_ARGUMENT);
+  CHECK(probecal_tip_center(&cal, s, p, 0, tip) ==
+        PROBECAL_INVALID_CALIBRATION);
   cal.num_orientations = 2;
   const double nan_s[3] = {NAN, 0, 0};
   CHECK(probecal_tip_center(&cal, nan_s, p, 0, tip) == PROBECAL_NON_FINITE);
@@ -117,7 +118,7 @@ int main(void) {
 
   /* float flavour. */
   probecal_calibration_f calf;
-  memset(&calf, 0, sizeof calf);
+  probecal_calibration_init_f(&calf);
   for (int i = 0; i < 9; ++i) calf.machine_from_probe[i] = (float)a[i];
   calf.tip_radius = 2.0f;
   calf.num_orientations = 1;
@@ -139,7 +140,42 @@ int main(void) {
     CHECK(memcmp(batch_tip, tip_f, sizeof tip_f) == 0);
   }
 
+  /* probecal_calibration_init: this build's header, identity, radius 0
+   * (invalid until set), one orientation, id 0. */
+  {
+    probecal_calibration c;
+    probecal_calibration_f cf;
+    memset(&c, 0xff, sizeof c);
+    memset(&cf, 0xff, sizeof cf);
+    probecal_calibration_init(&c);
+    probecal_calibration_init_f(&cf);
+    CHECK(c.struct_size == sizeof c && cf.struct_size == sizeof cf);
+    CHECK(c.api_version == PROBECAL_C_API_VERSION &&
+          cf.api_version == PROBECAL_C_API_VERSION);
+    CHECK(c.max_orientations == PROBECAL_C_MAX_ORIENTATIONS &&
+          cf.max_orientations == PROBECAL_C_MAX_ORIENTATIONS);
+    CHECK(c.flags == 0 && cf.flags == 0 && c.calibration_id == 0 &&
+          cf.calibration_id == 0);
+    CHECK(c.num_orientations == 1 && cf.num_orientations == 1);
+    CHECK(c.machine_from_probe[0] == 1 && c.machine_from_probe[1] == 0 &&
+          c.machine_from_probe[4] == 1 && c.machine_from_probe[8] == 1);
+    CHECK(cf.machine_from_probe[8] == 1 && cf.machine_from_probe[7] == 0);
+    CHECK(c.tip_radius == 0 && cf.tip_radius == 0);
+    CHECK(c.offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS - 1][2] == 0 &&
+          cf.offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS - 1][2] == 0);
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    c.tip_radius = 1.0;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    CHECK(probecal_check_calibration(NULL) == PROBECAL_INVALID_ARGUMENT);
+    CHECK(probecal_check_calibration_f(&cf) == PROBECAL_INVALID_CALIBRATION);
+    cf.tip_radius = 1.0f;
+    CHECK(probecal_check_calibration_f(&cf) == PROBECAL_OK);
+  }
+
   CHECK(strcmp(probecal_status_string(PROBECAL_OK), "ok") == 0);
+  CHECK(strcmp(probecal_status_string(PROBECAL_VERSION_MISMATCH),
+               "calibration struct of another size, version or capacity") ==
+        0);
   CHECK(strcmp(probecal_status_string(99), "unknown status") == 0);
 
   if (failures == 0) printf("c_api_test: all checks passed\n");

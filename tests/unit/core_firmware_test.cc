@@ -121,11 +121,9 @@ int main() {
   const double sum_d = ApplyAllModels<double>();
   const float sum_f = ApplyAllModels<float>();
 
-  probecal_calibration cal{};
-  cal.machine_from_probe[0] = cal.machine_from_probe[4] =
-      cal.machine_from_probe[8] = 1.0;
+  probecal_calibration cal;
+  probecal_calibration_init(&cal);
   cal.tip_radius = 2.0;
-  cal.num_orientations = 1;
   const double s[3] = {1, 2, 3}, p[3] = {0.05, 0, 0};
   double surface[3], tip[3];
   CHECK(probecal_surface_point(&cal, s, p, 0, 1e-3, surface, tip) ==

@@ -29,6 +29,7 @@
 
 #include "probecal/core/ensure.h"
 #include "probecal/core/internal/apply_loops.h"
+#include "probecal/core/probe_model.h"
 #include "probecal/core/types.h"
 
 namespace probecal {
@@ -64,10 +65,44 @@ inline CoreStatus SurfaceFromTip(
   if (!(length >= min_deflection) || !(length > T(0))) {
     return CoreStatus::kUndefinedDirection;
   }
-  *surface_in_machine =
+  const Vector3<T> surface =
       tip_in_machine - (tip_radius / length) * deflection_in_machine;
+  // A huge tip radius overflows here although the tip is finite.
+  if (!AllFinite(surface)) return CoreStatus::kNonFinite;
+  *surface_in_machine = surface;
   return CoreStatus::kOk;
 }
+
+namespace internal {
+
+// What every C API call checks of a calibration (c_api.h), and the first part
+// of ProbeCalibration::Check: the orientation count within 1..capacity, a
+// finite matrix, a positive finite tip radius.
+template <typename DerivedA, typename T>
+inline CoreStatus CheckFrame(const Eigen::MatrixBase<DerivedA>& a,
+                             const T& tip_radius, int num_orientations,
+                             int capacity) noexcept {
+  if (num_orientations < 1 || num_orientations > capacity ||
+      !AllFinite(a) || !IsFiniteValue(tip_radius) || !(tip_radius > T(0))) {
+    return CoreStatus::kInvalidCalibration;
+  }
+  return CoreStatus::kOk;
+}
+
+// The rest of the full check, after CheckFrame: offset_at(k) finite for every
+// orientation k < num_orientations, det(A) != 0.
+template <typename T, typename OffsetAt>
+inline CoreStatus CheckOffsetsAndDeterminant(const Matrix3<T>& a,
+                                             int num_orientations,
+                                             const OffsetAt& offset_at) noexcept {
+  for (int k = 0; k < num_orientations; ++k) {
+    if (!AllFinite(offset_at(k))) return CoreStatus::kInvalidCalibration;
+  }
+  if (!(Determinant(a) != T(0))) return CoreStatus::kInvalidCalibration;
+  return CoreStatus::kOk;
+}
+
+}  // namespace internal
 
 // Batched forms on plain arrays, for readings of one head orientation: the
 // i-th reading is scale_in_machine[3i .. 3i+2] and deflection_in_probe[3i ..
@@ -88,8 +123,8 @@ inline CoreStatus SurfaceFromTip(
 // others are; the status is then, by precedence,
 //   kInvalidArgument     count < 0, or a null array with count > 0 (nothing
 //                        written);
-//   kNonFinite           some result (the tip, or |A p| for surface points)
-//                        is not finite; report->first_non_finite is the
+//   kNonFinite           some result (the tip, or |A p| or the surface point
+//                        of a reading with a direction) is not finite; report->first_non_finite is the
 //                        lowest such index; those readings' outputs are
 //                        unspecified, the others' are valid;
 //   kUndefinedDirection  (surface points) every result is finite, but
@@ -170,6 +205,22 @@ struct ProbeCalibration {
     tip_radius = T(0);
     num_orientations = 1;
     for (int k = 0; k < kMaxOrientations; ++k) offset_in_machine[k].setZero();
+  }
+
+  // kInvalidCalibration unless num_orientations is in 1..kMaxOrientations,
+  // the matrix and offset_in_machine[0 .. num_orientations - 1] are finite,
+  // the tip radius is positive and finite and det(A) != 0; else kOk. The
+  // apply calls do not repeat it: call it once when the calibration is
+  // loaded (a calibration that fails it gives wrong or non-finite results).
+  CoreStatus Check() const noexcept {
+    const CoreStatus frame = internal::CheckFrame(
+        machine_from_probe, tip_radius, num_orientations, kMaxOrientations);
+    if (frame != CoreStatus::kOk) return frame;
+    return internal::CheckOffsetsAndDeterminant(
+        Matrix3<T>(machine_from_probe), num_orientations,
+        [this](int k) -> const StoredVector3<T>& {
+          return offset_in_machine[k];
+        });
   }
 
   bool HasOrientation(int orientation) const noexcept {

@@ -15,37 +15,102 @@ namespace probecal {
 namespace core {
 namespace internal {
 
-static_assert(PROBECAL_C_MAX_ORIENTATIONS == kDefaultMaxOrientations,
-              "C and C++ orientation capacities agree");
+// The header of a struct this library was built for (c_api.h, versioning).
+template <typename Calibration>
+inline bool KnownHeader(const Calibration& calibration) noexcept {
+  return calibration.struct_size == sizeof(Calibration) &&
+         calibration.api_version == PROBECAL_C_API_VERSION &&
+         calibration.max_orientations == PROBECAL_C_MAX_ORIENTATIONS &&
+         calibration.flags == 0u;
+}
+
+template <typename T, typename Calibration>
+inline Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> MatrixOf(
+    const Calibration& calibration) noexcept {
+  return Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(
+      calibration.machine_from_probe);
+}
+
+// The checks of every call (c_api.h): null, the header, the count, the
+// matrix and the tip radius.
+template <typename T, typename Calibration>
+inline CoreStatus CheckStruct(const Calibration* calibration) noexcept {
+  if (calibration == nullptr) return CoreStatus::kInvalidArgument;
+  if (!KnownHeader(*calibration)) return CoreStatus::kVersionMismatch;
+  return CheckFrame(MatrixOf<T>(*calibration), T(calibration->tip_radius),
+                    static_cast<int>(calibration->num_orientations),
+                    PROBECAL_C_MAX_ORIENTATIONS);
+}
+
+// probecal_check_calibration: CheckStruct, every offset, the determinant.
+template <typename T, typename Calibration>
+inline int CheckCalibration(const Calibration* calibration) noexcept {
+  const CoreStatus status = CheckStruct<T>(calibration);
+  if (status != CoreStatus::kOk) return static_cast<int>(status);
+  return static_cast<int>(CheckOffsetsAndDeterminant(
+      Matrix3<T>(MatrixOf<T>(*calibration)),
+      static_cast<int>(calibration->num_orientations), [&](int k) {
+        return Eigen::Map<const Vector3<T>>(
+            calibration->offset_in_machine[k]);
+      }));
+}
 
 // The calibration's matrix (converted from row-major) and the orientation's
-// offset, after checking the struct and the orientation.
+// offset, after the per-call checks of the struct, the orientation and its
+// offset.
 template <typename T, typename Calibration>
 inline int Unpack(const Calibration* calibration, int orientation,
-                  Matrix3<T>* machine_from_probe, Vector3<T>* offset) {
-  if (calibration == nullptr) {
-    return static_cast<int>(CoreStatus::kInvalidArgument);
-  }
-  if (calibration->num_orientations < 1 ||
-      calibration->num_orientations > PROBECAL_C_MAX_ORIENTATIONS) {
-    return static_cast<int>(CoreStatus::kInvalidArgument);
-  }
+                  Matrix3<T>* machine_from_probe, Vector3<T>* offset) noexcept {
+  const CoreStatus status = CheckStruct<T>(calibration);
+  if (status != CoreStatus::kOk) return static_cast<int>(status);
   if (orientation < 0 || orientation >= calibration->num_orientations) {
     return static_cast<int>(CoreStatus::kBadOrientation);
   }
-  *machine_from_probe =
-      Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(
-          calibration->machine_from_probe);
+  *machine_from_probe = MatrixOf<T>(*calibration);
   *offset =
       Eigen::Map<const Vector3<T>>(calibration->offset_in_machine[orientation]);
+  if (orientation > 0 && !AllFinite(*offset)) {
+    return static_cast<int>(CoreStatus::kInvalidCalibration);
+  }
   return static_cast<int>(CoreStatus::kOk);
+}
+
+// probecal_calibration_init: the header for this build, the rest as
+// ProbeCalibration::SetIdentity.
+template <typename T, typename Calibration>
+inline void InitCalibration(Calibration* calibration) noexcept {
+  if (calibration == nullptr) return;
+  *calibration = Calibration{};  // zero offsets, id and padding
+  calibration->struct_size = sizeof(Calibration);
+  calibration->api_version = PROBECAL_C_API_VERSION;
+  calibration->max_orientations = PROBECAL_C_MAX_ORIENTATIONS;
+  calibration->flags = 0u;
+  calibration->num_orientations = 1;
+  calibration->calibration_id = 0u;
+  for (int k = 0; k < 9; ++k) {
+    calibration->machine_from_probe[k] = k % 4 == 0 ? T(1) : T(0);
+  }
+  calibration->tip_radius = T(0);
+}
+
+// The argument checks of the batched calls, before the struct's (c_api.h's
+// precedence).
+template <typename T>
+inline bool BadArrays(const void* calibration, const T* scale,
+                      const T* deflection, int count, const T* out) noexcept {
+  return calibration == nullptr || count < 0 ||
+         (count > 0 &&
+          (scale == nullptr || deflection == nullptr || out == nullptr));
 }
 
 template <typename T, typename Calibration>
 inline int TipCenters(const Calibration* calibration, const T* scale,
                       const T* deflection, int count, int orientation,
-                      T* tip_out, int* first_invalid) {
+                      T* tip_out, int* first_invalid) noexcept {
   if (first_invalid != nullptr) *first_invalid = -1;
+  if (BadArrays(calibration, scale, deflection, count, tip_out)) {
+    return static_cast<int>(CoreStatus::kInvalidArgument);
+  }
   Matrix3<T> a;
   Vector3<T> offset;
   const int status = Unpack(calibration, orientation, &a, &offset);
@@ -62,8 +127,11 @@ template <typename T, typename Calibration>
 inline int SurfacePoints(const Calibration* calibration, const T* scale,
                          const T* deflection, int count, int orientation,
                          T min_deflection, T* surface_out, T* tip_out,
-                         unsigned char* defined, int* first_invalid) {
+                         unsigned char* defined, int* first_invalid) noexcept {
   if (first_invalid != nullptr) *first_invalid = -1;
+  if (BadArrays(calibration, scale, deflection, count, surface_out)) {
+    return static_cast<int>(CoreStatus::kInvalidArgument);
+  }
   Matrix3<T> a;
   Vector3<T> offset;
   const int status = Unpack(calibration, orientation, &a, &offset);
@@ -85,7 +153,8 @@ inline int SurfacePoints(const Calibration* calibration, const T* scale,
 // the tip alone).
 template <typename T, typename Calibration>
 inline int TipCenter(const Calibration* calibration, const T* scale,
-                     const T* deflection, int orientation, T* tip_out) {
+                     const T* deflection, int orientation,
+                     T* tip_out) noexcept {
   if (tip_out == nullptr) return static_cast<int>(CoreStatus::kInvalidArgument);
   Vector3<T> tip;
   const int status = TipCenters(calibration, scale, deflection, 1, orientation,
@@ -97,7 +166,7 @@ inline int TipCenter(const Calibration* calibration, const T* scale,
 template <typename T, typename Calibration>
 inline int SurfacePoint(const Calibration* calibration, const T* scale,
                         const T* deflection, int orientation, T min_deflection,
-                        T* surface_out, T* tip_out) {
+                        T* surface_out, T* tip_out) noexcept {
   if (surface_out == nullptr) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
@@ -121,6 +190,22 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
 // in exactly one translation unit (see the top).
 // NOLINTBEGIN(misc-definitions-in-headers)
 extern "C" {
+
+void probecal_calibration_init(probecal_calibration* calibration) {
+  probecal::core::internal::InitCalibration<double>(calibration);
+}
+
+void probecal_calibration_init_f(probecal_calibration_f* calibration) {
+  probecal::core::internal::InitCalibration<float>(calibration);
+}
+
+int probecal_check_calibration(const probecal_calibration* calibration) {
+  return probecal::core::internal::CheckCalibration<double>(calibration);
+}
+
+int probecal_check_calibration_f(const probecal_calibration_f* calibration) {
+  return probecal::core::internal::CheckCalibration<float>(calibration);
+}
 
 int probecal_tip_center(const probecal_calibration* calibration,
                         const double scale_in_machine[3],
@@ -207,7 +292,7 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
 
 const char* probecal_status_string(int status) {
   if (status < 0 ||
-      status > static_cast<int>(probecal::core::CoreStatus::kInvalidArgument)) {
+      status > static_cast<int>(probecal::core::CoreStatus::kVersionMismatch)) {
     return "unknown status";
   }
   return probecal::core::CoreStatusName(

@@ -43,6 +43,13 @@ enum class CoreStatus : int {
   kNonFinite = 5,
   // A null pointer or a count out of range (C API).
   kInvalidArgument = 6,
+  // The calibration cannot be applied: a non-finite matrix or offset, a tip
+  // radius not positive and finite, an orientation count outside the
+  // capacity, or a singular matrix (ProbeCalibration::Check, C API).
+  kInvalidCalibration = 7,
+  // A C API struct whose size, version, capacity or flags this library does
+  // not know (c_api.h).
+  kVersionMismatch = 8,
 };
 
 inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
@@ -61,6 +68,10 @@ inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
       return "non-finite value";
     case CoreStatus::kInvalidArgument:
       return "invalid argument";
+    case CoreStatus::kInvalidCalibration:
+      return "invalid calibration";
+    case CoreStatus::kVersionMismatch:
+      return "calibration struct of another size, version or capacity";
   }
   return "unknown status";
 }

@@ -4,7 +4,9 @@
 #include "probecal/core/c_api.h"
 
 int main(void) {
-  probecal_calibration cal = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, 2.0, 1, {{0}}};
+  probecal_calibration cal;
+  probecal_calibration_init(&cal); /* header, identity, one orientation */
+  cal.tip_radius = 2.0;
   const double s[3] = {0, 0, 25}, p[3] = {0, 0, 0.05};
   double tip[3];
   const int status = probecal_tip_center(&cal, s, p, 0, tip);

@@ -112,6 +112,7 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
   using std::sqrt;
   const T nan = T(std::numeric_limits<double>::quiet_NaN());
   Vector3<T> tip_finiteness = Vector3<T>::Zero();
+  Vector3<T> surface_finiteness = Vector3<T>::Zero();
   T length_finiteness = T(0);
   bool all_defined = true;
   bool vector_sum_finite = true;
@@ -129,27 +130,32 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
     const T length = sqrt(d.squaredNorm());
     const bool has_direction = (length >= min_deflection) & (length > T(0));
     const T scale = tip_radius / length;
-    Eigen::Map<Vector3<T>>(surface_out + 3 * i) =
-        tip - (has_direction ? scale : nan) * d;
+    const Vector3<T> surface = tip - (has_direction ? scale : nan) * d;
+    Eigen::Map<Vector3<T>>(surface_out + 3 * i) = surface;
     if (tip_out != nullptr) Eigen::Map<Vector3<T>>(tip_out + 3 * i) = tip;
     if (defined_out != nullptr) defined_out[i] = has_direction;
-    // x - x: NaN for a non-finite x (FinitenessSum), on purpose.
+    // x - x: NaN for a non-finite x (FinitenessSum), on purpose; the surface
+    // point only where it is defined (a huge tip radius overflows it).
     tip_finiteness += tip - tip;           // NOLINT(misc-redundant-expression)
     length_finiteness += length - length;  // NOLINT(misc-redundant-expression)
+    surface_finiteness += has_direction ? Vector3<T>(surface - surface)
+                                        : Vector3<T>::Zero();
     all_defined &= has_direction;
   }
   BatchReport found;
-  if (!(AllFinite(tip_finiteness) & IsFiniteValue(length_finiteness) &
-        all_defined & vector_sum_finite)) {
+  if (!(AllFinite(tip_finiteness) & AllFinite(surface_finiteness) &
+        IsFiniteValue(length_finiteness) & all_defined & vector_sum_finite)) {
     for (int i = 0; i < count; ++i) {  // rare: find the exceptions
       Vector3<T> d, tip;
       const bool finite =
           Tip<kWithOffset>(a, offset, s + 3 * i, p + 3 * i, &d, &tip);
       const T length = sqrt(d.squaredNorm());
-      if (!(finite & IsFiniteValue(length))) {
+      const bool has_direction = length >= min_deflection && length > T(0);
+      if (!(finite & IsFiniteValue(length)) ||
+          (has_direction &&
+           !AllFinite(Eigen::Map<const Vector3<T>>(surface_out + 3 * i)))) {
         if (found.first_non_finite < 0) found.first_non_finite = i;
-      } else if (!(length >= min_deflection && length > T(0)) &&
-                 found.num_undefined++ == 0) {
+      } else if (!has_direction && found.num_undefined++ == 0) {
         found.first_undefined = i;
       }
     }
