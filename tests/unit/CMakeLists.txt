@@ -25,6 +25,33 @@ target_compile_options(core_firmware_test PRIVATE -fno-exceptions -fno-rtti)
 add_test(NAME core_firmware_test COMMAND core_firmware_test)
 set_tests_properties(core_firmware_test PROPERTIES LABELS unit)
 
+# The core's compile-time refusals (core_guards_refused.cc): each test runs
+# the compiler on a translation unit that includes the core in a refused
+# configuration and passes only on the core's #error message; the control
+# compiles it with both settings remedied as the messages say
+# (-fno-finite-math-only, EIGEN_NO_DEBUG): the guards fire on nothing else.
+get_target_property(core_guard_includes Eigen3::Eigen
+  INTERFACE_INCLUDE_DIRECTORIES)
+list(APPEND core_guard_includes ${PROJECT_SOURCE_DIR}/include)
+list(TRANSFORM core_guard_includes PREPEND -I)
+set(core_guard_compile ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -Wfatal-errors
+  ${core_guard_includes}
+  ${CMAKE_CURRENT_SOURCE_DIR}/core_guards_refused.cc)
+add_test(NAME core_refuses_fast_math
+  COMMAND ${core_guard_compile} -ffast-math)
+add_test(NAME core_refuses_eigen_first_with_asserts
+  COMMAND ${core_guard_compile} -UNDEBUG -DPROBECAL_FIRMWARE
+          -DPROBECAL_TEST_EIGEN_FIRST)
+add_test(NAME core_guards_control
+  COMMAND ${core_guard_compile} -ffast-math -fno-finite-math-only
+          -DPROBECAL_FIRMWARE -DPROBECAL_TEST_EIGEN_FIRST -DEIGEN_NO_DEBUG)
+set_tests_properties(core_refuses_fast_math PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "probecal core: compiled with -ffinite-math-only")
+set_tests_properties(core_refuses_eigen_first_with_asserts PROPERTIES
+  LABELS unit
+  PASS_REGULAR_EXPRESSION "probecal core [(]PROBECAL_FIRMWARE[)]: Eigen was included before the core")
+set_tests_properties(core_guards_control PROPERTIES LABELS unit)
+
 # The C API from C.
 add_executable(c_api_test c_api_test.c)
 set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON

@@ -29,6 +29,12 @@ extern "C" void probecal_ensure_failed(const char*, int, const char*) {
 #include "probecal/core/c_api_impl.h"
 #include "probecal/core/core.h"
 
+// c_api_impl.h makes this a firmware build, and the core decided eigen_assert
+// (here: kept ours) before Eigen was included.
+#if !defined(PROBECAL_FIRMWARE) || !defined(PROBECAL_CORE_EIGEN_ASSERT_ROUTED)
+#error "c_api_impl.h did not set up the firmware configuration"
+#endif
+
 void* operator new(std::size_t size) {
   ++g_new_calls;
   void* p = std::malloc(size == 0 ? 1 : size);

@@ -25,9 +25,11 @@
 #ifndef PROBECAL_CORE_APPLY_H_
 #define PROBECAL_CORE_APPLY_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 
-#include "probecal/core/ensure.h"
 #include "probecal/core/internal/apply_loops.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/core/types.h"

@@ -5,6 +5,13 @@
 #ifndef PROBECAL_CORE_C_API_IMPL_H_
 #define PROBECAL_CORE_C_API_IMPL_H_
 
+// A firmware build: Eigen's asserts become PROBECAL_ENSURE (ensure.h), which
+// must be decided before Eigen is included.
+#ifndef PROBECAL_FIRMWARE
+#define PROBECAL_FIRMWARE 1
+#endif
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 
 #include "probecal/core/apply.h"

@@ -17,6 +17,9 @@
 #ifndef PROBECAL_CORE_PROBE_MODEL_H_
 #define PROBECAL_CORE_PROBE_MODEL_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 #include <cmath>
 

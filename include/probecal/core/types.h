@@ -10,8 +10,19 @@
 #ifndef PROBECAL_CORE_TYPES_H_
 #define PROBECAL_CORE_TYPES_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 #include <cmath>
+
+// The core's NaN and Inf checks (IsFiniteValue, AllFinite and the batched
+// loops' x - x sums) are its only defence against a bad reading; under
+// -ffast-math or -ffinite-math-only the compiler assumes every value finite
+// and deletes them, and a NaN reading would return kOk.
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "probecal core: compiled with -ffinite-math-only (implied by -ffast-math), under which the compiler removes the core's NaN/Inf checks and a NaN reading returns OK. Build the translation units that include probecal/core without -ffinite-math-only: drop -ffast-math or add -fno-finite-math-only after it."
+#endif
 
 namespace probecal {
 namespace core {

@@ -7,6 +7,9 @@
 #ifndef PROBECAL_CORE_INTERNAL_APPLY_LOOPS_H_
 #define PROBECAL_CORE_INTERNAL_APPLY_LOOPS_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 #include <limits>
 #include <type_traits>

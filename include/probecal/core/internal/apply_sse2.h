@@ -11,6 +11,9 @@
 #ifndef PROBECAL_CORE_INTERNAL_APPLY_SSE2_H_
 #define PROBECAL_CORE_INTERNAL_APPLY_SSE2_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 #include <type_traits>
 
