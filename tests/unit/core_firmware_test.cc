@@ -29,6 +29,12 @@ extern "C" void probecal_ensure_failed(const char*, int, const char*) {
 #include "probecal/core/c_api_impl.h"
 #include "probecal/core/core.h"
 
+// c_api_impl.h makes this a firmware build, and the core decided eigen_assert
+// (here: kept ours) before Eigen was included.
+#if !defined(PROBECAL_FIRMWARE) || !defined(PROBECAL_CORE_EIGEN_ASSERT_ROUTED)
+#error "c_api_impl.h did not set up the firmware configuration"
+#endif
+
 void* operator new(std::size_t size) {
   ++g_new_calls;
   void* p = std::malloc(size == 0 ? 1 : size);
@@ -121,11 +127,9 @@ int main() {
   const double sum_d = ApplyAllModels<double>();
   const float sum_f = ApplyAllModels<float>();
 
-  probecal_calibration cal{};
-  cal.machine_from_probe[0] = cal.machine_from_probe[4] =
-      cal.machine_from_probe[8] = 1.0;
+  probecal_calibration cal;
+  probecal_calibration_init(&cal);
   cal.tip_radius = 2.0;
-  cal.num_orientations = 1;
   const double s[3] = {1, 2, 3}, p[3] = {0.05, 0, 0};
   double surface[3], tip[3];
   CHECK(probecal_surface_point(&cal, s, p, 0, 1e-3, surface, tip) ==
