@@ -12,6 +12,7 @@
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/c_header_export.h"
 #include "probecal/io/calibration_json.h"
+#include "probecal/status.h"
 
 namespace probecal::cli {
 namespace {
@@ -39,16 +40,36 @@ std::function<int()> SetupExport(CLI::App& app) {
   sub->add_option("-o,--output", o->output_path,
                   "Output file; '-' for standard output")
       ->required();
+  sub->add_option("--precision", o->precision,
+                  "double (probecal_calibration, 17 significant digits) or "
+                  "float (probecal_calibration_f, 9 digits: the float "
+                  "nearest each value)")
+      ->check(CLI::IsMember({"double", "float"}))
+      ->capture_default_str();
+  sub->add_option("--name", o->name,
+                  "Name of the constant (a C identifier; NAME_ID, "
+                  "NAME_MODEL and NAME_CALIBRATED_AT are defined too): "
+                  "headers of different names go into one C file")
+      ->capture_default_str();
+  sub->add_flag("--force", o->force,
+                "Export a calibration its data do not determine or whose "
+                "model does not fit (a warning, and the header says so)");
   sub->footer(
       "Example:\n"
-      "  probecal export cal.json --format c-header -o probe_cal.h\n"
-      "The header defines `static const probecal_calibration "
-      "PROBECAL_CALIBRATION` (17 significant digits: the doubles read back "
-      "exactly) for probecal_tip_center() and probecal_surface_point(); it "
-      "holds no date, so the same calibration gives the same bytes.\n"
-      "Exit codes: 0 exported, 2 bad usage, bad input or a calibration the C "
+      "  probecal export cal.json --format c-header --precision float "
+      "--name STYLUS_A -o stylus_a.h\n"
+      "The header (C99, designated initialisers) defines `static const "
+      "probecal_calibration NAME` (probecal_calibration_f with --precision "
+      "float) for probecal_tip_center() and probecal_surface_point() (their "
+      "_f and _mixed forms for float), checks at compile time that "
+      "c_api.h's PROBECAL_C_API_VERSION is the one it was written for "
+      "(#error if not: export again), and names the calibration's id "
+      "(FNV-1a 64 of the file's bytes), date and model. The same file gives "
+      "the same bytes.\n"
+      "Exit codes: 0 exported, 2 bad usage, bad input, a calibration the C "
       "API cannot hold (more than PROBECAL_C_MAX_ORIENTATIONS "
-      "orientations).");
+      "orientations), or one not determined by its data or whose model "
+      "does not fit it (without --force).");
   return [o, sub]() -> int { return sub->parsed() ? RunExport(*o) : -1; };
 }
 
@@ -56,6 +77,15 @@ int RunExport(const ExportOptions& o) {
   if (o.format != "c-header") {
     return Fail("unknown --format '" + o.format + "'; expected c-header");
   }
+  CHeaderOptions header_options;
+  if (o.precision == "float") {
+    header_options.precision = CHeaderPrecision::kFloat;
+  } else if (o.precision != "double") {
+    return Fail("unknown --precision '" + o.precision +
+                "'; expected double or float");
+  }
+  Status status = CheckCHeaderName(o.name);
+  if (!status.ok()) return Fail(status.message());
   const bool to_stdout = o.output_path == "-";
   std::error_code error;
   if (!to_stdout &&
@@ -64,12 +94,27 @@ int RunExport(const ExportOptions& o) {
     return Fail("--output '" + o.output_path +
                 "' names the calibration file; refusing to overwrite it");
   }
-  CalibrationResult calibration;
-  Status status = ReadCalibrationJson(o.calibration_path, &calibration);
+  // The id is the hash of the bytes read, the calibration parsed from them.
+  std::string bytes;
+  status = ReadFile(o.calibration_path, &bytes);
   if (!status.ok()) return Fail(status.message());
+  CalibrationResult calibration;
+  status = ParseCalibrationJson(bytes, o.calibration_path, &calibration,
+                                nullptr, &header_options.calibrated_at);
+  if (!status.ok()) return Fail(status.message());
+  const Status fitness = CheckExportable(calibration);
+  if (!fitness.ok() && !o.force) {
+    return Fail(o.calibration_path +
+                ": refusing to export a calibration unfit for measurement: " +
+                fitness.message() + "; --force exports it all the same");
+  }
+  header_options.name = o.name;
+  header_options.source_name = o.calibration_path;
+  header_options.header_name = to_stdout ? "" : o.output_path;
+  header_options.calibration_id = CalibrationId(bytes);
+  header_options.force = o.force;
   std::string header;
-  status = CalibrationToCHeader(calibration, o.calibration_path,
-                                to_stdout ? "" : o.output_path, &header);
+  status = CalibrationToCHeader(calibration, header_options, &header);
   if (!status.ok()) return Fail(o.calibration_path + ": " + status.message());
   if (to_stdout) {
     if (std::fwrite(header.data(), 1, header.size(), stdout) != header.size() ||
@@ -80,12 +125,12 @@ int RunExport(const ExportOptions& o) {
     status = WriteFileAtomically(o.output_path, header);
     if (!status.ok()) return Fail(status.message());
   }
-  if (!calibration.uncertainty.determined) {
+  if (!fitness.ok()) {
     std::fprintf(stderr,
-                 "probecal export: warning: %s is not determined by its data "
-                 "(%zu quantities); the header says so\n",
-                 o.calibration_path.c_str(),
-                 calibration.uncertainty.undetermined.size());
+                 "probecal export: warning: --force: %s is unfit for "
+                 "measurement: %s; exported all the same, and the header "
+                 "says so\n",
+                 o.calibration_path.c_str(), fitness.message().c_str());
   }
   return kExitOk;
 }

@@ -16,6 +16,9 @@ struct ExportOptions {
   std::string calibration_path;
   std::string format;       // "c-header"
   std::string output_path;  // "-": standard output
+  std::string precision = "double";  // "double" or "float"
+  std::string name = "PROBECAL_CALIBRATION";
+  bool force = false;  // export an undetermined or inadequate calibration
 };
 
 std::function<int()> SetupExport(CLI::App& app);

@@ -17,26 +17,81 @@ function(probecal_export_test)
 endfunction()
 
 probecal_cli_test(NAME export_help CODE 0 ARGS export --help
-  STDOUT "CAL.json.*--format.*c-header.*Example:")
+  STDOUT "CAL.json.*--format.*c-header.*--precision.*--name.*--force.*Example:")
 
-# The hand-written calibration of the apply tests: the header's exact text.
+# The hand-written calibration of the apply tests: the header's exact text,
+# in double and in float. Its id is the FNV-1a 64 of rot90_cal.json's bytes;
+# it has no date.
 probecal_export_test(NAME export_rot90 CODE 0
   ARGS export ${apply_in}/rot90_cal.json --format c-header
        -o ${export_out}/rot90.h)
 set_property(TEST cli.export_rot90 APPEND PROPERTY FIXTURES_SETUP export_rot90)
 probecal_compare_test(export_rot90_text export_rot90
   ${export_out}/rot90.h ${export_in}/rot90_expected.h)
+probecal_export_test(NAME export_rot90_float CODE 0
+  ARGS export ${apply_in}/rot90_cal.json --format c-header --precision float
+       -o ${export_out}/rot90_float.h)
+set_property(TEST cli.export_rot90_float APPEND PROPERTY
+  FIXTURES_SETUP export_rot90_float)
+probecal_compare_test(export_rot90_float_text export_rot90_float
+  ${export_out}/rot90_float.h ${export_in}/rot90_float_expected.h)
 probecal_cli_test(NAME export_to_stdout CODE 0
   ARGS export ${apply_in}/rot90_cal.json --format c-header -o -
   STDOUT "#ifndef PROBECAL_CALIBRATION_H_.*static const probecal_calibration PROBECAL_CALIBRATION = [{].*#endif")
-probecal_cli_test(NAME export_undetermined_warning CODE 0
-  ARGS export ${export_in}/three_orientations_cal.json --format c-header -o -
-  STDOUT "determined    NO [(]not determined by the data: offsets.2..1.[)]"
-  STDERR "warning: [^ ]*three_orientations_cal.json is not determined by its data")
+probecal_cli_test(NAME export_name CODE 0
+  ARGS export ${apply_in}/rot90_cal.json --format c-header --name stylus_2 -o -
+  STDOUT "#define stylus_2_ID UINT64_C[(]0x2e6a170d48922318[)]\n#define stylus_2_MODEL \"linear\"\n#define stylus_2_CALIBRATED_AT \"\".*static const probecal_calibration stylus_2 = [{]")
+probecal_cli_test(NAME export_date CODE 0
+  ARGS export ${export_in}/rot90_dated_cal.json --format c-header -o -
+  STDOUT " [*]   date          2026-12-17T11:42:28Z\n.*#define PROBECAL_CALIBRATION_CALIBRATED_AT \"2026-12-17T11:42:28Z\"")
+
+# calibrate records its date, SOURCE_DATE_EPOCH's when set; export shows it.
+probecal_export_test(NAME export_calibrate_date CODE 0
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25
+       --json ${export_out}/dated_sample_cal.json)
+set_tests_properties(cli.export_calibrate_date PROPERTIES
+  ENVIRONMENT SOURCE_DATE_EPOCH=951782400
+  FIXTURES_SETUP export_dated_sample)
+probecal_cli_test(NAME export_calibrate_date_shown CODE 0
+  ARGS export ${export_out}/dated_sample_cal.json --format c-header -o -
+  STDOUT " [*]   date          2000-02-29T00:00:00Z\n")
+set_tests_properties(cli.export_calibrate_date_shown PROPERTIES
+  FIXTURES_REQUIRED export_dated_sample)
+probecal_export_test(NAME export_calibrate_bad_date CODE 2
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25
+       --json ${export_out}/never.json
+  STDERR "SOURCE_DATE_EPOCH is 'yesterday'; expected the seconds since 1970-01-01T00:00:00Z, a decimal integer from 0 to 253402300799"
+  NO_FILE ${export_out}/never.json)
+set_tests_properties(cli.export_calibrate_bad_date PROPERTIES
+  ENVIRONMENT SOURCE_DATE_EPOCH=yesterday)
+
+# What the data do not determine, or a model that does not fit them: exit 2
+# and no file, unless --force (a warning, and the header says so).
+probecal_export_test(NAME export_undetermined_refused CODE 2
+  ARGS export ${export_in}/three_orientations_cal.json --format c-header
+       -o ${export_out}/never.h
+  STDERR "three_orientations_cal.json: refusing to export a calibration unfit for measurement: the data do not determine it [(]offsets.2..1.[)]; --force exports it all the same"
+  NO_FILE ${export_out}/never.h)
+probecal_export_test(NAME export_inadequate_refused CODE 2
+  ARGS export ${export_in}/rot90_inadequate_cal.json --format c-header
+       -o ${export_out}/never.h
+  STDERR "rot90_inadequate_cal.json: refusing to export a calibration unfit for measurement: the model does not fit the data [(]failed: orientation_means [(]orientation 1's mean residual is 0.4 um off the others'[)][)]; --force exports it all the same"
+  NO_FILE ${export_out}/never.h)
+probecal_cli_test(NAME export_undetermined_forced CODE 0
+  ARGS export ${export_in}/three_orientations_cal.json --format c-header
+       --force -o -
+  STDOUT "determined    NO [(]not determined by the data: offsets.2..1.[)]\n [*]   adequate      yes\n.* [*] EXPORTED WITH --force: unfit for measurement: the data do not\n [*] determine it [(]offsets.2..1.[)][.]\n"
+  STDERR "warning: --force: [^ ]*three_orientations_cal.json is unfit for measurement: the data do not determine it [(]offsets.2..1.[)]; exported all the same")
+probecal_cli_test(NAME export_inadequate_forced CODE 0
+  ARGS export ${export_in}/rot90_inadequate_cal.json --format c-header
+       --force -o -
+  STDOUT "determined    yes\n [*]   adequate      NO [(]failed: orientation_means[)]\n.*EXPORTED WITH --force: unfit for measurement: the model does not"
+  STDERR "warning: --force: [^ ]*rot90_inadequate_cal.json is unfit for measurement: the model does not fit the data")
 
 # A firmware build: a C file compiled against the exported header and the
-# C API archive reproduces apply's tip centres and surface points.
-function(probecal_c_export_test name cal data stride)
+# C API archive reproduces apply's tip centres and surface points, in both
+# precisions.
+function(probecal_c_export_test name cal data stride precision)
   add_test(NAME cli.${name}
     COMMAND ${CMAKE_COMMAND} "-DPROBECAL=$<TARGET_FILE:probecal_cli>"
             "-DC_COMPILER=${CMAKE_C_COMPILER}"
@@ -47,6 +102,7 @@ function(probecal_c_export_test name cal data stride)
             "-DCORE_C=$<TARGET_FILE:probecal_core_c>"
             "-DC_SOURCE=${export_in}/check_point.c"
             -DCAL=${cal} -DDATA=${data} -DSTRIDE=${stride}
+            -DPRECISION=${precision} "-DEXPORT_ARGS=${ARGN}"
             -DWORK=${export_out}/${name}
             -P ${export_in}/check_c_export.cmake)
   set_tests_properties(cli.${name} PROPERTIES LABELS cli
@@ -54,11 +110,47 @@ function(probecal_c_export_test name cal data stride)
     PASS_REGULAR_EXPRESSION "points: the C API with the exported header agrees with apply")
 endfunction()
 probecal_c_export_test(export_c_three_orientations
-  ${export_in}/three_orientations_cal.json ${export_in}/three_orientations.csv 1)
+  ${export_in}/three_orientations_cal.json ${export_in}/three_orientations.csv 1
+  double --force)
+probecal_c_export_test(export_c_three_orientations_float
+  ${export_in}/three_orientations_cal.json ${export_in}/three_orientations.csv 1
+  float --force)
 probecal_c_export_test(export_c_sample
-  ${out}/sample_cal.json ${data}/sample.csv 25)
-set_property(TEST cli.export_c_sample APPEND PROPERTY
-  FIXTURES_REQUIRED sample_calibration)
+  ${out}/sample_cal.json ${data}/sample.csv 25 double)
+probecal_c_export_test(export_c_sample_float
+  ${out}/sample_cal.json ${data}/sample.csv 25 float)
+set_property(TEST cli.export_c_sample cli.export_c_sample_float APPEND
+  PROPERTY FIXTURES_REQUIRED sample_calibration)
+
+# The header's compile-time guards: the C API version, the orientation
+# capacity, C not C++.
+add_test(NAME cli.export_c_guards
+  COMMAND ${CMAKE_COMMAND} "-DPROBECAL=$<TARGET_FILE:probecal_cli>"
+          "-DC_COMPILER=${CMAKE_C_COMPILER}"
+          "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+          "-DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include"
+          -DCAL=${apply_in}/rot90_cal.json -DORIENTATIONS=2
+          -DWORK=${export_out}/export_c_guards
+          -P ${export_in}/check_c_errors.cmake)
+set_tests_properties(cli.export_c_guards PROPERTIES LABELS cli
+  FIXTURES_REQUIRED export_dir
+  PASS_REGULAR_EXPRESSION "the header's guards hold")
+
+# Two styli in one translation unit: --name keeps their headers apart.
+add_test(NAME cli.export_c_two_styli
+  COMMAND ${CMAKE_COMMAND} "-DPROBECAL=$<TARGET_FILE:probecal_cli>"
+          "-DC_COMPILER=${CMAKE_C_COMPILER}"
+          "-DC_FLAGS=${CMAKE_C_FLAGS} ${CMAKE_EXE_LINKER_FLAGS}"
+          "-DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include"
+          "-DCORE_C=$<TARGET_FILE:probecal_core_c>"
+          "-DC_SOURCE=${export_in}/two_styli.c"
+          -DCAL_A=${apply_in}/rot90_cal.json
+          -DCAL_B=${export_in}/three_orientations_cal.json
+          -DWORK=${export_out}/export_c_two_styli
+          -P ${export_in}/check_two_styli.cmake)
+set_tests_properties(cli.export_c_two_styli PROPERTIES LABELS cli
+  FIXTURES_REQUIRED export_dir
+  PASS_REGULAR_EXPRESSION "two styli in one translation unit")
 
 # Bad input: exit 2, a message naming the problem, no output file.
 probecal_export_test(NAME export_too_many_orientations CODE 2
@@ -71,6 +163,39 @@ set_property(TEST cli.export_too_many_orientations APPEND PROPERTY
 probecal_export_test(NAME export_unknown_format CODE 2
   ARGS export ${apply_in}/rot90_cal.json --format json -o ${export_out}/never.h
   STDERR "--format: json not in [{]c-header[}]" NO_FILE ${export_out}/never.h)
+probecal_export_test(NAME export_unknown_precision CODE 2
+  ARGS export ${apply_in}/rot90_cal.json --format c-header --precision half
+       -o ${export_out}/never.h
+  STDERR "--precision: half not in [{]double,float[}]"
+  NO_FILE ${export_out}/never.h)
+# --name: a C identifier, not a keyword, not reserved, not the C API's.
+foreach(case
+    "9lives|starts with a digit; a C identifier starts with a letter"
+    "stylus-a|is not a C identifier [(]ASCII letters, digits and _[)]"
+    "int|is a C keyword"
+    "_x|starts with an underscore: such names at file scope are reserved"
+    "__x|starts with an underscore"
+    "probecal_calibration|is in the C API's namespace"
+    "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa|has 49 characters; at most 48")
+  string(REPLACE "|" ";" case "${case}")
+  list(GET case 0 name)
+  list(GET case 1 why)
+  string(SUBSTRING "${name}" 0 12 label)
+  probecal_export_test(NAME export_bad_name_${label} CODE 2
+    ARGS export ${apply_in}/rot90_cal.json --format c-header --name ${name}
+         -o ${export_out}/never.h
+    STDERR "probecal export: --name '${name}' ${why}"
+    NO_FILE ${export_out}/never.h)
+endforeach()
+probecal_calibration_variant(rot90_huge_offset ${apply_in}/rot90_cal.json
+  "SET|offsets|1|0|1e39")
+probecal_export_test(NAME export_float_out_of_range CODE 2
+  ARGS export ${variants}/rot90_huge_offset.json --format c-header
+       --precision float -o ${export_out}/never.h
+  STDERR "rot90_huge_offset.json: --precision float: the calibration holds values beyond float's range"
+  NO_FILE ${export_out}/never.h)
+set_property(TEST cli.export_float_out_of_range APPEND PROPERTY
+  FIXTURES_REQUIRED variant_rot90_huge_offset)
 probecal_export_test(NAME export_missing_format CODE 2
   ARGS export ${apply_in}/rot90_cal.json -o ${export_out}/never.h
   STDERR "--format is required" NO_FILE ${export_out}/never.h)

@@ -5,9 +5,12 @@
 #   cmake -DPROBECAL=exe -DC_COMPILER=cc -DINCLUDE_DIR=dir -DCORE_C=lib.a
 #         -DC_SOURCE=check_point.c -DCAL=cal.json -DDATA=readings.csv
 #         -DWORK=dir [-DSTRIDE=n] [-DMIN_DEFLECTION=mm] ["-DC_FLAGS=flags"]
+#         [-DPRECISION=double|float] ["-DEXPORT_ARGS=--force"]
 #         -P check_c_export.cmake
 #
-# Every STRIDE-th row of DATA is checked (default every row).
+# Every STRIDE-th row of DATA is checked (default every row). PRECISION
+# float exports with --precision float and builds C_SOURCE with
+# -DCHECK_FLOAT (the C API's float functions).
 cmake_minimum_required(VERSION 3.22)  # List commands keep empty elements.
 if(NOT DEFINED STRIDE)
   set(STRIDE 1)
@@ -15,7 +18,14 @@ endif()
 if(NOT DEFINED MIN_DEFLECTION)
   set(MIN_DEFLECTION 0.001)
 endif()
+if(NOT DEFINED PRECISION)
+  set(PRECISION double)
+endif()
 separate_arguments(c_flags UNIX_COMMAND "${C_FLAGS}")
+separate_arguments(export_args UNIX_COMMAND "${EXPORT_ARGS}")
+if(PRECISION STREQUAL "float")
+  list(APPEND c_flags -DCHECK_FLOAT)
+endif()
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
@@ -28,7 +38,8 @@ function(run)
   endif()
 endfunction()
 
-run("${PROBECAL}" export "${CAL}" --format c-header -o "${WORK}/probe_cal.h")
+run("${PROBECAL}" export "${CAL}" --format c-header --precision ${PRECISION}
+    ${export_args} -o "${WORK}/probe_cal.h")
 run("${PROBECAL}" apply "${CAL}" "${DATA}" -o "${WORK}/applied.csv" --surface
     --min-deflection ${MIN_DEFLECTION})
 run("${C_COMPILER}" -std=c99 -Wall -Wextra -pedantic -Werror ${c_flags}
