@@ -10,8 +10,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The firmware configuration: probecal::core and probecal::core_c alone, on
+# Eigen alone (no Ceres, JSON or CLI11), e.g. with a toolchain of cmake/toolchains.
+option(PROBECAL_CORE_ONLY
+  "Build and install only probecal::core and probecal::core_c (needs Eigen only)" OFF)
+if(PROBECAL_CORE_ONLY)
+  set(_probecal_full OFF)
+else()
+  set(_probecal_full ON)
+endif()
 option(PROBECAL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
-option(PROBECAL_BUILD_APPS "Build the probecal command-line tool" ON)
+option(PROBECAL_BUILD_APPS "Build the probecal command-line tool" ${_probecal_full})
 option(PROBECAL_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 option(PROBECAL_BUILD_BENCHMARKS "Build the benchmark suite (bench/)" OFF)
 option(PROBECAL_USE_CCACHE "Use ccache when it is installed" ON)
@@ -30,10 +39,19 @@ include(GNUInstallDirs)
 
 # Every dependency is a Debian 12 package (scripts/setup installs them).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(Ceres 2.0 REQUIRED)
-if(PROBECAL_BUILD_APPS)
-  find_package(CLI11 2.0 REQUIRED)
+if(PROBECAL_CORE_ONLY)
+  foreach(_part APPS BENCHMARKS FUZZERS)
+    if(PROBECAL_BUILD_${_part})
+      message(FATAL_ERROR "PROBECAL_BUILD_${_part} needs the full library: "
+        "configure without PROBECAL_CORE_ONLY")
+    endif()
+  endforeach()
+else()
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(Ceres 2.0 REQUIRED)
+  if(PROBECAL_BUILD_APPS)
+    find_package(CLI11 2.0 REQUIRED)
+  endif()
 endif()
 
 # --- probecal::core: the firmware-safe, header-only part (Eigen only) ------
@@ -51,12 +69,18 @@ target_compile_features(probecal_core INTERFACE cxx_std_17)
 # own C++ translation units). Built without exceptions or RTTI, as firmware is.
 add_library(probecal_core_c STATIC src/core/c_api.cc)
 add_library(probecal::core_c ALIAS probecal_core_c)
-set_target_properties(probecal_core_c PROPERTIES EXPORT_NAME core_c
-  POSITION_INDEPENDENT_CODE ON)
+set_target_properties(probecal_core_c PROPERTIES EXPORT_NAME core_c)
+# Position-independent on hosted targets (it may go into a shared object);
+# not on bare metal, where -fPIC would route every access through a GOT.
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set_target_properties(probecal_core_c PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 target_link_libraries(probecal_core_c PUBLIC probecal_core)
 target_compile_options(probecal_core_c PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti -fno-math-errno>)
 
+# The full library, the tool, benchmarks and fuzzers: not in a core-only build.
+if(NOT PROBECAL_CORE_ONLY)
 # --- probecal::probecal: datasets, I/O and (later) calibration -------------
 add_library(probecal
   src/status.cc
@@ -135,6 +159,7 @@ if(PROBECAL_BUILD_FUZZERS)
       "as scripts/fuzz does")
   endif()
   add_subdirectory(fuzz)
+endif()
 endif()
 
 if(PROBECAL_INSTALL)

@@ -1,8 +1,26 @@
 # Test registration. Labels: `unit` (fast, one unit), `sim` (simulation
 # suite), `package` (install tree and consumers), `cli` (the tool end to
-# end), `docs` (citations).
+# end), `docs` (citations), `firmware` (the core cross-built for Cortex-M4F and
+# aarch64 and run there; the generic path on x86).
 # `ctest -L unit` runs one suite alone.
-find_package(GTest REQUIRED)
+# A cross build has no GoogleTest package for its target: it builds
+# GoogleTest from source (libgtest-dev ships it in /usr/src/googletest).
+set(PROBECAL_GTEST_SOURCE_DIR "" CACHE PATH
+  "Build GoogleTest from these sources instead of find_package(GTest)")
+if(PROBECAL_GTEST_SOURCE_DIR)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(${PROBECAL_GTEST_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  if(NOT TARGET GTest::gtest_main)  # GoogleTest >= 1.11 defines it
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  endif()
+  # Built once per sub-build: -O1 compiles it in half the time of -O3.
+  target_compile_options(gtest PRIVATE -O1)
+  target_compile_options(gtest_main PRIVATE -O1)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 # probecal_add_gtest(NAME <name> SOURCES <files...> LABELS <labels...>
@@ -22,6 +40,12 @@ function(probecal_add_gtest)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# A core-only build (PROBECAL_CORE_ONLY) has the core's tests alone.
+if(PROBECAL_CORE_ONLY)
+  include(firmware/core_tests.cmake)
+  return()
+endif()
+
 # The sanitizer preset runs `unit` and `cli` only (scripts/sanitize): it
 # need not build the simulation suite or the package consumers.
 option(PROBECAL_BUILD_SIM_TESTS "Build the sim and package test labels" ON)
@@ -32,6 +56,7 @@ if(PROBECAL_BUILD_SIM_TESTS)
   add_subdirectory(package)
 endif()
 add_subdirectory(cli)
+add_subdirectory(firmware)
 
 # The project stands alone: no shipped file cites a file it does not ship.
 add_test(NAME docs.citations
