@@ -43,6 +43,15 @@ function(split_value value exponent_out mantissa_out)
   set(${mantissa_out} ${mantissa} PARENT_SCOPE)
 endfunction()
 
+# OUT = MAGNITUDE with the sign of VALUE (its first character).
+macro(with_sign_of value magnitude out)
+  if("${value}" MATCHES "^-")
+    math(EXPR ${out} "0 - ${magnitude}")
+  else()
+    set(${out} ${magnitude})
+  endif()
+endmacro()
+
 # The value in ulp of a number with exponent field TOP (>= its own), rounded
 # to nearest.
 function(to_quanta value top out)
@@ -53,9 +62,7 @@ function(to_quanta value top out)
   else()
     math(EXPR q "(${mantissa} + ((1 << ${shift}) >> 1)) >> ${shift}")
   endif()
-  if(value MATCHES "^-")
-    math(EXPR q "0 - ${q}")
-  endif()
+  with_sign_of(${value} ${q} q)
   set(${out} ${q} PARENT_SCOPE)
 endfunction()
 
@@ -63,9 +70,7 @@ endfunction()
 function(to_ordered value out)
   string(SUBSTRING "${value}" 1 -1 hex)
   math(EXPR o "0x${hex}")
-  if(value MATCHES "^-")
-    math(EXPR o "0 - ${o}")
-  endif()
+  with_sign_of(${value} ${o} o)
   set(${out} ${o} PARENT_SCOPE)
 endfunction()
 
