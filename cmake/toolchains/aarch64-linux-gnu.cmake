@@ -2,7 +2,9 @@
 # qemu-aarch64 (qemu-user) with the target's sysroot, so ctest works on an
 # x86 host:
 #   cmake -S . -B build/aarch64 -DPROBECAL_CORE_ONLY=ON \
-#     -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake
+#     -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake \
+#     -DPROBECAL_GTEST_SOURCE_DIR=/usr/src/googletest   # or -DPROBECAL_BUILD_TESTS=OFF
+#   cmake --build build/aarch64 && ctest --test-dir build/aarch64
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 

@@ -1,5 +1,7 @@
 # Cortex-M4F bare metal (GNU Arm Embedded, newlib-nano): single-precision FPU,
-# hard-float ABI, no exceptions or RTTI. For the core-only build:
+# hard-float ABI, no exceptions or RTTI. For the core-only build (tests are
+# off by default on bare metal; the firmware label runs the code under
+# qemu-arm instead):
 #   cmake -S . -B build/m4 -DPROBECAL_CORE_ONLY=ON \
 #     -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4f.cmake
 # Debian: gcc-arm-none-eabi, libstdc++-arm-none-eabi-newlib.
