@@ -10,8 +10,19 @@
 #ifndef PROBECAL_CORE_TYPES_H_
 #define PROBECAL_CORE_TYPES_H_
 
+// First, before Eigen: it decides eigen_assert (see there).
+#include "probecal/core/ensure.h"
+
 #include <Eigen/Core>
 #include <cmath>
+
+// The core's NaN and Inf checks (IsFiniteValue, AllFinite and the batched
+// loops' x - x sums) are its only defence against a bad reading; under
+// -ffast-math or -ffinite-math-only the compiler assumes every value finite
+// and deletes them, and a NaN reading would return kOk.
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "probecal core: compiled with -ffinite-math-only (implied by -ffast-math), under which the compiler removes the core's NaN/Inf checks and a NaN reading returns OK. Build the translation units that include probecal/core without -ffinite-math-only: drop -ffast-math or add -fno-finite-math-only after it."
+#endif
 
 namespace probecal {
 namespace core {
@@ -43,6 +54,13 @@ enum class CoreStatus : int {
   kNonFinite = 5,
   // A null pointer or a count out of range (C API).
   kInvalidArgument = 6,
+  // The calibration cannot be applied: a non-finite matrix or offset, a tip
+  // radius not positive and finite, an orientation count outside the
+  // capacity, or a singular matrix (ProbeCalibration::Check, C API).
+  kInvalidCalibration = 7,
+  // A C API struct whose size, version, capacity or flags this library does
+  // not know (c_api.h).
+  kVersionMismatch = 8,
 };
 
 inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
@@ -61,6 +79,10 @@ inline constexpr const char* CoreStatusName(CoreStatus status) noexcept {
       return "non-finite value";
     case CoreStatus::kInvalidArgument:
       return "invalid argument";
+    case CoreStatus::kInvalidCalibration:
+      return "invalid calibration";
+    case CoreStatus::kVersionMismatch:
+      return "calibration struct of another size, version or capacity";
   }
   return "unknown status";
 }
