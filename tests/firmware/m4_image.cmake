@@ -8,13 +8,13 @@
 include(${CMAKE_CURRENT_LIST_DIR}/sub_build.cmake)
 
 # Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin of
-# about 10 %, so that a compiler update passes and a new dependency (an
-# assert's fiprintf alone is over 8 KB) fails. The stack bounds are for the
-# C API's own frames, see StackOf below.
-set(text_bound_firmware_f 5400)
-set(text_bound_firmware_d 13000)
-set(stack_bound_probecal_surface_point_f 690)
-set(stack_bound_probecal_surface_point 980)
+# about 10 %, so that a compiler update passes and a new dependency (the
+# assert path, __assert_func with fiprintf and malloc, adds about 8 KB) fails. The stack bounds are for the
+# C API's own frames (see stack_of below).
+set(text_bound_firmware_f 6300)
+set(text_bound_firmware_d 14700)
+set(stack_bound_probecal_surface_point_f 700)
+set(stack_bound_probecal_surface_point 1030)
 
 # What a firmware image must not contain: the heap, C++ runtime support,
 # stdio, assert and abort, exception unwinding.

@@ -98,8 +98,8 @@ static void MakeInputs(void) {
   static const double kOffsets[kOrientations][3] = {
       {0, 0, 0}, {12.3456, -0.7654, -85.4321}, {-40.1234, 3.2109, -120.5}};
   int i, k;
-  memset(&g_cal, 0, sizeof g_cal);
-  memset(&g_cal_f, 0, sizeof g_cal_f);
+  probecal_calibration_init(&g_cal);
+  probecal_calibration_init_f(&g_cal_f);
   for (i = 0; i < 9; ++i) {
     g_cal.machine_from_probe[i] = kA[i];
     g_cal_f.machine_from_probe[i] = (float)kA[i];
@@ -210,6 +210,25 @@ static void BadCalls(void) {
        probecal_surface_point_f(&g_cal_f, s_f, p_f, kOrientations, 1e-3f, out_f,
                                 NULL),
        NULL, NULL);
+  Line("check_calibration", 0, probecal_check_calibration(&g_cal), NULL, NULL);
+  Line("check_calibration_f", 0, probecal_check_calibration_f(&g_cal_f), NULL,
+       NULL);
+  bad.tip_radius = nan;
+  Line("nan_tip_radius", 0,
+       probecal_surface_point(&bad, s, p, 0, 1e-3, out, NULL), NULL, NULL);
+  bad.tip_radius = -1.5;
+  Line("negative_tip_radius", 0, probecal_check_calibration(&bad), NULL, NULL);
+  bad.tip_radius = 1e308;
+  Line("huge_tip_radius", 0,
+       probecal_surface_point(&bad, s, p, 0, 1e-3, out, NULL), NULL, NULL);
+  bad = g_cal;
+  bad.machine_from_probe[4] = inf;
+  Line("inf_matrix", 0, probecal_tip_center(&bad, s, p, 0, out), NULL, NULL);
+  bad = g_cal;
+  bad.struct_size -= 8;
+  Line("bad_struct_size", 0, probecal_tip_center(&bad, s, p, 0, out), NULL,
+       NULL);
+  bad = g_cal;
   bad.num_orientations = 0;
   Line("bad_num_orientations", 0, probecal_tip_center(&bad, s, p, 0, out),
        NULL, NULL);

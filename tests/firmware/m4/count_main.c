@@ -9,18 +9,18 @@
 typedef double Real; /* NOLINT(modernize-use-using) */
 typedef probecal_calibration Calibration; /* NOLINT(modernize-use-using) */
 #define SURFACE_POINT probecal_surface_point
+#define CALIBRATION_INIT probecal_calibration_init
 #else
 typedef float Real; /* NOLINT(modernize-use-using) */
 typedef probecal_calibration_f Calibration; /* NOLINT(modernize-use-using) */
 #define SURFACE_POINT probecal_surface_point_f
+#define CALIBRATION_INIT probecal_calibration_init_f
 #endif
 
-static const Calibration kCal = {
-    {1.000123f, -0.003125f, 0.000731f, 0.002917f, 0.999871f, -0.001234f,
-     -0.000517f, 0.001409f, 1.000207f},
-    1.49995f,
-    2,
-    {{0, 0, 0}, {12.3456f, -0.7654f, -85.4321f}}};
+static const Real kA[9] = {1.000123f, -0.003125f, 0.000731f,
+                           0.002917f, 0.999871f,  -0.001234f,
+                           -0.000517f, 0.001409f, 1.000207f};
+static const Real kOffset[3] = {12.3456f, -0.7654f, -85.4321f};
 
 static const Real kScale[4][3] = {{512.25f, 1033.5f, 1799.75f},
                                   {1200.125f, 640.5f, 980.25f},
@@ -32,12 +32,20 @@ static const Real kProbe[4][3] = {{0.125f, -0.25f, 0.0625f},
                                   {0.25f, 0.125f, 0.3125f}};
 
 
+/* The calibration is set up in both programs alike: it cancels in the
+ * difference. */
 int harness_main(void) {
   volatile Real sink;
   Real surface[3];
+  Calibration cal;
   int i, status = 0;
+  CALIBRATION_INIT(&cal);
+  for (i = 0; i < 9; ++i) cal.machine_from_probe[i] = kA[i];
+  cal.tip_radius = (Real)1.49995f;
+  cal.num_orientations = 2;
+  for (i = 0; i < 3; ++i) cal.offset_in_machine[1][i] = kOffset[i];
   for (i = 0; i < CALLS; ++i) {
-    status |= SURFACE_POINT(&kCal, kScale[i & 3], kProbe[i & 3], i & 1,
+    status |= SURFACE_POINT(&cal, kScale[i & 3], kProbe[i & 3], i & 1,
                             (Real)1e-3, surface, 0);
     sink = surface[0] + surface[1] + surface[2];
   }

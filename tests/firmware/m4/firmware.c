@@ -23,8 +23,15 @@ volatile double g_surface_queue_d[kBatch][3];
 
 static probecal_calibration_f g_cal_f;
 
+static void Halt(void) {
+  for (;;) {
+  }
+}
+
 static void ConvertCalibration(void) {
   int i, k;
+  probecal_calibration_init_f(&g_cal_f);
+  g_cal_f.calibration_id = PROBECAL_CALIBRATION.calibration_id;
   for (i = 0; i < 9; ++i) {
     g_cal_f.machine_from_probe[i] =
         (float)PROBECAL_CALIBRATION.machine_from_probe[i];
@@ -94,6 +101,11 @@ static void ServiceDouble(int orientation) {
 int main(void) {
   int orientation = 0;
   ConvertCalibration();
+  /* Once after loading: a calibration that fails the check is not used. */
+  if (probecal_check_calibration_f(&g_cal_f) != PROBECAL_OK) Halt();
+#ifndef FIRMWARE_FLOAT_ONLY
+  if (probecal_check_calibration(&PROBECAL_CALIBRATION) != PROBECAL_OK) Halt();
+#endif
   for (;;) {
     ServiceFloat(orientation);
 #ifndef FIRMWARE_FLOAT_ONLY
