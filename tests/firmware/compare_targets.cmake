@@ -1,0 +1,173 @@
+# Compares the harness's output (harness/harness.c) of several targets with
+# the first one's: every line's name, index and status identical, every value
+# within K quanta, where a quantum is the ulp of the point's largest
+# coordinate (of both lines: the line's values are one point's x, y, z).
+#
+# Why K = 4: a tip center is scale + A deflection + offset, a surface point
+# that minus r n; each coordinate is a sum of at most four terms no larger
+# than the point's largest coordinate M (up to 2000 mm), so each target's
+# result is within 3 roundings at M (1.5 ulp(M)) of the exact value, plus the
+# deflection part's error, smaller by the ratio |A p| / M. Targets differ in
+# which roundings they make: GCC's default -ffp-contract=fast fuses products
+# and sums into FMAs on x86-64-v3, aarch64 and the M4 (not on baseline
+# x86-64), and Eigen's vectorised kernels and the SSE2 kernels sum in other
+# orders. Two results are so at most 3 quanta apart; the fourth quantum is
+# the rounding of both to quanta here. A coordinate far below M may differ by
+# many ulp of its own (printed, not bounded).
+#   cmake -DFILES="ref.txt;a.txt;..." [-DK=4] -P compare_targets.cmake
+if(NOT DEFINED K)
+  set(K 4)
+endif()
+
+# The exponent field, mantissa with the implicit bit, of a value (sign and
+# hex magnitude bits, 8 digits float, 16 double).
+function(split_value value exponent_out mantissa_out)
+  string(SUBSTRING "${value}" 1 -1 hex)
+  string(LENGTH "${hex}" digits)
+  math(EXPR bits "0x${hex}")
+  if(digits EQUAL 16)
+    math(EXPR exponent "${bits} >> 52")
+    math(EXPR mantissa "${bits} & 0xfffffffffffff")
+    set(implicit 52)
+  else()
+    math(EXPR exponent "${bits} >> 23")
+    math(EXPR mantissa "${bits} & 0x7fffff")
+    set(implicit 23)
+  endif()
+  if(exponent EQUAL 0)
+    set(exponent 1)
+  else()
+    math(EXPR mantissa "${mantissa} | (1 << ${implicit})")
+  endif()
+  set(${exponent_out} ${exponent} PARENT_SCOPE)
+  set(${mantissa_out} ${mantissa} PARENT_SCOPE)
+endfunction()
+
+# OUT = MAGNITUDE with the sign of VALUE (its first character).
+macro(with_sign_of value magnitude out)
+  if("${value}" MATCHES "^-")
+    math(EXPR ${out} "0 - ${magnitude}")
+  else()
+    set(${out} ${magnitude})
+  endif()
+endmacro()
+
+# The value in ulp of a number with exponent field TOP (>= its own), rounded
+# to nearest.
+function(to_quanta value top out)
+  split_value(${value} exponent mantissa)
+  math(EXPR shift "${top} - ${exponent}")
+  if(shift GREATER 62)
+    set(q 0)
+  else()
+    math(EXPR q "(${mantissa} + ((1 << ${shift}) >> 1)) >> ${shift}")
+  endif()
+  with_sign_of(${value} ${q} q)
+  set(${out} ${q} PARENT_SCOPE)
+endfunction()
+
+# The value's bits as an integer that counts ulp through zero.
+function(to_ordered value out)
+  string(SUBSTRING "${value}" 1 -1 hex)
+  math(EXPR o "0x${hex}")
+  with_sign_of(${value} ${o} o)
+  set(${out} ${o} PARENT_SCOPE)
+endfunction()
+
+macro(abs_of out expression)
+  math(EXPR ${out} "${expression}")
+  if(${out} LESS 0)
+    math(EXPR ${out} "0 - ${${out}}")
+  endif()
+endmacro()
+
+list(GET FILES 0 reference)
+file(STRINGS ${reference} ref_lines)
+list(LENGTH ref_lines count)
+if(count EQUAL 0)
+  message(FATAL_ERROR "${reference}: no output")
+endif()
+math(EXPR last "${count} - 1")
+set(failures)
+list(SUBLIST FILES 1 -1 others)
+foreach(other IN LISTS others)
+  file(STRINGS ${other} lines)
+  list(LENGTH lines other_count)
+  if(NOT other_count EQUAL count)
+    list(APPEND failures "${other}: ${other_count} lines, ${reference}: ${count}")
+    continue()
+  endif()
+  foreach(precision 8 16)
+    set(max_quanta_${precision} 0)
+    set(max_ulp_${precision} 0)
+    set(differ_${precision} 0)
+    set(values_${precision} 0)
+  endforeach()
+  foreach(i RANGE ${last})
+    list(GET ref_lines ${i} a)
+    list(GET lines ${i} b)
+    string(REGEX REPLACE " [-+][0-9a-f]+" "" a_head "${a}")
+    string(REGEX REPLACE " [-+][0-9a-f]+" "" b_head "${b}")
+    if(NOT a_head STREQUAL b_head)
+      list(APPEND failures "${other} line ${i}: '${b_head}', ${reference}: '${a_head}'")
+      continue()
+    endif()
+    string(REGEX MATCHALL "[-+][0-9a-f]+" a_values "${a}")
+    string(REGEX MATCHALL "[-+][0-9a-f]+" b_values "${b}")
+    list(LENGTH a_values n)
+    if(n EQUAL 0)
+      continue()
+    endif()
+    math(EXPR n "${n} - 1")
+    set(top 0)
+    foreach(v IN LISTS a_values b_values)
+      split_value(${v} exponent mantissa)
+      if(exponent GREATER top)
+        set(top ${exponent})
+      endif()
+    endforeach()
+    foreach(j RANGE ${n})
+      list(GET a_values ${j} va)
+      list(GET b_values ${j} vb)
+      string(LENGTH "${va}" digits)
+      math(EXPR digits "${digits} - 1")
+      math(EXPR values_${digits} "${values_${digits}} + 1")
+      if(va STREQUAL vb)
+        continue()
+      endif()
+      math(EXPR differ_${digits} "${differ_${digits}} + 1")
+      to_quanta(${va} ${top} qa)
+      to_quanta(${vb} ${top} qb)
+      abs_of(dq "${qa} - ${qb}")
+      if(dq GREATER max_quanta_${digits})
+        set(max_quanta_${digits} ${dq})
+      endif()
+      if(dq GREATER K)
+        list(APPEND failures "${other} line ${i}: ${vb}, ${reference}: ${va}: ${dq} quanta apart (K = ${K})")
+      endif()
+      # The distance in ulp of the values themselves.
+      to_ordered(${va} oa)
+      to_ordered(${vb} ob)
+      abs_of(du "${oa} - ${ob}")
+      if(du GREATER max_ulp_${digits})
+        set(max_ulp_${digits} ${du})
+      endif()
+    endforeach()
+  endforeach()
+  foreach(precision 8 16)
+    if(precision EQUAL 8)
+      set(name float)
+    else()
+      set(name double)
+    endif()
+    message(STATUS "${other} vs ${reference}, ${name}: ${differ_${precision}} of "
+      "${values_${precision}} values differ; at most ${max_quanta_${precision}} "
+      "ulp of the largest coordinate, ${max_ulp_${precision}} ulp of the value")
+  endforeach()
+endforeach()
+
+if(failures)
+  list(JOIN failures "\n  " failures)
+  message(FATAL_ERROR "the targets disagree:\n  ${failures}")
+endif()
+message(STATUS "statuses identical, values within ${K} quanta on every target")
