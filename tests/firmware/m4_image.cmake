@@ -40,8 +40,11 @@ if(HARNESS_OUT)
   set(targets all)
 endif()
 set(flags "-ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su")
+# Without ccache: it restores a cached object but not the -fcallgraph-info
+# file beside it, and the stack bound needs that file.
 sub_build(SOURCE ${SOURCE_DIR}/tests/firmware/m4 BUILD ${build}
   ARGS -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/cmake/toolchains/arm-none-eabi-cortex-m4f.cmake
+       -DPROBECAL_USE_CCACHE=OFF
        -DCMAKE_BUILD_TYPE=MinSizeRel
        "-DCMAKE_C_FLAGS_MINSIZEREL=${opt}" "-DCMAKE_CXX_FLAGS_MINSIZEREL=${opt}"
        "-DFIRMWARE_COMPILE_OPTIONS=${flags}"
