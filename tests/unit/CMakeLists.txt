@@ -15,6 +15,10 @@ probecal_add_gtest(NAME probe_model_test SOURCES probe_model_test.cc
   LABELS unit LIBS probecal::core)
 probecal_add_gtest(NAME apply_test SOURCES apply_test.cc
   LABELS unit LIBS probecal::core)
+probecal_add_gtest(NAME mixed_precision_test SOURCES mixed_precision_test.cc
+  LABELS unit LIBS probecal::core probecal::core_c)
+probecal_add_gtest(NAME core_check_test SOURCES core_check_test.cc
+  LABELS unit LIBS probecal::core)
 probecal_add_gtest(NAME core_jet_test SOURCES core_jet_test.cc
   LABELS unit LIBS probecal::core Ceres::ceres)
 
@@ -57,8 +61,24 @@ add_executable(c_api_test c_api_test.c)
 set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON
   LINKER_LANGUAGE CXX)
 target_link_libraries(c_api_test PRIVATE probecal::core_c m)
+# The structs have no implicit padding (c_api.h's layout).
+target_compile_options(c_api_test PRIVATE
+  $<$<C_COMPILER_ID:GNU,Clang>:-Wpadded -Werror=padded>)
 add_test(NAME c_api_test COMMAND c_api_test)
 set_tests_properties(c_api_test PROPERTIES LABELS unit)
+# c_api.h's layout assertions as C99 (the negative-array form) with an odd
+# capacity (the float struct's reserved_padding), and their refusal of a
+# capacity beyond 255.
+set(c_api_layout_compile ${CMAKE_C_COMPILER} -std=c99 -pedantic-errors
+  -Wpadded -Werror -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+  -x c ${PROJECT_SOURCE_DIR}/include/probecal/core/c_api.h)
+add_test(NAME c_api_layout_c99
+  COMMAND ${c_api_layout_compile} -DPROBECAL_C_MAX_ORIENTATIONS=3)
+add_test(NAME c_api_layout_refuses_capacity
+  COMMAND ${c_api_layout_compile} -DPROBECAL_C_MAX_ORIENTATIONS=256)
+set_tests_properties(c_api_layout_c99 PROPERTIES LABELS unit)
+set_tests_properties(c_api_layout_refuses_capacity PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "probecal_static_assert_max_orientations_in_1_to_255")
 
 # Library: sphere fit and simulator.
 probecal_add_gtest(NAME sphere_fit_test SOURCES sphere_fit_test.cc

@@ -172,6 +172,140 @@ int main(void) {
     CHECK(probecal_check_calibration_f(&cf) == PROBECAL_OK);
   }
 
+  /* A struct this library was not built for: VERSION_MISMATCH from every
+   * call, before anything else is looked at. */
+  {
+    probecal_calibration c = cal;
+    double out[3];
+    c.struct_size -= 8;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_VERSION_MISMATCH);
+    CHECK(probecal_tip_center(&c, s, p, 0, out) == PROBECAL_VERSION_MISMATCH);
+    c = cal;
+    c.api_version = PROBECAL_C_API_VERSION + 1;
+    CHECK(probecal_surface_point(&c, s, p, 0, 1e-3, out, NULL) ==
+          PROBECAL_VERSION_MISMATCH);
+    c = cal;
+    c.max_orientations = PROBECAL_C_MAX_ORIENTATIONS - 1;
+    CHECK(probecal_tip_centers(&c, s, p, 1, 0, out, NULL) ==
+          PROBECAL_VERSION_MISMATCH);
+    c = cal;
+    c.flags = PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME;
+    CHECK(probecal_surface_points(&c, s, p, 1, 0, 1e-3, out, NULL, NULL,
+                                  NULL) == PROBECAL_VERSION_MISMATCH);
+    c.flags = PROBECAL_CALIBRATION_QUADRATIC;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_VERSION_MISMATCH);
+  }
+
+  /* A calibration that cannot be applied: INVALID_CALIBRATION; results that
+   * are not finite: NON_FINITE, never OK. */
+  {
+    probecal_calibration c = cal;
+    double out[3], out_tip[3];
+    const double huge_s[3] = {1e308, 0, 0};
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    c.tip_radius = NAN;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_surface_point(&c, s2, p2, 0, 1e-3, out, NULL) ==
+          PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_tip_center(&c, s2, p2, 0, out) ==
+          PROBECAL_INVALID_CALIBRATION);
+    c.tip_radius = -2.0;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_surface_points(&c, s2, p2, 1, 0, 1e-3, out, NULL, NULL,
+                                  NULL) == PROBECAL_INVALID_CALIBRATION);
+    /* Huge but finite: the check passes, the surface point overflows. */
+    c.tip_radius = DBL_MAX;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    CHECK(probecal_surface_point(&c, s2, p2, 0, 1e-3, out, out_tip) ==
+          PROBECAL_NON_FINITE);
+    {
+      int first = 99;
+      CHECK(probecal_surface_points(&c, s2, p2, 1, 0, 1e-3, out, NULL, NULL,
+                                    &first) == PROBECAL_NON_FINITE);
+      CHECK(first == 0);
+    }
+    /* A finite calibration, a finite reading, a tip that overflows. */
+    c = cal;
+    c.offset_in_machine[1][0] = 1e308;
+    CHECK(probecal_tip_center(&c, huge_s, p, 1, out) == PROBECAL_NON_FINITE);
+    /* The matrix and the used offset, per call; every offset and the
+     * determinant in the full check only. */
+    c = cal;
+    c.machine_from_probe[5] = INFINITY;
+    CHECK(probecal_tip_center(&c, s, p, 0, out) ==
+          PROBECAL_INVALID_CALIBRATION);
+    c = cal;
+    c.offset_in_machine[1][2] = NAN;
+    CHECK(probecal_tip_center(&c, s, p, 0, out) == PROBECAL_OK);
+    CHECK(probecal_tip_center(&c, s, p, 1, out) ==
+          PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    c = cal;
+    c.machine_from_probe[6] = c.machine_from_probe[3]; /* row 3 = row 2 */
+    c.machine_from_probe[7] = c.machine_from_probe[4];
+    c.machine_from_probe[8] = c.machine_from_probe[5];
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    c = cal;
+    c.num_orientations = 0;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+  }
+
+  /* Mixed precision: double scale, float calibration; the results are the
+   * scale plus the corrections, statuses as the per-reading calls. */
+  {
+    probecal_calibration_f c;
+    float correction[3], surface_correction[3];
+    const float pm[3] = {0.03f, 0.04f, 0.05f};
+    const double sm[3] = {1500.0001, -1999.9999, 800.00005};
+    double tip_m[3], surface_m[3];
+    int i;
+    probecal_calibration_init_f(&c);
+    for (i = 0; i < 9; ++i) c.machine_from_probe[i] = (float)a[i];
+    c.tip_radius = 2.0f;
+    c.num_orientations = 2;
+    c.offset_in_machine[1][0] = 10;
+    c.offset_in_machine[1][1] = 20;
+    c.offset_in_machine[1][2] = 30;
+    CHECK(probecal_check_calibration_f(&c) == PROBECAL_OK);
+    CHECK(probecal_tip_correction_f(&c, pm, 1, correction) == PROBECAL_OK);
+    CHECK(probecal_surface_correction_f(&c, pm, 1, 1e-3f,
+                                        surface_correction) == PROBECAL_OK);
+    CHECK(probecal_tip_center_mixed(&c, sm, pm, 1, tip_m) == PROBECAL_OK);
+    CHECK(probecal_surface_point_mixed(&c, sm, pm, 1, 1e-3f, surface_m,
+                                       NULL) == PROBECAL_OK);
+    for (i = 0; i < 3; ++i) {
+      CHECK(tip_m[i] == sm[i] + (double)correction[i]);
+      CHECK(surface_m[i] == sm[i] + (double)surface_correction[i]);
+    }
+    /* A p = (-0.04, 0.03, 0.10) + offset (10, 20, 30), in float. */
+    CHECK(fabs(tip_m[0] - (1500.0001 + 9.96)) <= 64 * FLT_EPSILON * 30);
+    CHECK(fabs(tip_m[2] - (800.00005 + 30.10)) <= 64 * FLT_EPSILON * 30);
+    {
+      const double nan_sm[3] = {0, NAN, 0};
+      const float tiny_p[3] = {1e-5f, 0, 0};
+      CHECK(probecal_tip_center_mixed(&c, nan_sm, pm, 0, tip_m) ==
+            PROBECAL_NON_FINITE);
+      CHECK(probecal_surface_point_mixed(&c, sm, tiny_p, 0, 1e-3f, surface_m,
+                                         tip_m) ==
+            PROBECAL_UNDEFINED_DIRECTION);
+      CHECK(tip_m[0] == sm[0] && tip_m[1] == sm[1] + 1e-5f); /* A p */
+      CHECK(probecal_surface_correction_f(&c, tiny_p, 0, 1e-3f,
+                                          surface_correction) ==
+            PROBECAL_UNDEFINED_DIRECTION);
+    }
+    CHECK(probecal_tip_center_mixed(&c, sm, pm, 2, tip_m) ==
+          PROBECAL_BAD_ORIENTATION);
+    CHECK(probecal_tip_correction_f(&c, pm, 0, NULL) ==
+          PROBECAL_INVALID_ARGUMENT);
+    c.tip_radius = -1.0f;
+    CHECK(probecal_surface_point_mixed(&c, sm, pm, 0, 1e-3f, surface_m,
+                                       NULL) == PROBECAL_INVALID_CALIBRATION);
+    c.tip_radius = 2.0f;
+    c.struct_size = (uint32_t)sizeof(probecal_calibration);
+    CHECK(probecal_tip_correction_f(&c, pm, 0, correction) ==
+          PROBECAL_VERSION_MISMATCH);
+  }
+
   CHECK(strcmp(probecal_status_string(PROBECAL_OK), "ok") == 0);
   CHECK(strcmp(probecal_status_string(PROBECAL_VERSION_MISMATCH),
                "calibration struct of another size, version or capacity") ==

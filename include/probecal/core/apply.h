@@ -75,6 +75,93 @@ inline CoreStatus SurfaceFromTip(
   return CoreStatus::kOk;
 }
 
+// Corrections, for float calibrations on coordinates a float cannot hold
+// precisely (c_api.h, precision): the part of the tip center or surface point
+// that does not depend on the scale reading, to be added to it in the
+// scale's own precision (double, or integer counts):
+//   tip correction      A p + offset
+//   surface correction  A p + offset - tip_radius A p / |A p|
+// with offset the orientation's offset, or null for the reference
+// orientation. Statuses as the per-point calls, TipCenter and SurfacePoint
+// (the tip correction is written also when the direction is undefined).
+template <typename T>
+inline CoreStatus TipCorrectionInMachine(const Matrix3<T>& machine_from_probe,
+                                         const Vector3<T>* offset_in_machine,
+                                         const Vector3<T>& deflection_in_probe,
+                                         Vector3<T>* tip_correction) noexcept {
+  Vector3<T> correction = machine_from_probe * deflection_in_probe;
+  if (offset_in_machine != nullptr) correction += *offset_in_machine;
+  if (!AllFinite(correction)) return CoreStatus::kNonFinite;
+  *tip_correction = correction;
+  return CoreStatus::kOk;
+}
+
+template <typename T>
+inline CoreStatus SurfaceCorrectionInMachine(
+    const Matrix3<T>& machine_from_probe, const Vector3<T>* offset_in_machine,
+    const T& tip_radius, const Vector3<T>& deflection_in_probe,
+    const T& min_deflection, Vector3<T>* surface_correction,
+    Vector3<T>* tip_correction = nullptr) noexcept {
+  const Vector3<T> deflection_in_machine =
+      machine_from_probe * deflection_in_probe;
+  Vector3<T> correction = deflection_in_machine;
+  if (offset_in_machine != nullptr) correction += *offset_in_machine;
+  if (!AllFinite(correction)) return CoreStatus::kNonFinite;
+  if (tip_correction != nullptr) *tip_correction = correction;
+  return SurfaceFromTip(correction, deflection_in_machine, tip_radius,
+                        min_deflection, surface_correction);
+}
+
+// The mixed-precision results: a scale reading in S (double) plus a
+// correction in T (float), in S: kNonFinite if the sum is not finite.
+template <typename S, typename T>
+inline CoreStatus AddCorrection(const Vector3<S>& scale_in_machine,
+                                const Vector3<T>& correction,
+                                Vector3<S>* result) noexcept {
+  const Vector3<S> sum = scale_in_machine + correction.template cast<S>();
+  if (!AllFinite(sum)) return CoreStatus::kNonFinite;
+  *result = sum;
+  return CoreStatus::kOk;
+}
+
+template <typename S, typename T>
+inline CoreStatus TipCenterMixedInMachine(
+    const Matrix3<T>& machine_from_probe, const Vector3<T>* offset_in_machine,
+    const Vector3<S>& scale_in_machine, const Vector3<T>& deflection_in_probe,
+    Vector3<S>* tip_in_machine) noexcept {
+  Vector3<T> correction;
+  const CoreStatus status =
+      TipCorrectionInMachine(machine_from_probe, offset_in_machine,
+                             deflection_in_probe, &correction);
+  if (status != CoreStatus::kOk) return status;
+  return AddCorrection(scale_in_machine, correction, tip_in_machine);
+}
+
+// Surface point (and, if tip_in_machine is not null, tip center) in S;
+// statuses as SurfacePoint.
+template <typename S, typename T>
+inline CoreStatus SurfacePointMixedInMachine(
+    const Matrix3<T>& machine_from_probe, const Vector3<T>* offset_in_machine,
+    const T& tip_radius, const Vector3<S>& scale_in_machine,
+    const Vector3<T>& deflection_in_probe, const T& min_deflection,
+    Vector3<S>* surface_in_machine, Vector3<S>* tip_in_machine) noexcept {
+  Vector3<T> surface_correction, tip_correction;
+  const CoreStatus status = SurfaceCorrectionInMachine(
+      machine_from_probe, offset_in_machine, tip_radius, deflection_in_probe,
+      min_deflection, &surface_correction, &tip_correction);
+  if (status != CoreStatus::kOk && status != CoreStatus::kUndefinedDirection) {
+    return status;
+  }
+  Vector3<S> tip;
+  const CoreStatus tip_status =
+      AddCorrection(scale_in_machine, tip_correction, &tip);
+  if (tip_status != CoreStatus::kOk) return tip_status;
+  if (tip_in_machine != nullptr) *tip_in_machine = tip;
+  if (status != CoreStatus::kOk) return status;
+  return AddCorrection(scale_in_machine, surface_correction,
+                       surface_in_machine);
+}
+
 namespace internal {
 
 // What every C API call checks of a calibration (c_api.h), and the first part
@@ -262,6 +349,58 @@ struct ProbeCalibration {
     if (tip_in_machine != nullptr) *tip_in_machine = tip;
     return SurfaceFromTip(tip, deflection_in_machine, tip_radius,
                           min_deflection, surface_in_machine);
+  }
+
+  // The corrections to add to a scale reading in its own precision
+  // (TipCorrectionInMachine, SurfaceCorrectionInMachine), and the
+  // mixed-precision tip center and surface point: a scale reading in S
+  // (double) with this calibration's T (float), results in S.
+  CoreStatus TipCorrection(const Vector3<T>& deflection_in_probe,
+                           int orientation,
+                           Vector3<T>* tip_correction) const noexcept {
+    if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return TipCorrectionInMachine<T>(machine_from_probe,
+                                     orientation > 0 ? &offset : nullptr,
+                                     deflection_in_probe, tip_correction);
+  }
+
+  CoreStatus SurfaceCorrection(
+      const Vector3<T>& deflection_in_probe, int orientation,
+      const T& min_deflection, Vector3<T>* surface_correction,
+      Vector3<T>* tip_correction = nullptr) const noexcept {
+    if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return SurfaceCorrectionInMachine<T>(
+        machine_from_probe, orientation > 0 ? &offset : nullptr, tip_radius,
+        deflection_in_probe, min_deflection, surface_correction,
+        tip_correction);
+  }
+
+  template <typename S>
+  CoreStatus TipCenterMixed(const Vector3<S>& scale_in_machine,
+                            const Vector3<T>& deflection_in_probe,
+                            int orientation,
+                            Vector3<S>* tip_in_machine) const noexcept {
+    if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return TipCenterMixedInMachine<S, T>(
+        machine_from_probe, orientation > 0 ? &offset : nullptr,
+        scale_in_machine, deflection_in_probe, tip_in_machine);
+  }
+
+  template <typename S>
+  CoreStatus SurfacePointMixed(
+      const Vector3<S>& scale_in_machine,
+      const Vector3<T>& deflection_in_probe, int orientation,
+      const T& min_deflection, Vector3<S>* surface_in_machine,
+      Vector3<S>* tip_in_machine = nullptr) const noexcept {
+    if (!HasOrientation(orientation)) return CoreStatus::kBadOrientation;
+    const Vector3<T> offset = offset_in_machine[orientation];
+    return SurfacePointMixedInMachine<S, T>(
+        machine_from_probe, orientation > 0 ? &offset : nullptr, tip_radius,
+        scale_in_machine, deflection_in_probe, min_deflection,
+        surface_in_machine, tip_in_machine);
   }
 
   // Batched forms for `count` readings of one orientation (see

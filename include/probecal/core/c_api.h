@@ -229,6 +229,63 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
                               float* surface_in_machine, float* tip_in_machine,
                               unsigned char* defined, int* first_invalid);
 
+/* Mixed precision: a float calibration (fast on float hardware, e.g. a
+ * Cortex-M4F) with the scale reading in double or integer counts.
+ *
+ * probecal_tip_correction_f gives A p + offset[orientation] and
+ * probecal_surface_correction_f A p + offset - tip_radius A p / |A p|, in
+ * float: firmware adds them to its scale reading in the scale's own
+ * precision. probecal_tip_center_mixed and probecal_surface_point_mixed do
+ * that addition in double (tip_in_machine may be NULL). Statuses and outputs
+ * as probecal_tip_center and probecal_surface_point; the correction is
+ * written only on PROBECAL_OK.
+ *
+ * Error against applying the double calibration exactly, per coordinate i,
+ * with u = 2^-24 (float rounding), c the tip correction, S_i = sum_j
+ * |a_ij p_j|, and (surface) d = A p, n = d / |d|, E = (4u S_1, 4u S_2, 4u S_3):
+ *   tip correction      u (|offset_i| + |c_i| + 4 S_i)
+ *   surface correction  the above + u |surface correction_i|
+ *                       + r (6u |n_i| + 2 |E| / |d|)
+ *   mixed results       the correction's bound + 2^-53 |result_i|
+ * (the double calibration rounded to float: u |offset_i| and u S_i; the
+ * float products and sums of A p: 3u S_i; adding the offset: u |c_i|; the
+ * surface term: r, |A p|, the division and the product, 6u r |n_i|, and the
+ * direction of the rounded A p, 2 r |E| / |d|; the subtraction; the double
+ * addition of the scale reading.)
+ * The offset term dominates: |offset| 2^-23 is 0.036 um at 300 mm, whatever
+ * the machine coordinate. The all-float functions (probecal_tip_center_f,
+ * probecal_surface_point_f) also round the scale reading and the sums at its
+ * magnitude, u |scale_i| each (0.061 um at 2000 mm). Measured against the
+ * double calibration applied exactly (linear A with gains about 1, |p_i| <=
+ * 0.5 mm, r = 2.5 mm, half the readings with an offset of (123, -288, 300)
+ * mm; 20000 readings with every coordinate in [0.9 L, L]), the largest
+ * |result - exact| in um:
+ *                          L =   500    1000    2000 mm
+ *   tip center     float       0.089   0.150   0.321
+ *                  mixed       0.036   0.036   0.036
+ *   surface point  float       0.112   0.211   0.445
+ *                  mixed       0.053   0.054   0.055
+ * and the mixed bound above stays below 0.081 um there.
+ * Use the mixed path (or the corrections) for sub-micrometre work beyond a
+ * few hundred mm. tests/unit/mixed_precision_test.cc checks the bound. */
+int probecal_tip_correction_f(const probecal_calibration_f* calibration,
+                              const float deflection_in_probe[3],
+                              int orientation, float correction[3]);
+int probecal_surface_correction_f(const probecal_calibration_f* calibration,
+                                  const float deflection_in_probe[3],
+                                  int orientation, float min_deflection,
+                                  float correction[3]);
+int probecal_tip_center_mixed(const probecal_calibration_f* calibration,
+                              const double scale_in_machine[3],
+                              const float deflection_in_probe[3],
+                              int orientation, double tip_in_machine[3]);
+int probecal_surface_point_mixed(const probecal_calibration_f* calibration,
+                                 const double scale_in_machine[3],
+                                 const float deflection_in_probe[3],
+                                 int orientation, float min_deflection,
+                                 double surface_in_machine[3],
+                                 double tip_in_machine[3]);
+
 /* A static string describing a status value. */
 const char* probecal_status_string(int status);
 

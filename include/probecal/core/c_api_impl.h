@@ -189,6 +189,99 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
   return status;
 }
 
+// The corrections and the mixed-precision calls (apply.h): after the checks
+// of every call (the pointers, the struct, the orientation),
+// compute(A, offset or null) gives the status; outputs are written only when
+// valid (the tip also when the direction is undefined).
+template <typename T, typename Calibration, typename Compute>
+inline int WithCalibration(const Calibration* calibration, bool pointers_valid,
+                           int orientation, const Compute& compute) noexcept {
+  if (!pointers_valid) return static_cast<int>(CoreStatus::kInvalidArgument);
+  Matrix3<T> a;
+  Vector3<T> offset;
+  const int status = Unpack(calibration, orientation, &a, &offset);
+  if (status != 0) return status;
+  return static_cast<int>(compute(a, orientation > 0 ? &offset : nullptr));
+}
+
+template <typename S>
+inline CoreStatus WriteIfOk(CoreStatus status, const Vector3<S>& value,
+                            S* out) noexcept {
+  if (status == CoreStatus::kOk) Eigen::Map<Vector3<S>>{out} = value;
+  return status;
+}
+
+template <typename T, typename Calibration>
+inline int TipCorrection(const Calibration* calibration, const T* deflection,
+                         int orientation, T* correction_out) noexcept {
+  return WithCalibration<T>(
+      calibration, deflection != nullptr && correction_out != nullptr,
+      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+        Vector3<T> correction;
+        return WriteIfOk(
+            TipCorrectionInMachine<T>(
+                a, offset, Eigen::Map<const Vector3<T>>(deflection),
+                &correction),
+            correction, correction_out);
+      });
+}
+
+template <typename T, typename Calibration>
+inline int SurfaceCorrection(const Calibration* calibration,
+                             const T* deflection, int orientation,
+                             T min_deflection, T* correction_out) noexcept {
+  return WithCalibration<T>(
+      calibration, deflection != nullptr && correction_out != nullptr,
+      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+        Vector3<T> correction;
+        return WriteIfOk(SurfaceCorrectionInMachine<T>(
+                             a, offset, T(calibration->tip_radius),
+                             Eigen::Map<const Vector3<T>>(deflection),
+                             min_deflection, &correction),
+                         correction, correction_out);
+      });
+}
+
+template <typename S, typename T, typename Calibration>
+inline int TipCenterMixed(const Calibration* calibration, const S* scale,
+                          const T* deflection, int orientation,
+                          S* tip_out) noexcept {
+  return WithCalibration<T>(
+      calibration,
+      scale != nullptr && deflection != nullptr && tip_out != nullptr,
+      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+        Vector3<S> tip;
+        return WriteIfOk(TipCenterMixedInMachine<S, T>(
+                             a, offset, Eigen::Map<const Vector3<S>>(scale),
+                             Eigen::Map<const Vector3<T>>(deflection), &tip),
+                         tip, tip_out);
+      });
+}
+
+template <typename S, typename T, typename Calibration>
+inline int SurfacePointMixed(const Calibration* calibration, const S* scale,
+                             const T* deflection, int orientation,
+                             T min_deflection, S* surface_out,
+                             S* tip_out) noexcept {
+  return WithCalibration<T>(
+      calibration,
+      scale != nullptr && deflection != nullptr && surface_out != nullptr,
+      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+        Vector3<S> surface, tip;
+        const CoreStatus result = SurfacePointMixedInMachine<S, T>(
+            a, offset, T(calibration->tip_radius),
+            Eigen::Map<const Vector3<S>>(scale),
+            Eigen::Map<const Vector3<T>>(deflection), min_deflection,
+            &surface, &tip);
+        if ((result == CoreStatus::kOk ||
+             result == CoreStatus::kUndefinedDirection) &&
+            tip_out != nullptr) {
+          Eigen::Map<Vector3<S>>{tip_out} = tip;
+        }
+        return WriteIfOk(result, surface, surface_out);
+      });
+}
+
 }  // namespace internal
 }  // namespace core
 }  // namespace probecal
@@ -295,6 +388,42 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
       calibration, scale_in_machine, deflection_in_probe, count, orientation,
       min_deflection, surface_in_machine, tip_in_machine, defined,
       first_invalid);
+}
+
+int probecal_tip_correction_f(const probecal_calibration_f* calibration,
+                              const float deflection_in_probe[3],
+                              int orientation, float correction[3]) {
+  return probecal::core::internal::TipCorrection(
+      calibration, deflection_in_probe, orientation, correction);
+}
+
+int probecal_surface_correction_f(const probecal_calibration_f* calibration,
+                                  const float deflection_in_probe[3],
+                                  int orientation, float min_deflection,
+                                  float correction[3]) {
+  return probecal::core::internal::SurfaceCorrection(
+      calibration, deflection_in_probe, orientation, min_deflection,
+      correction);
+}
+
+int probecal_tip_center_mixed(const probecal_calibration_f* calibration,
+                              const double scale_in_machine[3],
+                              const float deflection_in_probe[3],
+                              int orientation, double tip_in_machine[3]) {
+  return probecal::core::internal::TipCenterMixed(
+      calibration, scale_in_machine, deflection_in_probe, orientation,
+      tip_in_machine);
+}
+
+int probecal_surface_point_mixed(const probecal_calibration_f* calibration,
+                                 const double scale_in_machine[3],
+                                 const float deflection_in_probe[3],
+                                 int orientation, float min_deflection,
+                                 double surface_in_machine[3],
+                                 double tip_in_machine[3]) {
+  return probecal::core::internal::SurfacePointMixed(
+      calibration, scale_in_machine, deflection_in_probe, orientation,
+      min_deflection, surface_in_machine, tip_in_machine);
 }
 
 const char* probecal_status_string(int status) {
