@@ -83,7 +83,8 @@ struct Bounds {
 Bounds MixedBounds(const ProbeCalibration<double>& cal, const Exact& e,
                    const Vector3<double>& s, const Vector3<float>& p, int k) {
   const Vector3<double> offset =
-      k > 0 ? Vector3<double>(cal.offset_in_machine[k]) : Vector3<double>::Zero();
+      k > 0 ? Vector3<double>(cal.offset_in_machine[k])
+            : Vector3<double>::Zero();
   const Vector3<double> sum_ap =
       (cal.machine_from_probe.cwiseAbs() * p.cast<double>().cwiseAbs());
   const Vector3<double> correction = (e.tip.cast<double>() - s).cwiseAbs();

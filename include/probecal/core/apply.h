@@ -181,9 +181,9 @@ inline CoreStatus CheckFrame(const Eigen::MatrixBase<DerivedA>& a,
 // The rest of the full check, after CheckFrame: offset_at(k) finite for every
 // orientation k < num_orientations, det(A) != 0.
 template <typename T, typename OffsetAt>
-inline CoreStatus CheckOffsetsAndDeterminant(const Matrix3<T>& a,
-                                             int num_orientations,
-                                             const OffsetAt& offset_at) noexcept {
+inline CoreStatus CheckOffsetsAndDeterminant(
+    const Matrix3<T>& a, int num_orientations,
+    const OffsetAt& offset_at) noexcept {
   for (int k = 0; k < num_orientations; ++k) {
     if (!AllFinite(offset_at(k))) return CoreStatus::kInvalidCalibration;
   }
@@ -213,8 +213,9 @@ inline CoreStatus CheckOffsetsAndDeterminant(const Matrix3<T>& a,
 //   kInvalidArgument     count < 0, or a null array with count > 0 (nothing
 //                        written);
 //   kNonFinite           some result (the tip, or |A p| or the surface point
-//                        of a reading with a direction) is not finite; report->first_non_finite is the
-//                        lowest such index; those readings' outputs are
+//                        of a reading with a direction) is not finite;
+//                        report->first_non_finite is the lowest such
+//                        index; those readings' outputs are
 //                        unspecified, the others' are valid;
 //   kUndefinedDirection  (surface points) every result is finite, but
 //                        report->num_undefined readings, the first at

@@ -1,4 +1,6 @@
-// Uses only the installed header-only core, built as firmware is.
+// Uses only the installed header-only core, built as firmware is: a float
+// calibration, checked once, applied to a double scale reading (the
+// mixed-precision path).
 #include <cstdio>
 
 #include "probecal/core/core.h"
@@ -7,14 +9,16 @@ int main() {
   probecal::core::ProbeCalibration<float> cal;
   cal.SetIdentity();
   cal.tip_radius = 1.0f;
-  probecal::core::Vector3<float> surface;
-  const auto status = cal.SurfacePoint(
-      probecal::core::Vector3<float>(0, 0, 10),
+  if (cal.Check() != probecal::core::CoreStatus::kOk) return 1;
+  probecal::core::Vector3<double> surface;
+  const auto status = cal.SurfacePointMixed(
+      probecal::core::Vector3<double>(0, 0, 1500.0001),
       probecal::core::Vector3<float>(0, 0, 0.05f), 0, 1e-3f, &surface);
-  std::printf("consumer_core_only: z = %g\n", static_cast<double>(surface(2)));
-  // Exact in float: 10 + 0.05 - 1 = 9.05 within rounding of 10.
-  return status == probecal::core::CoreStatus::kOk && surface(2) > 9.0499f &&
-                 surface(2) < 9.0501f
+  std::printf("consumer_core_only: z = %.7f\n", surface(2));
+  // 1500.0001 + 0.05 - 1 = 1499.0501, within float rounding of the
+  // correction 0.05 - 1 (6e-8 mm); float alone would round 1500 by 6e-5 mm.
+  return status == probecal::core::CoreStatus::kOk &&
+                 surface(2) > 1499.0501 - 1e-6 && surface(2) < 1499.0501 + 1e-6
              ? 0
              : 1;
 }

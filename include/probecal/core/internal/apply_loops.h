@@ -141,6 +141,7 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
     // point only where it is defined (a huge tip radius overflows it).
     tip_finiteness += tip - tip;           // NOLINT(misc-redundant-expression)
     length_finiteness += length - length;  // NOLINT(misc-redundant-expression)
+    // NOLINTNEXTLINE(misc-redundant-expression): x - x, as above
     surface_finiteness += has_direction ? Vector3<T>(surface - surface)
                                         : Vector3<T>::Zero();
     all_defined &= has_direction;
