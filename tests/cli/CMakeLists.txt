@@ -2,6 +2,9 @@
 if(NOT TARGET probecal_cli)
   return()
 endif()
+# Build speed only: the asan preset's flags for the test tools (-O0).
+separate_arguments(probecal_tool_flags UNIX_COMMAND "${PROBECAL_TEST_AND_APP_FLAGS}")
+add_compile_options(${probecal_tool_flags})
 
 # probecal_cli_test(NAME <name> CODE <exit code> ARGS <args...>
 #                   [STDERR <regex>] [STDOUT <regex>] [NO_FILE <path>])

@@ -1,3 +1,8 @@
+# Build speed only: flags the asan preset adds to every test here (-O0; the
+# suites' run time is the library's, which keeps the preset's level).
+separate_arguments(probecal_test_flags UNIX_COMMAND "${PROBECAL_TEST_AND_APP_FLAGS}")
+add_compile_options(${probecal_test_flags})
+
 probecal_add_gtest(NAME csv_lines_test SOURCES csv_lines_test.cc
   LABELS unit LIBS probecal::probecal)
 target_include_directories(csv_lines_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -109,3 +114,17 @@ probecal_add_gtest(NAME svg_report_test SOURCES svg_report_test.cc
 # Writing files whole or not at all, also under interruption.
 probecal_add_gtest(NAME atomic_file_test SOURCES atomic_file_test.cc
   LABELS unit LIBS probecal::probecal)
+
+# Build speed only: the GoogleTest suites here share one precompiled
+# <gtest/gtest.h> (about 2 s of parsing a file). Nothing else goes in: a test
+# may set Eigen's or the core's macros before it includes them. The header is
+# compiled with xml_checker_test, which links GoogleTest alone: the others'
+# compiles wait for that target, not for the library.
+target_precompile_headers(xml_checker_test PRIVATE <gtest/gtest.h>)
+get_property(unit_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+foreach(target IN LISTS unit_targets)
+  get_target_property(libs ${target} LINK_LIBRARIES)
+  if("GTest::gtest_main" IN_LIST libs AND NOT target STREQUAL xml_checker_test)
+    target_precompile_headers(${target} REUSE_FROM xml_checker_test)
+  endif()
+endforeach()
