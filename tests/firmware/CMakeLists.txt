@@ -18,11 +18,17 @@ set(_toolchains ${PROJECT_SOURCE_DIR}/cmake/toolchains)
 
 # The header the M4 image includes, exported by the tool from a calibration.
 file(MAKE_DIRECTORY ${_work}/header)
+# The headers the M4 images include, exported by the tool from a calibration:
+# float for the float hardware, double for the double API.
 add_test(NAME firmware.export_header
   COMMAND probecal_cli export ${PROJECT_SOURCE_DIR}/tests/cli/apply/rot90_cal.json
-          --format c-header -o ${_work}/header/probe_cal.h)
-set_tests_properties(firmware.export_header PROPERTIES
-  LABELS firmware FIXTURES_SETUP firmware_header)
+          --format c-header --name PROBE_CAL -o ${_work}/header/probe_cal.h)
+add_test(NAME firmware.export_header_float
+  COMMAND probecal_cli export ${PROJECT_SOURCE_DIR}/tests/cli/apply/rot90_cal.json
+          --format c-header --precision float --name PROBE_CAL_F
+          -o ${_work}/header/probe_cal_f.h)
+set_tests_properties(firmware.export_header firmware.export_header_float
+  PROPERTIES LABELS firmware FIXTURES_SETUP firmware_header)
 
 foreach(_ndebug ON OFF)
   if(_ndebug)

@@ -9,11 +9,14 @@ include(${CMAKE_CURRENT_LIST_DIR}/sub_build.cmake)
 
 # Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin of
 # about 10 %, so that a compiler update passes and a new dependency (the
-# assert path, __assert_func with fiprintf and malloc, adds about 8 KB) fails. The stack bounds are for the
-# C API's own frames (see stack_of below).
-set(text_bound_firmware_f 6300)
-set(text_bound_firmware_d 14700)
-set(stack_bound_probecal_surface_point_f 700)
+# assert path, __assert_func with fiprintf and malloc, adds about 8 KB)
+# fails. The float image includes the precise (mixed) path, whose double
+# additions bring libgcc's software double. The stack bounds are for the C
+# API's own frames (see stack_of below).
+set(text_bound_firmware_f 10100)
+set(text_bound_firmware_d 16300)
+set(stack_bound_probecal_surface_point_f 730)
+set(stack_bound_probecal_surface_point_mixed 500)
 set(stack_bound_probecal_surface_point 1030)
 
 # What a firmware image must not contain: the heap, C++ runtime support,
@@ -107,7 +110,8 @@ function(stack_of title out)
   set(${out} ${total} PARENT_SCOPE)
 endfunction()
 
-foreach(function probecal_surface_point_f probecal_surface_point)
+foreach(function probecal_surface_point_f probecal_surface_point_mixed
+                 probecal_surface_point)
   set(title)
   foreach(node IN LISTS nodes)
     if(node MATCHES "title: \"(([^\"]+:)?${function})\"")

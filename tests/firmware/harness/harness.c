@@ -143,6 +143,15 @@ static void PerReading(int orientation) {
                                       g_deflection_f[i], orientation, 1e-3f,
                                       surface_f, NULL);
     Line("surface_f", orientation * kReadings + i, status, NULL, surface_f);
+    /* The float corrections of the precise (mixed) path: what it adds, in
+     * double, to the scale reading. */
+    status = probecal_tip_correction_f(&g_cal_f, g_deflection_f[i],
+                                       orientation, tip_f);
+    Line("tip_correction_f", orientation * kReadings + i, status, NULL, tip_f);
+    status = probecal_surface_correction_f(&g_cal_f, g_deflection_f[i],
+                                           orientation, 1e-3f, surface_f);
+    Line("surface_correction_f", orientation * kReadings + i, status, NULL,
+         surface_f);
   }
 }
 

@@ -2,7 +2,8 @@
 # core-only build of probecal (add_subdirectory, as a firmware project would
 # use it). Configured by m4_image.cmake with
 # cmake/toolchains/arm-none-eabi-cortex-m4f.cmake;
-# PROBECAL_SOURCE_DIR is the project, FIRMWARE_HEADER_DIR holds probe_cal.h,
+# PROBECAL_SOURCE_DIR is the project, FIRMWARE_HEADER_DIR holds probe_cal.h
+# and probe_cal_f.h,
 # FIRMWARE_COMPILE_OPTIONS (a command line) are added to every compilation,
 # probecal's too.
 cmake_minimum_required(VERSION 3.22)
