@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstddef>
+#include <string>
+
+#include "probecal/core/probe_model.h"
 
 namespace probecal {
 namespace internal {
@@ -16,6 +19,12 @@ Status CheckApplicable(const CalibrationParameters& parameters,
   const ProbeFrame& frame = parameters.frame();
   if (!frame.machine_from_probe.allFinite()) {
     return Status::InvalidArgument("the calibration matrix is not finite");
+  }
+  // As the core's Check(): a singular matrix maps some deflection to no
+  // movement, which no probe does.
+  if (!(core::internal::Determinant<double>(frame.machine_from_probe) != 0.0)) {
+    return Status::InvalidArgument(
+        "the calibration matrix is singular (determinant 0)");
   }
   if (!std::isfinite(frame.tip_radius) || !(frame.tip_radius > 0.0)) {
     return Status::InvalidArgument(
@@ -60,6 +69,14 @@ Status ToProbeCalibration(const CalibrationParameters& parameters,
   calibration->num_orientations = static_cast<int>(parameters.offsets.size());
   for (std::size_t k = 0; k < parameters.offsets.size(); ++k) {
     calibration->offset_in_machine[k] = parameters.offsets[k];
+  }
+  // What firmware checks once after loading: nothing above may let through
+  // what it refuses.
+  const core::CoreStatus check = calibration->Check();
+  if (check != core::CoreStatus::kOk) {
+    return Status::InvalidArgument(std::string("the calibration fails the "
+                                               "core's check: ") +
+                                   core::CoreStatusName(check));
   }
   return Status::Ok();
 }

@@ -164,15 +164,14 @@ TEST(CHeaderExportTest, ExactTextFloat) {
           " * probecal_tip_center_f() and probecal_surface_point_f(); link\n"
           " * probecal::core_c.\n",
           " * Rounding: float. Below 2048 mm a float's spacing is 2^-13 mm\n"
-          " * (0.12 um), so each rounding of a machine coordinate errs by "
-          "up\n"
-          " * to 0.06 um, and the all-float functions\n"
-          " * (probecal_tip_center_f(), probecal_surface_point_f()) are off\n"
-          " * by up to about 0.2 um at 500-2000 mm. For 0.1 um work keep "
-          "the\n"
-          " * scale reading in double: probecal_tip_center_mixed() and\n"
-          " * probecal_surface_point_mixed() take it with this float\n"
-          " * calibration.\n") +
+          " * (0.12 um), so each rounding of a machine coordinate errs by up\n"
+          " * to 0.06 um; the all-float functions (probecal_tip_center_f(),\n"
+          " * probecal_surface_point_f()) were measured off by up to 0.15 um\n"
+          " * (tip) and 0.21 um (surface) at 1000 mm, 0.32 and 0.45 um at\n"
+          " * 2000 mm. For 0.1 um work keep the scale reading in double:\n"
+          " * probecal_tip_center_mixed() and probecal_surface_point_mixed()\n"
+          " * take it with this float calibration (within 0.081 um with\n"
+          " * offsets up to 300 mm, see probecal/core/c_api.h).\n") +
           StructHead("probecal_calibration_f") +
           "    .machine_from_probe = {0.0f, -1.0f, 0.0f,\n"
           "                           1.0f, 0.0f, 0.0f,\n"

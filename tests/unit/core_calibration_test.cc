@@ -68,7 +68,7 @@ TEST(ToProbeCalibrationTest, RejectsAFramePerOrientation) {
             "by every orientation");
 }
 
-TEST(ToProbeCalibrationTest, RejectsNonFiniteValues) {
+TEST(ToProbeCalibrationTest, RejectsNonFiniteAndSingularValues) {
   auto calibration = std::make_unique<FullProbeCalibration>();
   CalibrationResult r = Example(core::ModelType::kLinear, 3);
   r.parameters.frame().machine_from_probe(1, 2) = NAN;
@@ -78,6 +78,10 @@ TEST(ToProbeCalibrationTest, RejectsNonFiniteValues) {
   r.parameters.frame().tip_radius = INFINITY;
   EXPECT_EQ(ToProbeCalibration(r.parameters, calibration.get()).message(),
             "the calibration's tip radius is not a positive number");
+  r = Example(core::ModelType::kLinear, 3);
+  r.parameters.frame().machine_from_probe.col(2).setZero();
+  EXPECT_EQ(ToProbeCalibration(r.parameters, calibration.get()).message(),
+            "the calibration matrix is singular (determinant 0)");
   r = Example(core::ModelType::kLinear, 3);
   r.parameters.offsets[2].y() = NAN;
   EXPECT_EQ(ToProbeCalibration(r.parameters, calibration.get()).message(),

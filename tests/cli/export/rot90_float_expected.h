@@ -21,12 +21,13 @@
  * probecal::core_c.
  * Rounding: float. Below 2048 mm a float's spacing is 2^-13 mm
  * (0.12 um), so each rounding of a machine coordinate errs by up
- * to 0.06 um, and the all-float functions
- * (probecal_tip_center_f(), probecal_surface_point_f()) are off
- * by up to about 0.2 um at 500-2000 mm. For 0.1 um work keep the
- * scale reading in double: probecal_tip_center_mixed() and
- * probecal_surface_point_mixed() take it with this float
- * calibration.
+ * to 0.06 um; the all-float functions (probecal_tip_center_f(),
+ * probecal_surface_point_f()) were measured off by up to 0.15 um
+ * (tip) and 0.21 um (surface) at 1000 mm, 0.32 and 0.45 um at
+ * 2000 mm. For 0.1 um work keep the scale reading in double:
+ * probecal_tip_center_mixed() and probecal_surface_point_mixed()
+ * take it with this float calibration (within 0.081 um with
+ * offsets up to 300 mm, see probecal/core/c_api.h).
  */
 #ifndef PROBECAL_ROT90_FLOAT_H_
 #define PROBECAL_ROT90_FLOAT_H_

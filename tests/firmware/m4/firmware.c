@@ -56,8 +56,8 @@ static void ServiceFloat(int orientation) {
   }
   /* Or the correction alone, added to the scale in the controller's own
    * arithmetic (here counts). */
-  g_status =
-      probecal_tip_correction_f(&PROBE_CAL_F, probe[0], orientation, correction);
+  g_status = probecal_tip_correction_f(&PROBE_CAL_F, probe[0], orientation,
+                                       correction);
   g_scale_counts[0][0] += (int32_t)(correction[0] / MM_PER_COUNT);
   /* All float, per reading and batched. */
   g_status = probecal_surface_point_f(&PROBE_CAL_F, scale_f[0], probe[0],
