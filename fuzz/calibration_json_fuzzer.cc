@@ -57,7 +57,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
   // What apply and export do with it.
   auto calibration = std::make_unique<probecal::FullProbeCalibration>();
   (void)probecal::ToProbeCalibration(result.parameters, calibration.get());
-  std::string header;
-  (void)probecal::CalibrationToCHeader(result, "fuzz.json", "cal.h", &header);
+  // Both precisions, forced past the exportability check so that every
+  // calibration that reads reaches the formatting.
+  probecal::CHeaderOptions options;
+  options.source_name = "fuzz.json";
+  options.header_name = "cal.h";
+  options.calibration_id = probecal::CalibrationId(text);
+  options.force = true;
+  for (const probecal::CHeaderPrecision precision :
+       {probecal::CHeaderPrecision::kDouble,
+        probecal::CHeaderPrecision::kFloat}) {
+    options.precision = precision;
+    std::string header;
+    (void)probecal::CalibrationToCHeader(result, options, &header);
+  }
   return 0;
 }
