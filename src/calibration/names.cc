@@ -38,13 +38,38 @@ const char* LossTypeName(LossType loss) {
 bool ParseModelType(const std::string& name, core::ModelType* model) {
   const core::ModelType models[] = {core::ModelType::kPaper5,
                                     core::ModelType::kRigid,
-                                    core::ModelType::kLinear};
+                                    core::ModelType::kLinear,
+                                    core::ModelType::kQuadratic};
   const auto* found = std::find_if(
       std::begin(models), std::end(models),
       [&](core::ModelType m) { return name == core::ModelName(m); });
   if (found == std::end(models)) return false;
   *model = *found;
   return true;
+}
+
+bool ParseOrientationModel(const std::string& name, OrientationModel* model) {
+  const OrientationModel models[] = {OrientationModel::kOffset,
+                                     OrientationModel::kFrame,
+                                     OrientationModel::kTip};
+  const auto* found = std::find_if(
+      std::begin(models), std::end(models),
+      [&](OrientationModel m) { return name == OrientationModelName(m); });
+  if (found == std::end(models)) return false;
+  *model = *found;
+  return true;
+}
+
+const char* OrientationModelName(OrientationModel model) {
+  switch (model) {
+    case OrientationModel::kOffset:
+      return "offset";
+    case OrientationModel::kFrame:
+      return "frame";
+    case OrientationModel::kTip:
+      return "tip";
+  }
+  return "unknown";
 }
 
 bool ParseSolverType(const std::string& name, SolverType* solver) {

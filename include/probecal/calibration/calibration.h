@@ -32,8 +32,29 @@ enum class LossType { kNone, kHuber, kCauchy };
 // Parses "none" | "huber" | "cauchy"; false on anything else.
 bool ParseLossType(const std::string& name, LossType* loss);
 const char* LossTypeName(LossType loss);
-// Parses "paper5" | "rigid" | "linear"; false on anything else.
+// Parses "paper5" | "rigid" | "linear" | "quadratic"; false on anything else.
 bool ParseModelType(const std::string& name, core::ModelType* model);
+
+// What differs between head orientations (or stylus tips). In every mode one
+// sphere center is shared and orientation 0 is the reference (offset 0).
+enum class OrientationModel {
+  kOffset,  // one frame and tip radius, a translation per orientation
+            // (docs/method.md M4)
+  kFrame,   // each orientation its own frame and offset, one tip radius
+            // (an articulating head's angles with one stylus)
+  kTip,     // each orientation its own frame, tip radius and offset (star
+            // styli, stylus changes)
+};
+// Parses "offset" | "frame" | "tip"; false on anything else.
+bool ParseOrientationModel(const std::string& name, OrientationModel* model);
+const char* OrientationModelName(OrientationModel model);
+// Whether each orientation has a frame (matrix) of its own / a tip radius.
+inline bool HasFramePerOrientation(OrientationModel model) {
+  return model != OrientationModel::kOffset;
+}
+inline bool HasTipPerOrientation(OrientationModel model) {
+  return model == OrientationModel::kTip;
+}
 
 // Which minimiser solves the problem.
 enum class SolverType {
@@ -149,6 +170,8 @@ struct AdequacyOptions {
 struct CalibrationOptions {
   // The frame model (docs/method.md M2 for paper5).
   core::ModelType model = core::ModelType::kLinear;
+  // What each head orientation has of its own.
+  OrientationModel orientations = OrientationModel::kOffset;
   SolverType solver = SolverType::kCeres;
   ProgressiveOrder progressive = ProgressiveOrder::kNone;
   // The hybrid solver's own options (its step L is set per model by the
@@ -241,15 +264,23 @@ struct SolverSummary {
 
 // One quantity the data do not determine, and why.
 struct Undetermined {
-  std::string quantity;  // e.g. "matrix[0][1]", "tip_radius", "frame"
+  // e.g. "matrix[0][1]", "quadratic[2][5]", "tip_radius", "frame"; with a
+  // frame per orientation, orientation k's frame quantities are prefixed
+  // "orientations[k]." (and the tip radius too in kTip mode).
+  std::string quantity;
   std::string reason;
+  int orientation = -1;  // the orientation it belongs to, -1: shared
 };
 
 // One probe frame and stylus tip: what maps a deflection into the machine
 // frame (tip_in_machine = scale + machine_from_probe * deflection + offset).
+// With the quadratic model the deflection's effect is A p + Q m(p)
+// (core::QuadraticTermsOf); Q is zero for the other models.
 struct ProbeFrame {
   Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d unit_axes = Eigen::Matrix3d::Identity();  // columns
+  Eigen::Matrix<double, 3, 6> quadratic =
+      Eigen::Matrix<double, 3, 6>::Zero();  // mm^-1
   std::vector<double> model_parameters;
   double tip_radius = 0.0;  // mm
 };
@@ -258,10 +289,13 @@ struct ProbeFrame {
 // truth).
 struct CalibrationParameters {
   core::ModelType model = core::ModelType::kLinear;
+  // kOffset: `frames` has one entry, shared; else one per orientation.
+  OrientationModel orientation_model = OrientationModel::kOffset;
   double sphere_radius = 0.0;  // certified R, mm (given)
   Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
-  // One frame shared by every head orientation (size 1), or one per
-  // orientation. Today every calibration has one; FrameOf() hides which.
+  // One frame shared by every head orientation (size 1, kOffset), or one per
+  // orientation (kFrame: the tip radii all equal; kTip); FrameOf() hides
+  // which.
   std::vector<ProbeFrame> frames = std::vector<ProbeFrame>(1);
   std::vector<Eigen::Vector3d> offsets;  // index = orientation, [0] = 0
 
@@ -279,7 +313,9 @@ struct CalibrationParameters {
 struct FrameUncertainty {
   Eigen::Matrix3d matrix_sd = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d unit_axes_sd = Eigen::Matrix3d::Zero();
-  double tip_radius_sd = 0.0;  // mm
+  Eigen::Matrix<double, 3, 6> quadratic_sd =
+      Eigen::Matrix<double, 3, 6>::Zero();  // quadratic model only
+  double tip_radius_sd = 0.0;  // mm (kFrame: the shared radius' in each)
 };
 
 // How well the parameters are known: 1 sigma standard deviations (from the
@@ -334,6 +370,26 @@ struct ModelAdequacy {
   std::vector<ResidualBreakdown> by_group;
 };
 
+// `--model auto`: the candidates fitted and the one chosen (model_selection.h).
+struct ModelCandidate {
+  core::ModelType model = core::ModelType::kLinear;
+  OrientationModel orientations = OrientationModel::kOffset;
+  int unknowns = 0;
+  double sigma = 0.0;      // residual sigma of its fit, mm
+  double criterion = 0.0;  // the selection criterion's value (see below)
+  bool adequate = false;   // every adequacy check passed
+  bool determined = false;
+  bool solved = false;     // the fit succeeded (else `message` says why)
+  std::string message;
+};
+
+struct ModelSelection {
+  bool used = false;      // --model auto was asked for
+  std::string criterion;  // how the choice was made, in words
+  std::vector<ModelCandidate> candidates;
+  int chosen = -1;  // index into candidates
+};
+
 struct CalibrationResult {
   CalibrationParameters parameters;
   CalibrationUncertainty uncertainty;
@@ -350,6 +406,7 @@ struct CalibrationResult {
   // bias = the first-order shift -(J^T J)^+ grad(1/2 q^2 sum |A^T u_i|^2)
   // with q^2 = sigma^2 N / sum |A^T u_i|^2; it grows as q sqrt(N).
   double probe_noise_bias_sd = 0.0;
+  ModelSelection model_selection;
   SolverSummary summary;
 };
 

@@ -1,7 +1,7 @@
 // Probe models: the transform builder of docs/method.md M1-M2.
 //
 // A model maps its parameter vector to machine_from_probe (the matrix A, whose
-// columns are the probe axes in machine coordinates). Three models:
+// columns are the probe axes in machine coordinates). Four models:
 //
 //   Paper5Model  the paper's frame (docs/method.md M2): X = (Xi, Xj, Xk) free,
 //                Y = (Yi, Yj, Yk) with Yi = -(Xj Yj + Xk Yk) / Xi so X.Y = 0,
@@ -10,6 +10,10 @@
 //                QuaternionManifold order; the quaternion need not be unit
 //                (A is the rotation of q / |q|), so no singularity but q = 0.
 //   LinearModel  the full 3x3 matrix, 9 parameters, row-major a11 ... a33.
+//   QuadraticModel  the linear matrix and a 3x6 matrix Q of second-order
+//                terms (a non-linear probe): the deflection's effect is
+//                A p + Q m(p), m(p) = (px^2, py^2, pz^2, px py, px pz, py pz);
+//                27 parameters, A row-major then Q row-major.
 //
 // Every function is templated on the scalar, so float, double and Ceres Jets
 // (autodiff cost functors, later) share this one implementation; nothing here
@@ -28,7 +32,12 @@
 namespace probecal {
 namespace core {
 
-enum class ModelType : int { kPaper5 = 0, kRigid = 1, kLinear = 2 };
+enum class ModelType : int {
+  kPaper5 = 0,
+  kRigid = 1,
+  kLinear = 2,
+  kQuadratic = 3
+};
 
 namespace internal {
 
@@ -252,8 +261,77 @@ struct LinearModel {
   }
 };
 
+// The second-order monomials of a deflection, in the order of Q's columns.
+template <typename T>
+using QuadraticTerms = Eigen::Matrix<T, 6, 1>;
+template <typename T>
+using QuadraticMatrix = Eigen::Matrix<T, 3, 6>;
+template <typename T>
+using StoredQuadraticMatrix = Eigen::Matrix<T, 3, 6, Eigen::DontAlign>;
+
+// m(p) = (px^2, py^2, pz^2, px py, px pz, py pz).
+template <typename T, typename P>
+inline QuadraticTerms<T> QuadraticTermsOf(const P& p) noexcept {
+  QuadraticTerms<T> m;
+  m << T(p(0) * p(0)), T(p(1) * p(1)), T(p(2) * p(2)), T(p(0) * p(1)),
+      T(p(0) * p(2)), T(p(1) * p(2));
+  return m;
+}
+
+struct QuadraticModel {
+  static constexpr ModelType kType = ModelType::kQuadratic;
+  static constexpr int kNumParameters = 27;
+  static constexpr int kDegreesOfFreedom = 27;
+  static constexpr int kQuadraticOffset = 9;  // Q's first parameter
+  static constexpr const char* kName = "quadratic";
+
+  // params = A row-major (9), then Q row-major (18): A is LinearModel's.
+  template <typename T>
+  static CoreStatus MatrixFromParameters(
+      const T* params, Matrix3<T>* machine_from_probe) noexcept {
+    return LinearModel::MatrixFromParameters(params, machine_from_probe);
+  }
+
+  template <typename T>
+  static CoreStatus QuadraticFromParameters(
+      const T* params, QuadraticMatrix<T>* quadratic) noexcept {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        (*quadratic)(i, j) = params[kQuadraticOffset + 6 * i + j];
+      }
+    }
+    return AllFinite(*quadratic) ? CoreStatus::kOk : CoreStatus::kNonFinite;
+  }
+
+  // A and Q = 0 (a linear probe as the start of a quadratic one).
+  template <typename T>
+  static CoreStatus ParametersFromMatrix(const Matrix3<T>& machine_from_probe,
+                                         T* params) noexcept {
+    for (int i = kQuadraticOffset; i < kNumParameters; ++i) params[i] = T(0);
+    return LinearModel::ParametersFromMatrix(machine_from_probe, params);
+  }
+
+  template <typename T>
+  static CoreStatus ParametersFromFrame(const Matrix3<T>& machine_from_probe,
+                                        const QuadraticMatrix<T>& quadratic,
+                                        T* params) noexcept {
+    if (!AllFinite(quadratic)) return CoreStatus::kNonFinite;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        params[kQuadraticOffset + 6 * i + j] = quadratic(i, j);
+      }
+    }
+    return LinearModel::ParametersFromMatrix(machine_from_probe, params);
+  }
+};
+
 // Largest parameter count of any model (for fixed-size parameter storage).
-inline constexpr int kMaxModelParameters = LinearModel::kNumParameters;
+inline constexpr int kMaxModelParameters = QuadraticModel::kNumParameters;
+
+// Whether the model has second-order terms Q.
+inline constexpr bool HasQuadratic(ModelType type) noexcept {
+  return type == ModelType::kQuadratic;
+}
 
 // Run-time dispatch over the models, for code that picks one from a file or an
 // option. Unknown types give 0 / nullptr / kInvalidArgument.
@@ -265,6 +343,8 @@ inline constexpr int NumParameters(ModelType type) noexcept {
       return RigidModel::kNumParameters;
     case ModelType::kLinear:
       return LinearModel::kNumParameters;
+    case ModelType::kQuadratic:
+      return QuadraticModel::kNumParameters;
   }
   return 0;
 }
@@ -277,6 +357,8 @@ inline constexpr int DegreesOfFreedom(ModelType type) noexcept {
       return RigidModel::kDegreesOfFreedom;
     case ModelType::kLinear:
       return LinearModel::kDegreesOfFreedom;
+    case ModelType::kQuadratic:
+      return QuadraticModel::kDegreesOfFreedom;
   }
   return 0;
 }
@@ -289,6 +371,8 @@ inline constexpr const char* ModelName(ModelType type) noexcept {
       return RigidModel::kName;
     case ModelType::kLinear:
       return LinearModel::kName;
+    case ModelType::kQuadratic:
+      return QuadraticModel::kName;
   }
   return nullptr;
 }
@@ -303,6 +387,8 @@ inline CoreStatus MatrixFromParameters(
       return RigidModel::MatrixFromParameters(params, machine_from_probe);
     case ModelType::kLinear:
       return LinearModel::MatrixFromParameters(params, machine_from_probe);
+    case ModelType::kQuadratic:
+      return QuadraticModel::MatrixFromParameters(params, machine_from_probe);
   }
   return CoreStatus::kInvalidArgument;
 }
@@ -318,8 +404,40 @@ inline CoreStatus ParametersFromMatrix(ModelType type,
       return RigidModel::ParametersFromMatrix(machine_from_probe, params);
     case ModelType::kLinear:
       return LinearModel::ParametersFromMatrix(machine_from_probe, params);
+    case ModelType::kQuadratic:
+      return QuadraticModel::ParametersFromMatrix(machine_from_probe, params);
   }
   return CoreStatus::kInvalidArgument;
+}
+
+// Q of a model's parameters: zero for the models without second-order terms.
+template <typename T>
+inline CoreStatus QuadraticFromParameters(
+    ModelType type, const T* params, QuadraticMatrix<T>* quadratic) noexcept {
+  if (!HasQuadratic(type)) {
+    quadratic->setZero();
+    return ModelName(type) != nullptr ? CoreStatus::kOk
+                                      : CoreStatus::kInvalidArgument;
+  }
+  return QuadraticModel::QuadraticFromParameters(params, quadratic);
+}
+
+// The parameters of a frame (A and, for the quadratic model, Q; Q must be
+// zero for the others: kNotRepresentable otherwise).
+template <typename T>
+inline CoreStatus ParametersFromFrame(ModelType type,
+                                      const Matrix3<T>& machine_from_probe,
+                                      const QuadraticMatrix<T>& quadratic,
+                                      T* params) noexcept {
+  if (HasQuadratic(type)) {
+    return QuadraticModel::ParametersFromFrame(machine_from_probe, quadratic,
+                                               params);
+  }
+  if (!AllFinite(quadratic)) return CoreStatus::kNonFinite;
+  if (!(quadratic.cwiseAbs().maxCoeff() == T(0))) {
+    return CoreStatus::kNotRepresentable;
+  }
+  return ParametersFromMatrix(type, machine_from_probe, params);
 }
 
 // The probe's unit axes: the columns of A normalised (results are reported as
