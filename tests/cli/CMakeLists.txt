@@ -90,7 +90,7 @@ probecal_cli_test(NAME calibrate_missing_radius CODE 2
 probecal_cli_test(NAME calibrate_negative_radius CODE 2
   ARGS calibrate ${data}/sample.csv --sphere-radius -3 STDERR "sphere-radius")
 probecal_cli_test(NAME calibrate_bad_model CODE 2
-  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --model quadratic
+  ARGS calibrate ${data}/sample.csv --sphere-radius 25 --model cubic
   STDERR "model")
 probecal_cli_test(NAME calibrate_bad_matrix CODE 2
   ARGS calibrate ${data}/sample.csv --sphere-radius 25 --initial-matrix 1,0,0,0,1

@@ -147,7 +147,7 @@ foreach(case
     "missing_key|REMOVE|tip_radius|bad_missing_key.json: missing key 'tip_radius'"
     "matrix_shape|REMOVE|matrix|2|bad_matrix_shape.json: key 'matrix': expected 3 rows of 3 numbers, got an array of 2 elements"
     "null_value|SET|sphere_center|1|null|bad_null_value.json: key 'sphere_center.1.': expected a finite number, got null"
-    "unknown_model|SET|model|\"quadratic\"|bad_unknown_model.json: key 'model': unknown model 'quadratic'"
+    "unknown_model|SET|model|\"cubic\"|bad_unknown_model.json: key 'model': unknown model 'cubic'"
     "offset0|SET|offsets|0|2|0.001|bad_offset0.json: key 'offsets.0.': the reference orientation's offset must be .0, 0, 0."
     "format|SET|format|\"probecal-truth\"|bad_format.json: key 'format': expected 'probecal-calibration', got 'probecal-truth'"
     "tip_radius|SET|tip_radius|-2.5|bad_tip_radius.json: key 'tip_radius': must be positive")

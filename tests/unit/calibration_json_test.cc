@@ -416,8 +416,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"string_number", [](json& d) { d["sphere_radius"] = "25"; },
                 "key 'sphere_radius': expected a finite number, got the "
                 "string '25'"},
-        BadCase{"unknown_model", [](json& d) { d["model"] = "quadratic"; },
-                "key 'model': unknown model 'quadratic'; expected paper5, "
+        BadCase{"unknown_model", [](json& d) { d["model"] = "cubic"; },
+                "key 'model': unknown model 'cubic'; expected paper5, "
                 "rigid or linear"},
         BadCase{"offset0_not_zero", [](json& d) { d["offsets"][0][2] = 1e-9; },
                 "key 'offsets[0]': the reference orientation's offset must "
