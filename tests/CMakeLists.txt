@@ -47,12 +47,14 @@ if(PROBECAL_CORE_ONLY)
 endif()
 
 # The sanitizer preset runs `unit` and `cli` only (scripts/sanitize): it
-# need not build the simulation suite or the package consumers.
+# need not build the simulation suites (sim, studies) or the package
+# consumers.
 option(PROBECAL_BUILD_SIM_TESTS "Build the sim and package test labels" ON)
 
 add_subdirectory(unit)
 if(PROBECAL_BUILD_SIM_TESTS)
   add_subdirectory(sim)
+  add_subdirectory(studies)
   add_subdirectory(package)
 endif()
 add_subdirectory(cli)

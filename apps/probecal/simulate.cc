@@ -75,29 +75,68 @@ Status ParseVector3(std::string_view text, Eigen::Vector3d* v) {
   return Status::Ok();
 }
 
-// "x,y,z;x,y,z": one offset per extra head orientation.
-Status ParseOffsets(std::string_view text,
-                    std::vector<Eigen::Vector3d>* offsets) {
-  std::vector<Eigen::Vector3d> out;
+// Items separated by ';', each parsed by `parse`; the error names the item
+// (1-based, as `what` n) and the column it starts at.
+template <typename T, typename Parse>
+Status ParseItems(std::string_view text, const char* what, Parse parse,
+                  std::vector<T>* items) {
+  std::vector<T> out;
   std::size_t start = 0;
   while (true) {
     const std::size_t end = text.find(';', start);
     const std::string_view item = text.substr(
         start,
         end == std::string_view::npos ? std::string_view::npos : end - start);
-    Eigen::Vector3d v;
-    const Status status = ParseVector3(item, &v);
+    T value;
+    const Status status = parse(item, &value);
     if (!status.ok()) {
       return Status::InvalidArgument(
-          "offset " + std::to_string(out.size() + 1) + " (from column " +
-          std::to_string(start + 1) + "): " + status.message());
+          std::string(what) + " " + std::to_string(out.size() + 1) +
+          " (from column " + std::to_string(start + 1) +
+          "): " + status.message());
     }
-    out.push_back(v);
+    out.push_back(value);
     if (end == std::string_view::npos) break;
     start = end + 1;
   }
-  *offsets = std::move(out);
+  *items = std::move(out);
   return Status::Ok();
+}
+
+// "x,y,z;x,y,z": one offset per extra head orientation.
+Status ParseOffsets(std::string_view text,
+                    std::vector<Eigen::Vector3d>* offsets) {
+  return ParseItems<Eigen::Vector3d>(text, "offset", ParseVector3, offsets);
+}
+
+// Exactly `count` numbers.
+Status ParseCount(std::string_view text, std::size_t count,
+                  std::vector<double>* values) {
+  const Status status = ParseNumbers(text, values);
+  if (!status.ok()) return status;
+  if (values->size() != count) {
+    return Status::InvalidArgument("expected " + std::to_string(count) +
+                                   " numbers, got " +
+                                   std::to_string(values->size()));
+  }
+  return Status::Ok();
+}
+
+Status ParseQuadratic(std::string_view text, Eigen::Matrix<double, 3, 6>* q) {
+  std::vector<double> values;
+  const Status status = ParseCount(text, 18, &values);
+  if (!status.ok()) return status;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 6; ++j) (*q)(i, j) = values[6 * i + j];
+  }
+  return Status::Ok();
+}
+
+Status ParseAngles(std::string_view text, Eigen::Vector2d* angles) {
+  std::vector<double> values;
+  const Status status = ParseCount(text, 2, &values);
+  if (status.ok()) *angles = Eigen::Vector2d(values[0], values[1]);
+  return status;
 }
 
 // The simulator's messages name its fields; say which options set them.
@@ -108,6 +147,8 @@ std::string OptionsNamedIn(const std::string& message) {
       {"tip radius", "--tip-radius"},
       {"machine from probe", "--matrix"},
       {"offset in machine", "--offsets"},
+      {"quadratic", "--quadratic"},
+      {"frames[", "--head-angles, --matrices, --tip-radii"},
       {"points per circle", "--points-per-circle"},
       {"points requested", "--points-per-circle"},
       {"great circles", "--no-great-circles"},
@@ -138,6 +179,56 @@ std::string OptionsNamedIn(const std::string& message) {
     names += names.empty() ? option : std::string(", ") + option;
   }
   return names;
+}
+
+int BadOption(const char* option, const Status& status);
+
+// The per-orientation options: frames of their own (head angles or matrices,
+// tip radii), one per orientation. Fills truth->frames (left empty if none is
+// given); returns kExitOk or the exit code after the message.
+int ApplyFrameOptions(const SimulateOptions& o, sim::Truth* truth) {
+  if (!o.head_angles && !o.matrices && !o.tip_radii) return kExitOk;
+  const std::size_t n = truth->offset_in_machine.size();
+  auto count_error = [n](std::size_t got) {
+    return Status::InvalidArgument(
+        "give one per orientation (" + std::to_string(n) +
+        ": orientation 0 and one per --offsets entry), got " +
+        std::to_string(got));
+  };
+  sim::TruthFrame home;
+  home.machine_from_probe = truth->machine_from_probe;
+  home.quadratic = truth->quadratic;
+  home.tip_radius = truth->tip_radius;
+  std::vector<sim::TruthFrame> frames(n, home);
+  if (o.head_angles) {
+    std::vector<Eigen::Vector2d> angles;
+    Status s = ParseItems<Eigen::Vector2d>(*o.head_angles, "angle pair",
+                                           ParseAngles, &angles);
+    if (s.ok() && angles.size() != n) s = count_error(angles.size());
+    if (!s.ok()) return BadOption("--head-angles", s);
+    for (std::size_t k = 0; k < n; ++k) {
+      frames[k] = sim::HeadFrame(home, angles[k](0), angles[k](1));
+    }
+  }
+  if (o.matrices) {
+    std::vector<Eigen::Matrix3d> matrices;
+    Status s = ParseItems<Eigen::Matrix3d>(*o.matrices, "matrix",
+                                           ParseMatrixText, &matrices);
+    if (s.ok() && matrices.size() != n) s = count_error(matrices.size());
+    if (!s.ok()) return BadOption("--matrices", s);
+    for (std::size_t k = 0; k < n; ++k) {
+      frames[k].machine_from_probe = matrices[k];
+    }
+  }
+  if (o.tip_radii) {
+    std::vector<double> radii;
+    Status s = ParseNumbers(*o.tip_radii, &radii);
+    if (s.ok() && radii.size() != n) s = count_error(radii.size());
+    if (!s.ok()) return BadOption("--tip-radii", s);
+    for (std::size_t k = 0; k < n; ++k) frames[k].tip_radius = radii[k];
+  }
+  truth->frames = std::move(frames);
+  return kExitOk;
 }
 
 // CLI11's unsigned conversion wraps a negative seed around and clamps one
@@ -219,6 +310,32 @@ std::function<int()> SetupSimulate(CLI::App& app) {
                   "Extra head orientations (docs/method.md M4): one machine-frame "
                   "offset x,y,z per orientation, ';' between them, mm; "
                   "orientation 0 has offset 0")
+      ->default_str("none")
+      ->group(truth_group);
+  sub->add_option("--quadratic", o->quadratic,
+                  "A non-linear probe: its second-order terms Q, 18 numbers "
+                  "row-major (3 rows: machine x, y, z; 6 columns: px^2, "
+                  "py^2, pz^2, px py, px pz, py pz), mm^-1; the deflection "
+                  "is A p + Q m(p). Scan at three or more --depths to "
+                  "determine it")
+      ->default_str("0 (linear)")
+      ->group(truth_group);
+  sub->add_option("--head-angles", o->head_angles,
+                  "An articulating head: angles a,b per orientation (0 "
+                  "first, one more than --offsets), ';' between them, "
+                  "degrees; orientation k's frame is Rz(b) Rx(a) times "
+                  "--matrix (and Q turns with it)")
+      ->default_str("none")
+      ->group(truth_group);
+  sub->add_option("--matrices", o->matrices,
+                  "A star stylus or stylus changes: one probe matrix "
+                  "a11,...,a33 per orientation (0 first), ';' between them; "
+                  "replaces --matrix (excludes --head-angles)")
+      ->default_str("none")
+      ->group(truth_group);
+  sub->add_option("--tip-radii", o->tip_radii,
+                  "One tip (ball) radius per orientation (0 first), "
+                  "comma-separated, mm; replaces --tip-radius")
       ->default_str("none")
       ->group(truth_group);
 
@@ -310,6 +427,12 @@ std::function<int()> SetupSimulate(CLI::App& app) {
       "--stem-half-angle 30 \\\n"
       "      --scale-noise 0.0005 --seed 3\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --strict\n"
+      "  probecal simulate -o head.csv --truth head.json --offsets "
+      "'0,10,0;-10,0,0' \\\n"
+      "      --head-angles '0,0;30,0;30,90' --latitudes 30,60 --depths "
+      "0.05,0.3 --friction 0.2\n"
+      "  probecal simulate -o nonlinear.csv --depths 0.1,0.3,0.5 "
+      "--quadratic 0.01,0,0,0,0,0,0,0.01,0,0,0,0,0,0,0.01,0,0,0\n"
       "Units mm and degrees. Without --experiment every setting not given is "
       "the paper's, without errors (= experiment 1). Both files are written "
       "whole or not at all.\n"
@@ -326,6 +449,10 @@ int RunSimulate(const SimulateOptions& o) {
       {"--tip-radius", o.tip_radius.has_value()},
       {"--matrix", o.matrix.has_value()},
       {"--offsets", o.offsets.has_value()},
+      {"--quadratic", o.quadratic.has_value()},
+      {"--head-angles", o.head_angles.has_value()},
+      {"--matrices", o.matrices.has_value()},
+      {"--tip-radii", o.tip_radii.has_value()},
       {"--points-per-circle", o.points_per_circle.has_value()},
       {"--no-great-circles", o.no_great_circles},
       {"--latitudes", o.latitudes.has_value()},
@@ -390,6 +517,20 @@ int RunSimulate(const SimulateOptions& o) {
                    kCommand, kMaxOrientationId);
       return kExitBadInput;
     }
+  }
+
+  if (o.quadratic) {
+    const Status s = ParseQuadratic(*o.quadratic, &truth.quadratic);
+    if (!s.ok()) return BadOption("--quadratic", s);
+  }
+  if (o.head_angles && o.matrices) {
+    return BadOption("--matrices",
+                     Status::InvalidArgument(
+                         "give either --head-angles (frames rotated from "
+                         "--matrix) or --matrices, not both"));
+  }
+  if (const int code = ApplyFrameOptions(o, &truth); code != kExitOk) {
+    return code;
   }
 
   // Scan plan.

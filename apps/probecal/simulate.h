@@ -29,6 +29,11 @@ struct SimulateOptions {
   std::optional<double> tip_radius;
   std::optional<std::string> matrix;   // "a11,a12,...,a33", row-major
   std::optional<std::string> offsets;  // "x,y,z;x,y,z": orientations 1, 2..
+  std::optional<std::string> quadratic;  // Q, 18 numbers row-major (mm^-1)
+  // Per orientation (0 first), ';' between them.
+  std::optional<std::string> head_angles;  // "a,b;a,b" (degrees)
+  std::optional<std::string> matrices;     // "a11,...,a33;a11,...,a33"
+  std::optional<std::string> tip_radii;    // "r0,r1,..." (mm)
 
   // Scan plan.
   std::optional<int> points_per_circle;

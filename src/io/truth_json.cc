@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <system_error>
+#include <vector>
 
 #include "io/json_values.h"
 #include "probecal/io/atomic_file.h"
@@ -75,31 +76,67 @@ bool SameFile(const std::string& a, const std::string& b) {
   return !ec_a && !ec_b && ca == cb;
 }
 
+json AxesJson(const Eigen::Matrix3d& a) {
+  return {{"x", internal::JsonVector(a.col(0).normalized())},
+          {"y", internal::JsonVector(a.col(1).normalized())},
+          {"z", internal::JsonVector(a.col(2).normalized())}};
+}
+
+// Q's 3 rows (machine x, y, z) of 6 columns in the order of m(p).
+json QuadraticJson(const Eigen::Matrix<double, 3, 6>& q) {
+  json rows = json::array();
+  for (int i = 0; i < 3; ++i) {
+    std::vector<double> row(6);
+    for (int j = 0; j < 6; ++j) row[j] = q(i, j);
+    rows.push_back(internal::JsonNumbers(row));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::string TruthToJson(const sim::Truth& truth, const sim::ScanPlan& plan,
                         const sim::ErrorModel& errors) {
-  const Eigen::Matrix3d& a = truth.machine_from_probe;
+  const sim::TruthFrame frame0 = truth.FrameOf(0);
+  const Eigen::Matrix3d& a = frame0.machine_from_probe;
   json offsets = json::array();
   for (const Eigen::Vector3d& o : truth.offset_in_machine) {
     offsets.push_back(internal::JsonVector(o));
   }
+  json orientations = json::array();
+  for (int k = 0; k < truth.NumOrientations(); ++k) {
+    const sim::TruthFrame frame = truth.FrameOf(k);
+    orientations.push_back(
+        {{"index", k},
+         {"matrix", internal::JsonMatrix(frame.machine_from_probe)},
+         {"axes", AxesJson(frame.machine_from_probe)},
+         {"gains", internal::JsonVector(
+                       frame.machine_from_probe.colwise().norm().transpose())},
+         {"quadratic", QuadraticJson(frame.quadratic)},
+         {"tip_radius", internal::JsonNumber(frame.tip_radius)},
+         {"offset", internal::JsonVector(truth.offset_in_machine[k])}});
+  }
+  const char* orientation_model =
+      truth.TipRadiiDiffer()  ? "tip"
+      : truth.FramesDiffer() ? "frame"
+                              : "offset";
   const bool exactly_consistent =
       errors.scale_noise_mm == 0.0 && errors.probe_noise_mm == 0.0 &&
       errors.form_error_mm == 0.0 && errors.lobing_amplitude_mm == 0.0;
   json doc = {
       {"format", "probecal-truth"},
       {"version", 1},
+      {"format_version", 2},
       {"sphere_radius", internal::JsonNumber(truth.sphere_radius)},
-      {"tip_radius", internal::JsonNumber(truth.tip_radius)},
+      {"tip_radius", internal::JsonNumber(frame0.tip_radius)},
       {"sphere_center", internal::JsonVector(truth.sphere_center)},
       {"matrix", internal::JsonMatrix(a)},
-      {"axes",
-       {{"x", internal::JsonVector(a.col(0).normalized())},
-        {"y", internal::JsonVector(a.col(1).normalized())},
-        {"z", internal::JsonVector(a.col(2).normalized())}}},
+      {"axes", AxesJson(a)},
       {"gains", internal::JsonVector(a.colwise().norm().transpose())},
+      {"quadratic", QuadraticJson(frame0.quadratic)},
       {"offsets", offsets},
+      {"orientation_model", orientation_model},
+      {"orientations", orientations},
       {"plan",
        {{"points_per_circle", plan.points_per_circle},
         {"great_circles", plan.great_circles},

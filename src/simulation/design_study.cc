@@ -44,6 +44,18 @@ std::string SdText(double value, double unit, Determination determination,
   return buffer;
 }
 
+// A per-orientation quantity's name without its "orientations[k]." prefix.
+std::string WithoutOrientation(const std::string& quantity) {
+  const std::string prefix = "orientations[";
+  if (quantity.rfind(prefix, 0) != 0) return quantity;
+  const std::size_t dot = quantity.find("].");
+  return dot == std::string::npos ? quantity : quantity.substr(dot + 2);
+}
+
+bool IsTipRadiusQuantity(const std::string& quantity) {
+  return WithoutOrientation(quantity) == "tip_radius";
+}
+
 }  // namespace
 
 double NoiseAlongNormal(double scale_noise_mm, double probe_noise_mm) {
@@ -51,7 +63,9 @@ double NoiseAlongNormal(double scale_noise_mm, double probe_noise_mm) {
 }
 
 bool IsFrameQuantity(const std::string& quantity) {
-  return quantity.rfind("matrix[", 0) == 0 || quantity.rfind("axes.", 0) == 0;
+  const std::string name = WithoutOrientation(quantity);
+  return name.rfind("matrix[", 0) == 0 || name.rfind("axes.", 0) == 0 ||
+         name.rfind("quadratic[", 0) == 0;
 }
 
 const char* DeterminationName(Determination determination) {
@@ -67,59 +81,94 @@ const char* DeterminationName(Determination determination) {
 }
 
 CalibrationParameters ParametersAtTruth(const Truth& truth,
-                                        core::ModelType model) {
+                                        core::ModelType model,
+                                        OrientationModel orientations) {
   CalibrationParameters at;
-  ProbeFrame& frame = at.frame();
   at.model = model;
+  at.orientation_model = orientations;
   at.sphere_radius = truth.sphere_radius;
   at.sphere_center = truth.sphere_center;
   at.offsets = truth.offset_in_machine;
-  frame.machine_from_probe = truth.machine_from_probe;
-  frame.tip_radius = truth.tip_radius;
-  core::UnitAxes<double>(truth.machine_from_probe, &frame.unit_axes);
-  double params[core::kMaxModelParameters] = {};
-  if (core::ParametersFromMatrix<double>(model, truth.machine_from_probe,
-                                         params) == core::CoreStatus::kOk) {
-    frame.model_parameters.assign(params, params + core::NumParameters(model));
+  const int num_frames =
+      HasFramePerOrientation(orientations) ? truth.NumOrientations() : 1;
+  at.frames.assign(static_cast<std::size_t>(num_frames), ProbeFrame());
+  for (int k = 0; k < num_frames; ++k) {
+    at.frames[static_cast<std::size_t>(k)] =
+        ProbeFrameAtTruth(truth.FrameOf(k), model);
   }
   return at;
+}
+
+ProbeFrame ProbeFrameAtTruth(const TruthFrame& truth, core::ModelType model) {
+  ProbeFrame frame;
+  frame.machine_from_probe = truth.machine_from_probe;
+  frame.quadratic = truth.quadratic;
+  frame.tip_radius = truth.tip_radius;
+  core::UnitAxes<double>(frame.machine_from_probe, &frame.unit_axes);
+  double params[core::kMaxModelParameters] = {};
+  const core::CoreStatus status =
+      core::HasQuadratic(model)
+          ? core::ParametersFromFrame<double>(model, frame.machine_from_probe,
+                                              frame.quadratic, params)
+          : core::ParametersFromMatrix<double>(model, frame.machine_from_probe,
+                                               params);
+  if (status == core::CoreStatus::kOk) {
+    frame.model_parameters.assign(params, params + core::NumParameters(model));
+  }
+  return frame;
 }
 
 Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
                       core::ModelType model, double sigma_mm,
                       double undetermined_threshold, DesignBound* out) {
+  return EvaluateDesign(truth, plan, model, OrientationModel::kOffset,
+                        sigma_mm, undetermined_threshold, out);
+}
+
+Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
+                      core::ModelType model, OrientationModel orientations,
+                      double sigma_mm, double undetermined_threshold,
+                      DesignBound* out) {
   Dataset data;
   Status status = Simulate(truth, plan, ErrorModel(), &data);
   if (!status.ok()) return status;
   CalibrationOptions options;
   options.model = model;
+  options.orientations = orientations;
   options.sphere_radius = truth.sphere_radius;
   options.identifiability.undetermined_threshold = undetermined_threshold;
   std::string error;
   if (!options.IsValid(&error)) return Status::InvalidArgument(error);
   DesignBound result;
-  status = CramerRaoBound(data, options, ParametersAtTruth(truth, model),
+  status = CramerRaoBound(data, options,
+                          ParametersAtTruth(truth, model, orientations),
                           sigma_mm, &result.bound);
   if (!status.ok()) return status;
 
   const CalibrationUncertainty& b = result.bound;
   result.plan = plan;
   result.model = model;
+  result.orientations = orientations;
   result.sigma_mm = sigma_mm;
   result.num_points = data.size();
   result.num_unknowns = b.num_unknowns;
   result.rank = b.rank;
   result.condition_number = b.condition_number;
-  result.unit_axes_sd = b.frame().unit_axes_sd.maxCoeff();
-  result.matrix_sd = b.frame().matrix_sd.maxCoeff();
-  result.axis_angle_sd = b.frame().unit_axes_sd.colwise().norm().maxCoeff();
-  result.tip_radius_sd = b.frame().tip_radius_sd;
+  for (const FrameUncertainty& f : b.frames) {
+    result.unit_axes_sd = std::max(result.unit_axes_sd, f.unit_axes_sd.maxCoeff());
+    result.matrix_sd = std::max(result.matrix_sd, f.matrix_sd.maxCoeff());
+    result.quadratic_sd =
+        std::max(result.quadratic_sd, f.quadratic_sd.maxCoeff());
+    result.axis_angle_sd = std::max(
+        result.axis_angle_sd, f.unit_axes_sd.colwise().norm().maxCoeff());
+    result.tip_radius_sd = std::max(result.tip_radius_sd, f.tip_radius_sd);
+  }
   result.undetermined = b.undetermined;
   for (const Undetermined& u : b.undetermined) {
     Determination* group = nullptr;
     if (IsFrameQuantity(u.quantity)) {
       group = &result.frame;
-    } else if (u.quantity == "tip_radius") {
+    } else if (IsTipRadiusQuantity(u.quantity)) {
       group = &result.tip_radius;
     } else {
       continue;
@@ -173,9 +222,9 @@ Status RunDesignSweep(const Truth& truth, const DesignSweep& sweep,
           plan.friction_ratio = friction;
           plan.points_per_circle = points;
           DesignBound bound;
-          const Status status =
-              EvaluateDesign(truth, plan, sweep.model, sweep.sigma_mm,
-                             sweep.undetermined_threshold, &bound);
+          const Status status = EvaluateDesign(
+              truth, plan, sweep.model, sweep.orientations, sweep.sigma_mm,
+              sweep.undetermined_threshold, &bound);
           if (!status.ok()) return status;
           bounds.push_back(std::move(bound));
         }

@@ -1,6 +1,7 @@
 #include "probecal/simulation/simulate.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
@@ -9,6 +10,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "probecal/core/probe_model.h"
 
 namespace probecal {
 namespace sim {
@@ -72,7 +75,92 @@ void NominalPoint(const ScanPlan& plan, int circle, int j, Eigen::Vector3d* n,
   *t = Eigen::Vector3d(-sq, cq, 0.0);
 }
 
+// Whether `a` is finite and invertible (Truth::IsValid); `what` names it.
+bool CheckMatrix(const Eigen::Matrix3d& a, const std::string& what,
+                 std::string* error) {
+  if (!a.allFinite()) return Fail(error, what + " must be finite");
+  const double scale = a.col(0).norm() * a.col(1).norm() * a.col(2).norm();
+  const double det = a.determinant();
+  if (!(std::abs(det) > Truth::kMinRelativeDeterminant * scale)) {
+    return Fail(error, what + " must be invertible: det = " + Str(det) +
+                           " against column lengths' product " + Str(scale));
+  }
+  return true;
+}
+
+// The probe reading p with A p + Q m(p) = D: Newton's method from A^-1 D
+// (the linear reading), the Jacobian A + Q dm/dp. False when it does not
+// converge to a relative residual of kTolerance in kMaxIterations.
+bool ReadingOf(const Eigen::Matrix3d& a, const Eigen::Matrix3d& a_inverse,
+               const Eigen::Matrix<double, 3, 6>& q, const Eigen::Vector3d& d,
+               Eigen::Vector3d* p) {
+  constexpr int kMaxIterations = 50;
+  constexpr double kTolerance = 1e-15;
+  Eigen::Vector3d x = a_inverse * d;
+  for (int i = 0; i < kMaxIterations; ++i) {
+    const Eigen::Vector3d r = a * x + q * core::QuadraticTermsOf<double>(x) - d;
+    if (r.norm() <= kTolerance * d.norm()) {
+      *p = x;
+      return true;
+    }
+    Eigen::Matrix<double, 6, 3> dm;  // d m(p) / dp
+    dm << 2 * x(0), 0, 0,  //
+        0, 2 * x(1), 0,    //
+        0, 0, 2 * x(2),    //
+        x(1), x(0), 0,     //
+        x(2), 0, x(0),     //
+        0, x(2), x(1);
+    const Eigen::Matrix3d jacobian = a + q * dm;
+    x -= jacobian.partialPivLu().solve(r);
+    if (!x.allFinite()) return false;
+  }
+  return false;
+}
+
+Eigen::Matrix3d HeadRotation(double a_deg, double b_deg) {
+  const double a = a_deg * kPi / 180.0;
+  const double b = b_deg * kPi / 180.0;
+  Eigen::Matrix3d rx, rz;
+  rx << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  rz << std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b), 0, 0, 0, 1;
+  return rz * rx;
+}
+
 }  // namespace
+
+TruthFrame HeadFrame(const TruthFrame& home, double a_deg, double b_deg) {
+  const Eigen::Matrix3d rotation = HeadRotation(a_deg, b_deg);
+  TruthFrame frame = home;
+  frame.machine_from_probe = rotation * home.machine_from_probe;
+  frame.quadratic = rotation * home.quadratic;
+  return frame;
+}
+
+TruthFrame Truth::FrameOf(int orientation) const {
+  if (!frames.empty()) return frames[static_cast<std::size_t>(orientation)];
+  TruthFrame frame;
+  frame.machine_from_probe = machine_from_probe;
+  frame.quadratic = quadratic;
+  frame.tip_radius = tip_radius;
+  return frame;
+}
+
+bool Truth::FramesDiffer() const {
+  for (const TruthFrame& f : frames) {
+    if (f.machine_from_probe != frames[0].machine_from_probe ||
+        f.quadratic != frames[0].quadratic) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Truth::TipRadiiDiffer() const {
+  for (const TruthFrame& f : frames) {
+    if (f.tip_radius != frames[0].tip_radius) return true;
+  }
+  return false;
+}
 
 double Random::Normal() {
   if (has_cached_normal_) {
@@ -93,23 +181,30 @@ bool Truth::IsValid(std::string* error) const {
     return Fail(error, "sphere_radius must be finite and > 0, got " +
                            Str(sphere_radius));
   }
-  if (!(std::isfinite(tip_radius) && tip_radius > 0.0)) {
-    return Fail(error,
-                "tip_radius must be finite and > 0, got " + Str(tip_radius));
-  }
   if (!sphere_center.allFinite()) {
     return Fail(error, "sphere_center must be finite");
   }
-  if (!machine_from_probe.allFinite()) {
-    return Fail(error, "machine_from_probe must be finite");
+  if (!frames.empty() && frames.size() != offset_in_machine.size()) {
+    return Fail(error, "frames needs one entry per head orientation (" +
+                           std::to_string(offset_in_machine.size()) +
+                           "), got " + std::to_string(frames.size()));
   }
-  const Eigen::Matrix3d& a = machine_from_probe;
-  const double scale = a.col(0).norm() * a.col(1).norm() * a.col(2).norm();
-  const double det = a.determinant();
-  if (!(std::abs(det) > kMinRelativeDeterminant * scale)) {
-    return Fail(error,
-                "machine_from_probe must be invertible: det = " + Str(det) +
-                    " against column lengths' product " + Str(scale));
+  const int num_frames = frames.empty() ? 1 : static_cast<int>(frames.size());
+  for (int k = 0; k < num_frames; ++k) {
+    const TruthFrame frame = FrameOf(k);
+    const std::string prefix =
+        frames.empty() ? "" : "frames[" + std::to_string(k) + "].";
+    if (!(std::isfinite(frame.tip_radius) && frame.tip_radius > 0.0)) {
+      return Fail(error, prefix + "tip_radius must be finite and > 0, got " +
+                             Str(frame.tip_radius));
+    }
+    if (!CheckMatrix(frame.machine_from_probe, prefix + "machine_from_probe",
+                     error)) {
+      return false;
+    }
+    if (!frame.quadratic.allFinite()) {
+      return Fail(error, prefix + "quadratic must be finite");
+    }
   }
   if (offset_in_machine.empty()) {
     return Fail(error,
@@ -217,11 +312,15 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
     return Status::InvalidArgument("Simulate: error model: " + error);
   }
   const double guard = ErrorModel::kSigmaGuard;
+  double min_tip_radius = truth.FrameOf(0).tip_radius;
+  for (const TruthFrame& frame : truth.frames) {
+    min_tip_radius = std::min(min_tip_radius, frame.tip_radius);
+  }
   for (const double d : plan.depths_mm) {
-    if (!(d < truth.tip_radius)) {
+    if (!(d < min_tip_radius)) {
       return Status::InvalidArgument("Simulate: depth " + Str(d) +
                                      " mm is not below the tip radius " +
-                                     Str(truth.tip_radius) + " mm");
+                                     Str(min_tip_radius) + " mm");
     }
     if (!(guard * errors.touch_sigma_mm < d)) {
       return Status::InvalidArgument(
@@ -258,7 +357,13 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
                                    " points requested");
   }
 
-  const Eigen::Matrix3d probe_from_machine = truth.machine_from_probe.inverse();
+  // Each orientation's frame, its inverse and whether it is non-linear.
+  std::vector<TruthFrame> frames;
+  std::vector<Eigen::Matrix3d> probe_from_machine_of;
+  for (int k = 0; k < num_orientations; ++k) {
+    frames.push_back(truth.FrameOf(k));
+    probe_from_machine_of.push_back(frames.back().machine_from_probe.inverse());
+  }
   const Eigen::Vector3d stem = plan.stem_direction.normalized();
   const bool has_stem = plan.stem_half_angle_deg > 0.0;
   const double cos_stem = std::cos(plan.stem_half_angle_deg * kPi / 180.0);
@@ -275,6 +380,10 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
   int group = 0;
   for (int k = 0; k < num_orientations; ++k) {
     const Eigen::Vector3d& offset = truth.offset_in_machine[k];
+    const TruthFrame& frame = frames[k];
+    const Eigen::Matrix3d& machine_from_probe = frame.machine_from_probe;
+    const Eigen::Matrix3d& probe_from_machine = probe_from_machine_of[k];
+    const bool linear = frame.quadratic.isZero(0.0);
     for (int circle = 0; circle < num_circles; ++circle) {
       for (int di = 0; di < num_depths; ++di, ++group) {
         const double depth = plan.depths_mm[di];
@@ -312,7 +421,7 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
 
           // Geometry (simulate.h top): x = s + A p + offset[k] exactly.
           const Eigen::Vector3d tip =
-              truth.sphere_center + (local_r + truth.tip_radius) * normal;
+              truth.sphere_center + (local_r + frame.tip_radius) * normal;
           Eigen::Vector3d deflection;
           if (isotropic) {
             // The model before anisotropy, expression unchanged: same bits.
@@ -321,7 +430,7 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
             // D = d M F / (n . M F), M = A C A^-1 (simulate.h top).
             const Eigen::Vector3d force = normal - f * tangent;
             const Eigen::Vector3d direction =
-                truth.machine_from_probe *
+                machine_from_probe *
                 compliance.cwiseProduct(probe_from_machine * force);
             const double along = normal.dot(direction);
             if (!(along > ScanPlan::kMinNormalFraction * direction.norm())) {
@@ -336,8 +445,15 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
             }
             deflection = (d / along) * direction;
           }
-          const Eigen::Vector3d p = probe_from_machine * deflection +
-                                    errors.probe_noise_mm * probe_draw;
+          Eigen::Vector3d reading = probe_from_machine * deflection;
+          if (!linear && !ReadingOf(machine_from_probe, probe_from_machine,
+                                    frame.quadratic, deflection, &reading)) {
+            return Status::InvalidArgument(
+                "Simulate: quadratic terms too large: no probe reading near "
+                "A^-1 D solves A p + Q m(p) = D for point " +
+                std::to_string(j) + " of group " + std::to_string(group));
+          }
+          const Eigen::Vector3d p = reading + errors.probe_noise_mm * probe_draw;
           const Eigen::Vector3d s =
               tip - deflection - offset + errors.scale_noise_mm * scale_draw;
           data.Add(s, p, group, k);

@@ -1,14 +1,24 @@
 // The truth behind a simulated data set as JSON (units mm and degrees,
 // matrices row-major), the file `probecal simulate --truth` writes. Its first
 // keys use the calibration JSON's vocabulary (io/calibration_json.h), so that
-// a calibration can be compared with the truth key by key:
+// a calibration can be compared with the truth key by key. The top-level
+// frame keys describe orientation 0, so readers of version 1 files keep
+// working; "format_version" 2 added "quadratic", "orientation_model" and
+// "orientations":
 //
-// {"format": "probecal-truth", "version": 1,
+// {"format": "probecal-truth", "version": 1, "format_version": 2,
 //  "sphere_radius", "tip_radius", "sphere_center": [3],
 //  "matrix": [[3],[3],[3]] (A, machine_from_probe),
 //  "axes": {"x": [3], "y": [3], "z": [3]} (A's columns, unit length),
 //  "gains": [3] (A's column lengths),
+//  "quadratic": [[6],[6],[6]] (Q, mm^-1, rows machine x, y, z, columns in
+//               the order of m(p) = px^2, py^2, pz^2, px py, px pz, py pz),
 //  "offsets": [[3], ...] (index = orientation, [0] = [0,0,0]),
+//  "orientation_model": "offset" | "frame" | "tip" (the simplest that
+//               describes the truth: frames equal, or only the radii equal),
+//  "orientations": [{"index", "matrix", "axes", "gains", "quadratic",
+//               "tip_radius", "offset"}, ...] (one per orientation, each its
+//               own frame; in "offset" they repeat the shared one),
 //  "plan": {"points_per_circle", "great_circles", "latitude_elevations_deg",
 //           "depths_mm", "friction_ratio", "compliance_in_probe": [3],
 //           "stem_direction": [3], "stem_half_angle_deg", "num_circles"},

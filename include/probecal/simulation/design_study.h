@@ -39,12 +39,18 @@ namespace sim {
 // errors (docs/method.md M8, 2 um scale + 2 um probe): sqrt(2) * 2 um = 2.83 um.
 double NoiseAlongNormal(double scale_noise_mm, double probe_noise_mm);
 
-// The truth as `model`'s parameters: the point a Cramer-Rao bound of
-// simulated data is taken at (CramerRaoBound's `at`). The model parameters
-// are left empty where the matrix is not of the model's form (CramerRaoBound
-// then refuses it).
-CalibrationParameters ParametersAtTruth(const Truth& truth,
-                                        core::ModelType model);
+// A truth frame as `model`'s frame (its unit axes and model parameters; the
+// parameters left empty where the matrix and Q are not of the model's form).
+ProbeFrame ProbeFrameAtTruth(const TruthFrame& truth, core::ModelType model);
+
+// The truth as `model`'s parameters with `orientations` (kOffset: the shared
+// frame, orientation 0's; else one frame per orientation): the point a
+// Cramer-Rao bound of simulated data is taken at (CramerRaoBound's `at`).
+// The model parameters are left empty where the matrix (and Q) is not of the
+// model's form (CramerRaoBound then refuses it).
+CalibrationParameters ParametersAtTruth(
+    const Truth& truth, core::ModelType model,
+    OrientationModel orientations = OrientationModel::kOffset);
 
 // Is an undetermined quantity a frame quantity ("matrix[..]" or "axes.*")?
 bool IsFrameQuantity(const std::string& quantity);
@@ -61,6 +67,7 @@ const char* DeterminationName(Determination determination);
 struct DesignBound {
   ScanPlan plan;
   core::ModelType model = core::ModelType::kRigid;
+  OrientationModel orientations = OrientationModel::kOffset;
   double sigma_mm = 0.0;  // residual noise along the normal
   std::size_t num_points = 0;
   int num_unknowns = 0;
@@ -71,10 +78,11 @@ struct DesignBound {
   // angle about an axis perpendicular to e_j), and of a matrix entry.
   double unit_axes_sd = 0.0;
   double matrix_sd = 0.0;
+  double quadratic_sd = 0.0;  // largest of a Q entry, mm^-1 (quadratic model)
   // Largest over the three axes of sqrt(sum_i sd(i, j)^2): the RMS angle by
   // which the direction of probe axis j is uncertain, rad.
   double axis_angle_sd = 0.0;
-  double tip_radius_sd = 0.0;  // mm
+  double tip_radius_sd = 0.0;  // mm (the largest over the orientations)
   // Meaningful only where not rank deficient: in a rank-deficient direction
   // the bound is infinite and the sd above is that of the observable part.
   Determination frame = Determination::kDetermined;
@@ -90,12 +98,19 @@ struct DesignBound {
 Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
                       core::ModelType model, double sigma_mm,
                       double undetermined_threshold, DesignBound* out);
+// The same with a frame per orientation (`orientations`, the truth's
+// frames): the frame columns are then the worst over the orientations.
+Status EvaluateDesign(const Truth& truth, const ScanPlan& plan,
+                      core::ModelType model, OrientationModel orientations,
+                      double sigma_mm, double undetermined_threshold,
+                      DesignBound* out);
 
 // A sweep: every combination of the lists (depth set, latitude set, friction
 // ratio, points per circle), each plan otherwise `base` (great circles on or
 // off, stem as given).
 struct DesignSweep {
   core::ModelType model = core::ModelType::kRigid;
+  OrientationModel orientations = OrientationModel::kOffset;
   // Residual noise along the normal, mm (default: the paper's 2 um scale +
   // 2 um probe noise, NoiseAlongNormal).
   double sigma_mm = NoiseAlongNormal(0.002, 0.002);

@@ -14,10 +14,18 @@
 //   tip centre       x = c + (R(n) + r) n       R(n): radius with form/lobing
 //   contact force    F = n - f t                f = friction_ratio (direction)
 //   deflection       D = d M F / (n . M F),     M = A C A^-1
-//   probe reading    p = A^-1 D  (+ probe noise)
+//   probe reading    p solves A p + Q m(p) = D  (+ probe noise)
 //   scale reading    s = x - D - offset[k]  (+ scale noise)
-// so that x = s + A p + offset[k] (docs/method.md M1, M4). Positioning error
-// changes n (t is then re-orthogonalised) and d before this.
+// so that x = s + A p + Q m(p) + offset[k] (docs/method.md M1, M4), with
+// m(p) = (px^2, py^2, pz^2, px py, px pz, py pz) (core::QuadraticTermsOf) and
+// Q the probe's second-order terms (zero for a linear probe: p = A^-1 D).
+// Positioning error changes n (t is then re-orthogonalised) and d before this.
+//
+// Per orientation: orientation k may have a frame of its own (A_k, Q_k and
+// tip radius r_k, Truth::FrameOf): an articulating head's angle rotates the
+// probe frame (HeadFrame), a star stylus has per tip a ball, an offset and a
+// matrix. The tip centre of orientation k is then c + (R(n) + r_k) n and its
+// reading is mapped by A_k and Q_k.
 //
 // Stiffness anisotropy: C = diag(compliance_in_probe). The probe deflects by
 // C times the force expressed in probe coordinates (A^-1 F), so M has the
@@ -82,6 +90,14 @@ class Random {
   bool has_cached_normal_ = false;
 };
 
+// One orientation's probe frame and stylus tip (frames as core/types.h).
+struct TruthFrame {
+  Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();  // A
+  Eigen::Matrix<double, 3, 6> quadratic =
+      Eigen::Matrix<double, 3, 6>::Zero();  // Q, mm^-1
+  double tip_radius = 5.0;                  // r, mm
+};
+
 // What the scan would show with perfect instruments. Frames as core/types.h.
 struct Truth {
   double sphere_radius = 25.0;                              // R, mm (certified)
@@ -90,19 +106,38 @@ struct Truth {
   // invertible matrix (rotation plus gains, docs/method.md M2).
   Eigen::Matrix3d machine_from_probe = Eigen::Matrix3d::Identity();
   double tip_radius = 5.0;  // r, mm
+  // The probe's second-order terms Q (3x6, mm^-1, columns in the order of
+  // m(p)); zero: a linear probe.
+  Eigen::Matrix<double, 3, 6> quadratic = Eigen::Matrix<double, 3, 6>::Zero();
   // One per head orientation (docs/method.md M4); [0], the reference, is zero.
   std::vector<Eigen::Vector3d> offset_in_machine = {Eigen::Vector3d::Zero()};
+  // Empty: every orientation has the frame above (machine_from_probe,
+  // quadratic, tip_radius). Else one frame per orientation (the fields above
+  // are then unused).
+  std::vector<TruthFrame> frames;
 
   int NumOrientations() const {
     return static_cast<int>(offset_in_machine.size());
   }
-  // Radii positive, everything finite, A invertible (|det A| above
+  // Orientation k's frame: frames[k], or the shared one.
+  TruthFrame FrameOf(int orientation) const;
+  // Whether the orientations' frames differ (their matrices or Q), and
+  // whether their tip radii do.
+  bool FramesDiffer() const;
+  bool TipRadiiDiffer() const;
+  // Radii positive, everything finite, every A invertible (|det A| above
   // kMinRelativeDeterminant times the product of its column lengths), at
-  // least one orientation, offset [0] exactly zero.
+  // least one orientation, offset [0] exactly zero, `frames` empty or one per
+  // orientation.
   bool IsValid(std::string* error) const;
 
   static constexpr double kMinRelativeDeterminant = 1e-9;
 };
+
+// An articulating head's frame at angles (a, b), degrees: the head turns the
+// probe about the machine's X axis by a, then about Z by b, so
+// A(a, b) = Rz(b) Rx(a) A_home; Q turns with it, Q(a, b) = Rz(b) Rx(a) Q_home.
+TruthFrame HeadFrame(const TruthFrame& home, double a_deg, double b_deg);
 
 // The nominal scan path. Circles, in this order: if `great_circles`, the
 // great circles about the sphere's X, Y and Z axes (docs/method.md M5; the sphere's
@@ -206,7 +241,9 @@ inline constexpr std::int64_t kMaxSimulatedPoints = 100'000'000;
 // kMaxSimulatedPoints); on failure returns InvalidArgument and leaves `*out`
 // untouched. Points: NumOrientations * NumCircles * N * depths, less the
 // blocked ones. Also rejected: an anisotropic deflection tilted beyond
-// ScanPlan::kMinNormalFraction (checked per point, it needs the geometry).
+// ScanPlan::kMinNormalFraction (checked per point, it needs the geometry),
+// and second-order terms so large that A p + Q m(p) = D has no reading p
+// near A^-1 D (Newton's method from there does not converge).
 Status Simulate(const Truth& truth, const ScanPlan& plan,
                 const ErrorModel& errors, Dataset* out);
 
