@@ -1,10 +1,13 @@
 # Checks a truth JSON for the keys `probecal simulate --truth` documents
 # (include/probecal/io/truth_json.h), with CMake's own JSON parser.
 #   cmake -DJSON=truth.json [-DEXPECT_SEED=n] [-DEXPECT_CONSISTENT=ON|OFF]
-#         -P check_truth_json.cmake
+#         [-DEXPECT_QUADRATIC_00=q] -P check_truth_json.cmake
 file(READ "${JSON}" doc)
 foreach(path format sphere_radius tip_radius sphere_center matrix axes
              "axes;x" "axes;y" "axes;z" gains offsets plan errors
+             format_version quadratic orientation_model orientations
+             "orientations;0;matrix" "orientations;0;quadratic"
+             "orientations;0;tip_radius" "orientations;0;offset"
              "plan;points_per_circle" "plan;great_circles"
              "plan;latitude_elevations_deg" "plan;depths_mm"
              "plan;friction_ratio" "plan;compliance_in_probe"
@@ -30,6 +33,20 @@ if(NOT rows EQUAL 3 OR NOT cols EQUAL 3)
 endif()
 if(NOT offset0 EQUAL 0)
   message(FATAL_ERROR "offsets[0] must be zero")
+endif()
+string(JSON format_version GET "${doc}" format_version)
+string(JSON q_rows LENGTH "${doc}" quadratic)
+string(JSON q_cols LENGTH "${doc}" quadratic 0)
+if(NOT format_version EQUAL 2 OR NOT q_rows EQUAL 3 OR NOT q_cols EQUAL 6)
+  message(FATAL_ERROR "format_version ${format_version} (expected 2) or "
+                      "quadratic not 3x6")
+endif()
+if(DEFINED EXPECT_QUADRATIC_00)
+  string(JSON q00 GET "${doc}" quadratic 0 0)
+  if(NOT q00 STREQUAL "${EXPECT_QUADRATIC_00}")
+    message(FATAL_ERROR "quadratic[0][0] is ${q00}, expected "
+                        "${EXPECT_QUADRATIC_00}")
+  endif()
 endif()
 if(DEFINED EXPECT_SEED)
   string(JSON seed GET "${doc}" errors seed)

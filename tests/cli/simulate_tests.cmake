@@ -20,7 +20,7 @@ function(probecal_sim_provides test fixture)
 endfunction()
 
 probecal_cli_test(NAME simulate_help CODE 0 ARGS simulate --help
-  STDOUT "--experiment.*--noise.*--compliance.*--lobing-order.*Examples:")
+  STDOUT "--experiment.*--noise.*--quadratic.*--head-angles.*--matrices.*--tip-radii.*--compliance.*--lobing-order.*Examples:")
 
 # The paper's four data sets (docs/method.md M8), positioning reading: 384 points
 # on three great circles, checked by inspect; the truth JSON has every key.
@@ -200,6 +200,31 @@ probecal_sim_rejects(scale_noise "--scale-noise: expected a number >= 0"
 probecal_sim_rejects(lobing_order "--lobing-order" --lobing-order 0)
 probecal_sim_rejects(stem_blocks_all "--stem-half-angle.*every point"
   --no-great-circles --latitudes -60 --stem-half-angle 45)
+probecal_sim_rejects(quadratic_count "--quadratic: expected 18 numbers, got 2"
+  --quadratic 0.01,0)
+probecal_sim_rejects(quadratic_too_large "--quadratic: .*quadratic terms too large"
+  --depths 0.5 --quadratic 100,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0)
+probecal_sim_rejects(tip_radii_count "--tip-radii: give one per orientation \\(1: "
+  --tip-radii 1,2)
+probecal_sim_rejects(head_angles_pair "--head-angles: angle pair 1 .*expected 2 numbers"
+  --head-angles 30)
+probecal_sim_rejects(matrices_and_head_angles "--matrices: give either --head-angles"
+  --head-angles 0,0 --matrices 1,0,0,0,1,0,0,0,1)
+# A non-linear probe at three depths with its own tip radius, on a head turned
+# by 30 deg about Z: format_version 2 truth with Q turned with the head
+# (Q[0][0] = 0.01 cos 30 deg, as written to 17 digits).
+probecal_cli_test(NAME simulate_quadratic CODE 0
+  ARGS simulate -o ${sim}/quadratic.csv --truth ${sim}/quadratic.json
+       --depths 0.1,0.3,0.5 --tip-radii 3 --head-angles 0,30
+       --quadratic 0.01,0,0,0,0,0,0,0.01,0,0,0,0,0,0,0.01,0,0,0
+  STDOUT "1152 points, 9 groups, 1 orientations")
+probecal_sim_provides(simulate_quadratic sim_quadratic)
+add_test(NAME cli.simulate_quadratic_truth_keys
+  COMMAND ${CMAKE_COMMAND} -DJSON=${sim}/quadratic.json
+          -DEXPECT_QUADRATIC_00=0.0086602540378443865
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_truth_json.cmake)
+set_tests_properties(cli.simulate_quadratic_truth_keys PROPERTIES
+  LABELS cli FIXTURES_REQUIRED sim_quadratic)
 probecal_cli_test(NAME simulate_rejects_missing_output CODE 2
   ARGS simulate --experiment 1 STDERR "--output is required")
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/core/probe_model.h"
 #include "probecal/io/atomic_file.h"
 #include "probecal/io/csv.h"
 #include "probecal/io/truth_json.h"
@@ -245,6 +246,141 @@ TEST(SimulateTest, OrientationsRepeatThePath) {
                 RoundingTolAt(500.0));
     }
   }
+}
+
+// --- Frames per orientation and second-order terms --------------------------
+
+// The tip centre from a point's readings with orientation k's own frame:
+// s + A_k p + Q_k m(p) + offset[k].
+Eigen::Vector3d TipOf(const Truth& truth, const Dataset& data, std::size_t i) {
+  const int k = data.orientation[i];
+  const TruthFrame frame = truth.FrameOf(k);
+  const Eigen::Vector3d& p = data.deflection_in_probe[i];
+  return data.scale_in_machine[i] + frame.machine_from_probe * p +
+         frame.quadratic * core::QuadraticTermsOf<double>(p) +
+         truth.offset_in_machine[k];
+}
+
+double ResidualOf(const Truth& truth, const Dataset& data, std::size_t i) {
+  return (TipOf(truth, data, i) - truth.sphere_center).norm() -
+         truth.sphere_radius - truth.FrameOf(data.orientation[i]).tip_radius;
+}
+
+// Q of 0.01 mm^-1 on the squares: 2.5 um at |p| = 0.5 mm.
+Eigen::Matrix<double, 3, 6> SomeQuadratic() {
+  Eigen::Matrix<double, 3, 6> q;
+  q << 0.010, -0.004, 0.003, 0.002, 0.0, 0.001,  //
+      0.002, 0.010, -0.003, 0.0, 0.002, -0.001,  //
+      -0.003, 0.002, 0.010, 0.001, -0.002, 0.0;
+  return q;
+}
+
+// A head whose angles turn the probe (HeadFrame) and a star stylus (a ball,
+// an offset and a matrix per tip), with Q: each point satisfies its own
+// orientation's model to rounding and not the reference's.
+TEST(FramesTest, EachOrientationFollowsItsOwnFrame) {
+  Truth truth = GeneralTruth();
+  truth.quadratic = SomeQuadratic();
+  const TruthFrame home = truth.FrameOf(0);
+  truth.frames = {home, HeadFrame(home, 30.0, 0.0), HeadFrame(home, 30.0, 90.0)};
+  truth.frames[2].tip_radius = 3.0;
+  ScanPlan plan = GeneralPlan();
+  plan.depths_mm = {0.1, 0.3, 0.5};
+  ErrorModel errors;
+  errors.path_sigma_mm = 0.2;
+  errors.touch_sigma_mm = 0.005;
+  Dataset data;
+  ASSERT_TRUE(Simulate(truth, plan, errors, &data).ok());
+  Truth shared = truth;
+  shared.frames.clear();  // the reference frame for every orientation
+  double worst_shared = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    // Rounding at the coordinates' magnitude (below 500 mm).
+    EXPECT_NEAR(ResidualOf(truth, data, i), 0.0, RoundingTolAt(500.0));
+    if (data.orientation[i] == 0) {
+      EXPECT_EQ(ResidualOf(shared, data, i), ResidualOf(truth, data, i));
+    } else {
+      worst_shared =
+          std::max(worst_shared, std::abs(ResidualOf(shared, data, i)));
+    }
+  }
+  EXPECT_GT(worst_shared, 0.1);  // a turned frame misplaces the tip
+}
+
+// Q's effect: the readings differ from the linear probe's by -A^-1 Q m(p)
+// to first order, 2.5 um at 0.5 mm for Q = SomeQuadratic.
+TEST(FramesTest, QuadraticTermsChangeTheReadings) {
+  Truth truth = GeneralTruth();
+  ScanPlan plan = GeneralPlan();
+  plan.depths_mm = {0.5};
+  Dataset linear, nonlinear;
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &linear).ok());
+  truth.quadratic = SomeQuadratic();
+  ASSERT_TRUE(Simulate(truth, plan, ErrorModel(), &nonlinear).ok());
+  ASSERT_EQ(linear.size(), nonlinear.size());
+  const Eigen::Matrix3d a_inverse = truth.machine_from_probe.inverse();
+  double largest = 0.0;
+  for (std::size_t i = 0; i < linear.size(); ++i) {
+    EXPECT_EQ(linear.scale_in_machine[i], nonlinear.scale_in_machine[i]);
+    const Eigen::Vector3d& p = nonlinear.deflection_in_probe[i];
+    const Eigen::Vector3d first_order =
+        -a_inverse * truth.quadratic * core::QuadraticTermsOf<double>(p);
+    const Eigen::Vector3d change = p - linear.deflection_in_probe[i];
+    // Second order: |A^-1 Q| |dm/dp| |change| ~ 0.02 * 1 * 3e-3 ~ 1e-4 um.
+    EXPECT_LT((change - first_order).norm(), 1e-7);
+    largest = std::max(largest, change.norm());
+  }
+  EXPECT_GT(largest, 2.0 * kUm);
+  EXPECT_LT(largest, 6.0 * kUm);
+}
+
+TEST(FramesTest, HeadFrameTurnsAboutXThenZ) {
+  TruthFrame home;
+  home.machine_from_probe = GeneralTruth().machine_from_probe;
+  home.quadratic = SomeQuadratic();
+  const TruthFrame same = HeadFrame(home, 0.0, 0.0);
+  EXPECT_EQ(same.machine_from_probe, home.machine_from_probe);
+  EXPECT_EQ(same.quadratic, home.quadratic);
+  const TruthFrame turned = HeadFrame(home, 90.0, 90.0);
+  // Rz(90) Rx(90) maps the X axis to Y, Y to Z and Z to X: the permutation
+  // below, to the rounding of cos(pi / 2).
+  Eigen::Matrix3d rotation;
+  rotation << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  EXPECT_LT((turned.machine_from_probe - rotation * home.machine_from_probe)
+                .norm(),
+            kRoundingTol<double>);
+  EXPECT_LT((turned.quadratic - rotation * home.quadratic).norm(),
+            kRoundingTol<double>);
+}
+
+TEST(FramesTest, BadFramesAreRejected) {
+  Truth truth = GeneralTruth();
+  std::string error;
+  truth.frames = {truth.FrameOf(0)};  // 3 orientations
+  EXPECT_FALSE(truth.IsValid(&error));
+  EXPECT_NE(error.find("one entry per head orientation"), std::string::npos);
+  truth.frames.assign(3, truth.FrameOf(0));
+  EXPECT_TRUE(truth.IsValid(&error)) << error;
+  truth.frames[1].machine_from_probe.col(2) =
+      truth.frames[1].machine_from_probe.col(0);
+  EXPECT_FALSE(truth.IsValid(&error));
+  EXPECT_NE(error.find("frames[1].machine_from_probe"), std::string::npos);
+  truth.frames[1] = truth.frames[0];
+  truth.frames[2].tip_radius = 0.04;  // below the plan's 0.05 mm depth
+  Dataset data;
+  const Status status = Simulate(truth, GeneralPlan(), ErrorModel(), &data);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("not below the tip radius 0.04"),
+            std::string::npos);
+  truth.frames[2].tip_radius = 2.0;
+  truth.frames[2].quadratic = 100.0 * SomeQuadratic();  // p ~ 1/Q: no reading
+  ScanPlan deep = GeneralPlan();
+  deep.depths_mm = {1.5};
+  const Status too_large = Simulate(truth, deep, ErrorModel(), &data);
+  EXPECT_FALSE(too_large.ok());
+  EXPECT_NE(too_large.message().find("quadratic terms too large"),
+            std::string::npos);
+  EXPECT_TRUE(data.empty());
 }
 
 // --- Simulate: the two readings of docs/physics.md P3 -------------------------
@@ -678,6 +814,50 @@ TEST(ComplianceTest, RejectsExtremeTilt) {
 }
 
 // --- Truth JSON (io/truth_json.h) ------------------------------------------
+
+// format_version 2: Q and a frame per orientation; the top-level keys are
+// orientation 0's.
+TEST(TruthJsonTest, PerOrientationFramesAndQuadratic) {
+  Truth truth = GeneralTruth();
+  truth.quadratic = SomeQuadratic();
+  const nlohmann::json shared =
+      nlohmann::json::parse(TruthToJson(truth, GeneralPlan(), ErrorModel()));
+  EXPECT_EQ(shared.at("version"), 1);
+  EXPECT_EQ(shared.at("format_version"), 2);
+  EXPECT_EQ(shared.at("orientation_model"), "offset");
+  ASSERT_EQ(shared.at("orientations").size(), 3u);
+  const TruthFrame home = truth.FrameOf(0);
+  truth.frames = {home, HeadFrame(home, 0.0, 30.0), HeadFrame(home, 0.0, 90.0)};
+  const nlohmann::json head =
+      nlohmann::json::parse(TruthToJson(truth, GeneralPlan(), ErrorModel()));
+  EXPECT_EQ(head.at("orientation_model"), "frame");
+  truth.frames[1].tip_radius = 1.5;
+  const nlohmann::json star =
+      nlohmann::json::parse(TruthToJson(truth, GeneralPlan(), ErrorModel()));
+  EXPECT_EQ(star.at("orientation_model"), "tip");
+  for (int k = 0; k < 3; ++k) {
+    const nlohmann::json& o = star.at("orientations").at(k);
+    const TruthFrame frame = truth.FrameOf(k);
+    EXPECT_EQ(o.at("index"), k);
+    EXPECT_EQ(o.at("tip_radius").get<double>(), frame.tip_radius);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_EQ(o.at("offset").at(r).get<double>(),
+                truth.offset_in_machine[k](r));
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(o.at("matrix").at(r).at(c).get<double>(),
+                  frame.machine_from_probe(r, c));
+      }
+      for (int c = 0; c < 6; ++c) {
+        EXPECT_EQ(o.at("quadratic").at(r).at(c).get<double>(),
+                  frame.quadratic(r, c));
+        EXPECT_EQ(star.at("quadratic").at(r).at(c).get<double>(),
+                  home.quadratic(r, c));
+      }
+    }
+  }
+  EXPECT_EQ(star.at("matrix"), star.at("orientations").at(0).at("matrix"));
+  EXPECT_EQ(star.at("tip_radius"), star.at("orientations").at(0).at("tip_radius"));
+}
 
 TEST(TruthJsonTest, HasEveryKeyWithTheExactValues) {
   const Truth truth = GeneralTruth();
