@@ -236,11 +236,17 @@ Status RunDesignSweep(const Truth& truth, const DesignSweep& sweep,
 }
 
 std::string FormatDesignTable(const std::vector<DesignBound>& bounds) {
+  const bool quadratic =
+      std::any_of(bounds.begin(), bounds.end(), [](const DesignBound& b) {
+        return core::HasQuadratic(b.model);
+      });
   std::ostringstream text;
   text << "| depths (mm) | latitudes (deg) | friction | points | rank | "
           "condition | unit-axis sd (rad) | axis angle sd (rad) | "
-          "tip radius sd (um) | frame | tip radius |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << (quadratic ? "Q sd (1/mm) | " : "")
+       << "tip radius sd (um) | frame | tip radius |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|"
+       << (quadratic ? "---|" : "") << "\n";
   char buffer[64];
   for (const DesignBound& b : bounds) {
     text << "| " << ListText(b.plan.depths_mm, "-") << " | "
@@ -252,6 +258,8 @@ std::string FormatDesignTable(const std::vector<DesignBound>& bounds) {
     text << (std::isfinite(b.condition_number) ? buffer : "inf") << " | "
          << SdText(b.unit_axes_sd, 1.0, b.frame, "%.2e") << " | "
          << SdText(b.axis_angle_sd, 1.0, b.frame, "%.2e") << " | "
+         << (quadratic ? SdText(b.quadratic_sd, 1.0, b.frame, "%.2e") + " | "
+                       : std::string())
          << SdText(b.tip_radius_sd, 1e3, b.tip_radius, "%.3f") << " | "
          << DeterminationName(b.frame) << " | "
          << DeterminationName(b.tip_radius) << " |\n";

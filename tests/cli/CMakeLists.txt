@@ -231,6 +231,8 @@ set_tests_properties(cli.calibrate_json_stages PROPERTIES LABELS cli
 
 # probecal simulate.
 include(${CMAKE_CURRENT_SOURCE_DIR}/simulate_tests.cmake)
+# probecal design.
+include(${CMAKE_CURRENT_SOURCE_DIR}/design_tests.cmake)
 
 # probecal apply, export, report, fit-sphere.
 include(${CMAKE_CURRENT_SOURCE_DIR}/apply_tests.cmake)

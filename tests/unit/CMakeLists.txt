@@ -100,6 +100,8 @@ probecal_add_gtest(NAME sphere_fit_refine_test SOURCES sphere_fit_refine_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME simulate_test SOURCES simulate_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME design_study_test SOURCES design_study_test.cc
+  LABELS unit LIBS probecal::probecal)
 
 # Calibration engine.
 probecal_add_gtest(NAME sphere_residual_test SOURCES sphere_residual_test.cc
