@@ -1,6 +1,6 @@
 // The benchmark suite: one case for every row of the target table of
-// docs/performance.md, plus the progressive driver against the full solve and
-// a measured lower bound. Built by the `bench` preset, never run by ctest:
+// docs/performance.md, plus the progressive driver against the full solve,
+// the per-orientation and quadratic solves, and a measured lower bound. Built by the `bench` preset, never run by ctest:
 //
 //   cmake --preset bench && cmake --build --preset bench
 //   build/bench/bench/probecal_bench            # everything
@@ -703,6 +703,83 @@ void BM_Progressive10k(benchmark::State& state) {
       full.summary.final_cost;
 }
 BENCHMARK(BM_Progressive10k)->ArgName("order")->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5)
+    ->DisplayAggregatesOnly();
+
+// --- Richer probe models: a frame per orientation, the quadratic probe -----
+
+// Three head orientations, 3334 points each at points_per_circle = 333
+// (~10k in all), the realistic plan and noise. mode 0: one frame turned by
+// nothing, offset mode (the reference the other figures are ratios to);
+// 1: the head turns the frame by 30 and 90 deg about Z, frame mode; 2: as 1
+// with tip radii 4, 3, 2 mm, tip mode.
+Dataset MakeOrientationData(int mode) {
+  sim::Truth truth = RealisticTruth();
+  truth.tip_radius = 4.0;
+  truth.offset_in_machine = {Eigen::Vector3d::Zero(),
+                             Eigen::Vector3d(-4.7, 17.5, 0.0),
+                             Eigen::Vector3d(-35.0, 35.0, 0.0)};
+  if (mode > 0) {
+    const sim::TruthFrame home = truth.FrameOf(0);
+    truth.frames = {home, sim::HeadFrame(home, 0.0, 30.0),
+                    sim::HeadFrame(home, 0.0, 90.0)};
+  }
+  if (mode == 2) {
+    truth.frames[1].tip_radius = 3.0;
+    truth.frames[2].tip_radius = 2.0;
+  }
+  sim::ScanPlan plan = sim::ObservablePlan();
+  plan.points_per_circle = 333;
+  sim::ErrorModel errors;
+  errors.seed = 11;
+  errors.scale_noise_mm = 0.5e-3;
+  Dataset d;
+  if (!sim::Simulate(truth, plan, errors, &d).ok()) std::abort();
+  return d;
+}
+
+void BM_Orientations10k(benchmark::State& state) {
+  static std::map<int, std::unique_ptr<Dataset>> cache;
+  const int mode = static_cast<int>(state.range(0));
+  auto& slot = cache[mode];
+  if (!slot) slot = std::make_unique<Dataset>(MakeOrientationData(mode));
+  const probecal::OrientationModel models[3] = {
+      probecal::OrientationModel::kOffset, probecal::OrientationModel::kFrame,
+      probecal::OrientationModel::kTip};
+  CalibrationOptions options = Options(core::ModelType::kLinear);
+  options.orientations = models[mode];
+  state.SetLabel(probecal::OrientationModelName(options.orientations));
+  RunCalibration(state, *slot, options);
+}
+BENCHMARK(BM_Orientations10k)->ArgName("mode")->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5)
+    ->DisplayAggregatesOnly();
+
+// The quadratic model on ~10k points of a non-linear probe (Q of 0.01 mm^-1
+// on the squares: 2.5 um at 0.5 mm) scanned at 0.1, 0.3 and 0.5 mm, the
+// realistic circles and noise; arg 0 fits it linear, 1 quadratic.
+void BM_Quadratic10k(benchmark::State& state) {
+  static const Dataset data = [] {
+    sim::Truth truth = RealisticTruth();
+    truth.quadratic(0, 0) = truth.quadratic(1, 1) = truth.quadratic(2, 2) =
+        0.01;
+    sim::ScanPlan plan = sim::ObservablePlan();
+    plan.points_per_circle = 667;
+    plan.depths_mm = {0.1, 0.3, 0.5};
+    sim::ErrorModel errors;
+    errors.seed = 11;
+    errors.scale_noise_mm = 0.5e-3;
+    Dataset d;
+    if (!sim::Simulate(truth, plan, errors, &d).ok()) std::abort();
+    return d;
+  }();
+  const core::ModelType model = state.range(0) == 0
+                                    ? core::ModelType::kLinear
+                                    : core::ModelType::kQuadratic;
+  state.SetLabel(core::ModelName(model));
+  RunCalibration(state, data, Options(model));
+}
+BENCHMARK(BM_Quadratic10k)->ArgName("quadratic")->DenseRange(0, 1)
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(5)
     ->DisplayAggregatesOnly();
 

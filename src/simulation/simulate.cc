@@ -146,20 +146,16 @@ TruthFrame Truth::FrameOf(int orientation) const {
 }
 
 bool Truth::FramesDiffer() const {
-  for (const TruthFrame& f : frames) {
-    if (f.machine_from_probe != frames[0].machine_from_probe ||
-        f.quadratic != frames[0].quadratic) {
-      return true;
-    }
-  }
-  return false;
+  return std::any_of(frames.begin(), frames.end(), [&](const TruthFrame& f) {
+    return f.machine_from_probe != frames[0].machine_from_probe ||
+           f.quadratic != frames[0].quadratic;
+  });
 }
 
 bool Truth::TipRadiiDiffer() const {
-  for (const TruthFrame& f : frames) {
-    if (f.tip_radius != frames[0].tip_radius) return true;
-  }
-  return false;
+  return std::any_of(frames.begin(), frames.end(), [&](const TruthFrame& f) {
+    return f.tip_radius != frames[0].tip_radius;
+  });
 }
 
 double Random::Normal() {
@@ -362,7 +358,8 @@ Status Simulate(const Truth& truth, const ScanPlan& plan,
   std::vector<Eigen::Matrix3d> probe_from_machine_of;
   for (int k = 0; k < num_orientations; ++k) {
     frames.push_back(truth.FrameOf(k));
-    probe_from_machine_of.push_back(frames.back().machine_from_probe.inverse());
+    probe_from_machine_of.emplace_back(
+        frames.back().machine_from_probe.inverse());
   }
   const Eigen::Vector3d stem = plan.stem_direction.normalized();
   const bool has_stem = plan.stem_half_angle_deg > 0.0;
