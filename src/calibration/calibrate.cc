@@ -77,6 +77,14 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("initial trust region radius must be in (0, 1e16]");
   }
   if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (solver == SolverType::kSimplexGa &&
+      (HasFramePerOrientation(orientations) ||
+       core::HasQuadratic(model))) {
+    return fail(
+        "the simplex-ga solver fits one shared paper5, rigid or linear frame; "
+        "use the ceres solver for a frame per orientation or the quadratic "
+        "model");
+  }
   if (solver == SolverType::kSimplexGa && loss != LossType::kNone) {
     return fail("a robust loss is available with the ceres solver only");
   }
@@ -150,27 +158,43 @@ Status ValidateCalibrationInput(const Dataset& dataset,
     }
   }
   const int num_orientations = NumOrientations(dataset);
-  const int unknowns =
-      NumUnknowns(options.model, std::max(num_orientations, 1));
+  const int unknowns = NumUnknowns(options.model, options.orientations,
+                                   std::max(num_orientations, 1));
   if (n < static_cast<std::size_t>(unknowns) + 1) {
     return Status::InvalidArgument(
         std::to_string(n) + " points cannot determine the " +
         std::to_string(unknowns) + " unknowns of the " +
         core::ModelName(options.model) + " model with " +
-        std::to_string(std::max(num_orientations, 1)) +
-        " orientation(s): at least " + std::to_string(unknowns + 1) +
-        " points needed");
+        std::to_string(std::max(num_orientations, 1)) + " orientation(s)" +
+        (options.orientations == OrientationModel::kOffset
+             ? std::string()
+             : std::string(" (--orientations ") +
+                   OrientationModelName(options.orientations) + ")") +
+        ": at least " + std::to_string(unknowns + 1) + " points needed");
   }
   std::vector<std::size_t> per_orientation(num_orientations, 0);
   for (int k : dataset.orientation) ++per_orientation[k];
+  // Each orientation needs a sphere of its own for its offset: 4 points;
+  // with a frame of its own (and a tip radius) as many more as those have
+  // unknowns, plus one.
+  const std::size_t per_orientation_minimum =
+      HasFramePerOrientation(options.orientations) && num_orientations > 1
+          ? static_cast<std::size_t>(
+                NumUnknowns(options.model, OrientationModel::kOffset, 1) + 1)
+          : 4;
   for (int k = 0; k < num_orientations; ++k) {
-    // Each orientation needs a sphere of its own for its offset: 4 points.
-    if (per_orientation[k] < 4) {
+    if (per_orientation[k] < per_orientation_minimum) {
       return Status::InvalidArgument(
           "orientation " + std::to_string(k) + " has " +
           std::to_string(per_orientation[k]) +
           " points; every orientation from 0 to " +
-          std::to_string(num_orientations - 1) + " needs at least 4");
+          std::to_string(num_orientations - 1) + " needs at least " +
+          std::to_string(per_orientation_minimum) +
+          (per_orientation_minimum > 4
+               ? std::string(" (a ") + core::ModelName(options.model) +
+                     " frame of its own, --orientations " +
+                     OrientationModelName(options.orientations) + ")"
+               : std::string()));
     }
   }
   const double max_deflection = internal::MaxDeflection(dataset);
@@ -237,18 +261,11 @@ Status CramerRaoBound(const Dataset& dataset, const CalibrationOptions& options,
     return Status::InvalidArgument("the noise sigma must be positive (mm)");
   }
   const int num_orientations = NumOrientations(dataset);
-  if (static_cast<int>(at.offsets.size()) < num_orientations) {
-    return Status::InvalidArgument(
-        "the parameters need one offset per "
-        "orientation of the dataset");
-  }
   internal::Parameters params;
-  if (!internal::SetParameters(options.model, at.frame().machine_from_probe,
-                               at.sphere_center, at.frame().tip_radius,
-                               at.offsets, num_orientations, &params)) {
-    return Status::InvalidArgument(std::string("the matrix is not of the ") +
-                                   core::ModelName(options.model) +
-                                   " model's form");
+  std::string error;
+  if (!internal::SetParameters(options.model, options.orientations, at,
+                               num_orientations, &params, &error)) {
+    return Status::InvalidArgument(error);
   }
   CalibrationOptions plain = options;
   plain.loss = LossType::kNone;  // The bound is for the least-squares model.

@@ -27,7 +27,8 @@
 namespace probecal::internal {
 
 Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
-                     CalibrationResult* result) {
+                     CalibrationResult* result,
+                     const CalibrationParameters* seed) {
   Status status;
   const auto t0 = std::chrono::steady_clock::now();
   const int num_orientations = NumOrientations(dataset);
@@ -35,17 +36,32 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
 
   const SortedPoints sorted = SortByOrientation(dataset, num_orientations);
 
+  CalibrationParameters start_parameters;
+  StartKind start_kind = StartKind::kUser;
+  if (seed != nullptr) {
+    start_parameters = *seed;
+  } else {
+    status = ComputeStartParameters(dataset, num_orientations, options,
+                                    &start_parameters, &start_kind);
+    if (!status.ok()) return status;
+  }
+  // What the rounding-floor rule needs of the start (stopping_rules.h).
   StartValues start;
-  status = ComputeStartValues(dataset, num_orientations, options, &start);
-  if (!status.ok()) return status;
+  start.machine_from_probe = start_parameters.frame().machine_from_probe;
+  start.sphere_center = start_parameters.sphere_center;
+  start.tip_radius = start_parameters.frame().tip_radius;
+  start.offsets = start_parameters.offsets;
+  start.kind = start_kind;
 
   Parameters params;
-  if (!SetParameters(options.model, start.machine_from_probe,
-                     start.sphere_center, start.tip_radius, start.offsets,
-                     num_orientations, &params)) {
+  std::string error;
+  if (!SetParameters(options.model, options.orientations, start_parameters,
+                     num_orientations, &params, &error)) {
     return Status::InvalidArgument(
-        std::string("the ") + core::ModelName(options.model) +
+        "the " + std::string(core::ModelName(options.model)) +
         " model cannot represent the start matrix" +
+        (start_parameters.frames.size() > 1 ? " (" + error + ")"
+                                            : std::string()) +
         (options.model == core::ModelType::kPaper5
              ? ": paper5 is singular where the probe X axis is perpendicular "
                "to machine X (Xi = 0, docs/method.md M2); use --model rigid "
@@ -62,10 +78,11 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   if (options.solver == SolverType::kSimplexGa) {
     // The paper's hybrid (docs/method.md M7) over the frame parameters;
     // center, tip radius and offsets follow from sphere fits of each trial
-    // frame.
+    // frame. One shared frame (CalibrationOptions::IsValid).
     FrameSolution solution;
     solution.model_parameters.assign(
-        params.model, params.model + core::NumParameters(options.model));
+        params.frames[0].data(),
+        params.frames[0].data() + core::NumParameters(options.model));
     solution.sphere_center = start.sphere_center;
     solution.tip_radius = start.tip_radius;
     solution.offsets = start.offsets;
@@ -73,9 +90,9 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
                             &summary);
     if (!status.ok()) return status;
     std::copy(solution.model_parameters.begin(),
-              solution.model_parameters.end(), params.model);
+              solution.model_parameters.end(), params.frames[0].data());
     for (int j = 0; j < 3; ++j) params.center[j] = solution.sphere_center(j);
-    params.tip_radius = solution.tip_radius;
+    params.tip_radii[0] = solution.tip_radius;
     for (int k = 1; k < num_orientations; ++k) {
       for (int j = 0; j < 3; ++j) params.offsets[k][j] = solution.offsets[k](j);
     }
@@ -88,35 +105,34 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
   }
 
   // The solution, through the core.
-  CalibrationParameters& solved = out.parameters;
-  ProbeFrame& frame = solved.frame();
-  solved.model = options.model;
-  solved.sphere_radius = options.sphere_radius;
-  frame.model_parameters.assign(
-      params.model, params.model + core::NumParameters(options.model));
-  Eigen::Matrix3d a;
-  const bool frame_ok =
-      core::MatrixFromParameters(options.model, params.model, &a) ==
-          core::CoreStatus::kOk &&
-      core::UnitAxes(a, &frame.unit_axes) == core::CoreStatus::kOk;
-  if (!frame_ok || !std::isfinite(summary.final_cost) ||
-      !std::isfinite(params.tip_radius)) {
+  CalibrationParameters solved;
+  const bool frames_ok =
+      ToCalibrationParameters(options.model, options.orientations,
+                              options.sphere_radius, params, &solved);
+  if (!frames_ok || !std::isfinite(summary.final_cost)) {
     summary.termination = TerminationType::kFailure;
   }
   // A solve can also end in a non-physical optimum: every tip center
   // collapsed onto the center (R + r -> 0, huge gains) fits radial data with
   // a small residual. That is a failure, never a calibration.
-  if (summary.IsSolutionUsable() &&
-      (!(params.tip_radius > 0.0) || !IsPlausibleProbeMatrix(a))) {
-    summary.termination = TerminationType::kFailure;
-    summary.message =
-        "the solver reached a non-physical optimum (tip radius " +
-        Format("%.6g", params.tip_radius) + " mm, probe gains " +
-        Format("%.3g", a.col(0).norm()) + ", " +
-        Format("%.3g", a.col(1).norm()) + ", " +
-        Format("%.3g", a.col(2).norm()) +
-        "); give --tip-radius and --initial-matrix start values, or scan "
-        "with more than one deflection depth";
+  if (summary.IsSolutionUsable()) {
+    for (std::size_t f = 0; f < solved.frames.size(); ++f) {
+      const ProbeFrame& frame = solved.frames[f];
+      const Eigen::Matrix3d& a = frame.machine_from_probe;
+      if (frame.tip_radius > 0.0 && IsPlausibleProbeMatrix(a)) continue;
+      summary.termination = TerminationType::kFailure;
+      summary.message =
+          "the solver reached a non-physical optimum (" +
+          (solved.frames.size() > 1 ? "orientation " + std::to_string(f) + ": "
+                                    : std::string()) +
+          "tip radius " + Format("%.6g", frame.tip_radius) +
+          " mm, probe gains " + Format("%.3g", a.col(0).norm()) + ", " +
+          Format("%.3g", a.col(1).norm()) + ", " +
+          Format("%.3g", a.col(2).norm()) +
+          "); give --tip-radius and --initial-matrix start values, or scan "
+          "with more than one deflection depth";
+      break;
+    }
   }
   if (!summary.IsSolutionUsable()) {
     summary.seconds =
@@ -127,15 +143,7 @@ Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
     *result = std::move(out);  // `summary` refers into `out`: read it first.
     return failed;
   }
-  frame.machine_from_probe = a;
-  frame.tip_radius = params.tip_radius;
-  solved.sphere_center =
-      Eigen::Vector3d(params.center[0], params.center[1], params.center[2]);
-  solved.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
-  for (int k = 1; k < num_orientations; ++k) {
-    solved.offsets[k] = Eigen::Vector3d(
-        params.offsets[k][0], params.offsets[k][1], params.offsets[k][2]);
-  }
+  out.parameters = std::move(solved);
 
   // Residuals, statistics and outliers in dataset order (evaluate.h: the
   // same code a saved calibration is re-evaluated with).

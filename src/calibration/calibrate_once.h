@@ -16,9 +16,12 @@ namespace probecal::internal {
 // One solve of `dataset`, which must pass ValidateCalibrationInput with
 // `options` (whose `progressive` is not read). On a non-OK status `result`
 // holds no calibration to use; where a solve ran, its summary says what
-// happened.
+// happened. `seed`, if not null, is the start (a previous stage's solution,
+// of the options' model and orientation model) in place of the start values
+// of initial_guess.h.
 Status CalibrateOnce(const Dataset& dataset, const CalibrationOptions& options,
-                     CalibrationResult* result);
+                     CalibrationResult* result,
+                     const CalibrationParameters* seed = nullptr);
 
 }  // namespace probecal::internal
 

@@ -52,6 +52,8 @@ void ModelGradients(core::ModelType model, const double* theta,
       return ModelGradients<core::RigidModel>(theta, d_matrix, d_axes);
     case core::ModelType::kLinear:
       return ModelGradients<core::LinearModel>(theta, d_matrix, d_axes);
+    case core::ModelType::kQuadratic:
+      return ModelGradients<core::QuadraticModel>(theta, d_matrix, d_axes);
   }
 }
 
@@ -117,23 +119,33 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                        Eigen::MatrixXd* covariance) {
   // --- Covariance at the solution (docs/physics.md P2) -------------------
   // Jacobian in the tangent space of each block (the quaternion's is 3-D),
-  // columns in the order: frame, center, tip radius, offsets 1..K-1.
+  // columns in problem.h's order: frames, center, tip radii, offsets 1..K-1.
   const int num_frame = core::DegreesOfFreedom(options.model);
-  out->num_unknowns = NumUnknowns(options.model, num_orientations);
+  const int num_model = core::NumParameters(options.model);
+  const UnknownLayout layout = LayoutOf(*params, num_frame);
+  const int num_frames = layout.num_frames;
+  const int num_tips = layout.num_tip_radii;
+  out->num_unknowns = layout.size();
   const int p = out->num_unknowns;
-  std::vector<BlockColumns> columns = {
-      {params->model, 0, core::NumParameters(options.model), num_frame},
-      {params->center, num_frame, 3, 3},
-      {&params->tip_radius, num_frame + 3, 1, 1}};
-  for (int k = 1; k < num_orientations; ++k) {
-    columns.push_back(
-        {params->offsets[k].data(), num_frame + 4 + 3 * (k - 1), 3, 3});
+  const bool rigid = options.model == core::ModelType::kRigid;
+  // The quaternions' tangent bases at the solution (Ceres' manifold).
+  std::vector<Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> plus_jacobians(
+      num_frames, Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero());
+  std::vector<BlockColumns> columns;
+  for (int f = 0; f < num_frames; ++f) {
+    if (rigid) {
+      ceres::QuaternionManifold().PlusJacobian(params->frames[f].data(),
+                                               plus_jacobians[f].data());
+    }
+    columns.push_back({params->frames[f].data(), layout.Frame(f), num_model,
+                       num_frame, rigid ? plus_jacobians[f].data() : nullptr});
   }
-  Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian =
-      Eigen::Matrix<double, 4, 3, Eigen::RowMajor>::Zero();
-  if (options.model == core::ModelType::kRigid) {
-    ceres::QuaternionManifold().PlusJacobian(params->model,
-                                             plus_jacobian.data());
+  columns.push_back({params->center, layout.Center(), 3, 3});
+  for (int t = 0; t < num_tips; ++t) {
+    columns.push_back({&params->tip_radii[t], layout.TipRadius(t), 1, 1});
+  }
+  for (int k = 1; k < num_orientations; ++k) {
+    columns.push_back({params->offsets[k].data(), layout.Offset(k), 3, 3});
   }
   // A robust loss' covariance is the M-estimator's (RobustCovariance); the
   // Cramer-Rao bound (a known sigma) is least squares'.
@@ -141,14 +153,23 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
   double cost = 0.0;
   Eigen::MatrixXd jtj;
   RobustSums robust_sums;
-  AccumulateNormalMatrix(*problem, columns, plus_jacobian, p,
+  AccumulateNormalMatrix(*problem, columns, plus_jacobians[0], p,
                          options.num_threads, &jtj, &cost,
                          robust ? &robust_sums : nullptr);
-  // Column scale: a frame parameter's unit moves a point by up to max |p|;
-  // center, radius and offsets are in mm already (docs/physics.md P4 "effect
-  // on a measured point").
+  // Column scale: a frame parameter's unit moves a point by up to max |p|,
+  // a second-order term's by max |p|^2; center, radius and offsets are in
+  // mm already (docs/physics.md P4 "effect on a measured point").
+  constexpr int kQ = core::QuadraticModel::kQuadraticOffset;
+  const bool quadratic = core::HasQuadratic(options.model);
   Eigen::VectorXd column_scale = Eigen::VectorXd::Ones(p);
-  column_scale.head(num_frame).setConstant(max_deflection);
+  for (int f = 0; f < num_frames; ++f) {
+    column_scale.segment(layout.Frame(f), num_frame)
+        .setConstant(max_deflection);
+    if (quadratic) {
+      column_scale.segment(layout.Frame(f) + kQ, num_frame - kQ)
+          .setConstant(max_deflection * max_deflection);
+    }
+  }
   // Scaled normal matrix S^-1 J^T J S^-1 with S = diag(column_scale): its
   // eigenvalues are the squared singular values of the scaled Jacobian.
   const Eigen::VectorXd inv_scale = column_scale.cwiseInverse();
@@ -196,57 +217,83 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
       sigma2 * inv_scale.asDiagonal() * scaled_cov * inv_scale.asDiagonal();
   if (covariance != nullptr) *covariance = cov;
 
-  // Gradients of the reported quantities with respect to the tangent
-  // parameters, to propagate the covariance and test the null directions.
-  Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
-  ModelGradients(options.model, params->model, &d_matrix, &d_axes);
-  if (options.model == core::ModelType::kRigid) {
-    // Tangent basis of the quaternion at the solution (Ceres' manifold).
-    d_matrix = (d_matrix * plus_jacobian).eval();
-    d_axes = (d_axes * plus_jacobian).eval();
-  }
-
   struct Quantity {
     std::string name;
     Eigen::VectorXd gradient;  // d quantity / d tangent parameters
     double effect_scale;       // sd -> effect on a measured point (mm)
     double* sd_out;
+    int orientation;  // -1: shared
   };
   std::vector<Quantity> quantities;
-  FrameUncertainty& frame_sd = out->frame();
+  out->frames.assign(num_frames, FrameUncertainty());
   out->offsets_sd.assign(num_orientations, Eigen::Vector3d::Zero());
-  for (int e = 0; e < 9; ++e) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g.head(num_frame) = d_matrix.row(e).transpose();
-    quantities.push_back({kMatrixNames[e], g, max_deflection,
-                          &frame_sd.matrix_sd(e / 3, e % 3)});
-  }
-  for (int e = 0; e < 9; ++e) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g.head(num_frame) = d_axes.row(e).transpose();
-    const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
-    quantities.push_back(
-        {std::string("axes.") + axis + "[" + std::to_string(e / 3) + "]", g,
-         max_deflection, &frame_sd.unit_axes_sd(e / 3, e % 3)});
+  // Per-orientation quantities are named "orientations[k]." + the name.
+  auto prefix = [](int k) {
+    return k < 0 ? std::string()
+                 : "orientations[" + std::to_string(k) + "].";
+  };
+  for (int f = 0; f < num_frames; ++f) {
+    // Gradients of the reported quantities with respect to the tangent
+    // parameters, to propagate the covariance and test the null directions.
+    Eigen::Matrix<double, 9, Eigen::Dynamic> d_matrix, d_axes;
+    ModelGradients(options.model, params->frames[f].data(), &d_matrix,
+                   &d_axes);
+    if (rigid) {
+      d_matrix = (d_matrix * plus_jacobians[f]).eval();
+      d_axes = (d_axes * plus_jacobians[f]).eval();
+    }
+    const int owner = num_frames > 1 ? f : -1;
+    FrameUncertainty& frame_sd = out->frames[f];
+    const int first = layout.Frame(f);
+    for (int e = 0; e < 9; ++e) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+      g.segment(first, num_frame) = d_matrix.row(e).transpose();
+      quantities.push_back({prefix(owner) + kMatrixNames[e], g,
+                            max_deflection, &frame_sd.matrix_sd(e / 3, e % 3),
+                            owner});
+    }
+    for (int e = 0; e < 9; ++e) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+      g.segment(first, num_frame) = d_axes.row(e).transpose();
+      const char* axis = e % 3 == 0 ? "x" : (e % 3 == 1 ? "y" : "z");
+      quantities.push_back({prefix(owner) + "axes." + axis + "[" +
+                                std::to_string(e / 3) + "]",
+                            g, max_deflection,
+                            &frame_sd.unit_axes_sd(e / 3, e % 3), owner});
+    }
+    if (quadratic) {
+      for (int e = 0; e < 18; ++e) {
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
+        g(first + kQ + e) = 1.0;
+        quantities.push_back(
+            {prefix(owner) + "quadratic[" + std::to_string(e / 6) + "][" +
+                 std::to_string(e % 6) + "]",
+             g, max_deflection * max_deflection,
+             &frame_sd.quadratic_sd(e / 6, e % 6), owner});
+      }
+    }
   }
   for (int j = 0; j < 3; ++j) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g(num_frame + j) = 1.0;
+    g(layout.Center() + j) = 1.0;
     quantities.push_back({"sphere_center[" + std::to_string(j) + "]", g, 1.0,
-                          &out->sphere_center_sd(j)});
+                          &out->sphere_center_sd(j), -1});
   }
-  {
+  for (int t = 0; t < num_tips; ++t) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-    g(num_frame + 3) = 1.0;
-    quantities.push_back({"tip_radius", g, 1.0, &frame_sd.tip_radius_sd});
+    g(layout.TipRadius(t)) = 1.0;
+    const int owner = num_tips > 1 ? t : -1;
+    quantities.push_back({prefix(owner) + "tip_radius", g, 1.0,
+                          &out->frames[num_tips > 1 ? t : 0].tip_radius_sd,
+                          owner});
   }
   for (int k = 1; k < num_orientations; ++k) {
     for (int j = 0; j < 3; ++j) {
       Eigen::VectorXd g = Eigen::VectorXd::Zero(p);
-      g(num_frame + 4 + 3 * (k - 1) + j) = 1.0;
+      g(layout.Offset(k) + j) = 1.0;
       quantities.push_back(
           {"offsets[" + std::to_string(k) + "][" + std::to_string(j) + "]", g,
-           1.0, &out->offsets_sd[k](j)});
+           1.0, &out->offsets_sd[k](j), k});
     }
   }
 
@@ -270,7 +317,8 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
       out->undetermined.push_back(
           {q.name,
            "lies in a rank-deficient direction of the problem "
-           "(the data do not constrain it)"});
+           "(the data do not constrain it)",
+           q.orientation});
     } else if (!(sd_effect <= options.identifiability.undetermined_threshold)) {
       out->undetermined.push_back(
           {q.name,
@@ -278,7 +326,14 @@ double FillUncertainty(const CalibrationOptions& options, int num_orientations,
                " um as an effect on a point exceeds the threshold " +
                Format("%.3g",
                       options.identifiability.undetermined_threshold * 1e3) +
-               " um"});
+               " um",
+           q.orientation});
+    }
+  }
+  // kFrame: every frame carries the shared tip radius' sd.
+  if (num_tips == 1) {
+    for (FrameUncertainty& frame_sd : out->frames) {
+      frame_sd.tip_radius_sd = out->frames[0].tip_radius_sd;
     }
   }
   out->determined = out->undetermined.empty();

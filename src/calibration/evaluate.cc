@@ -34,7 +34,8 @@ Status CheckInputs(const Dataset& dataset, const CalibrationParameters& c) {
   bool finite = c.sphere_center.allFinite() && std::isfinite(c.sphere_radius);
   for (const Eigen::Vector3d& o : c.offsets) finite &= o.allFinite();
   for (const ProbeFrame& f : c.frames) {
-    finite &= f.machine_from_probe.allFinite() && std::isfinite(f.tip_radius);
+    finite &= f.machine_from_probe.allFinite() && f.quadratic.allFinite() &&
+              std::isfinite(f.tip_radius);
   }
   if (!finite) {
     return Status::InvalidArgument("the calibration holds a non-finite value");
@@ -69,13 +70,20 @@ Status CheckInputs(const Dataset& dataset, const CalibrationParameters& c) {
 
 // The tip center less the sphere center, in the order of operations of the
 // cost functor and of Calibrate (s - c first), so residuals agree to the bit.
+// The quadratic model's Q m(p) is added last, as there.
 Eigen::Vector3d TipFromCenter(const Dataset& dataset,
                               const CalibrationParameters& c, std::size_t i) {
-  return core::TipInMachine(
-      c.FrameOf(dataset.orientation[i]).machine_from_probe,
+  const ProbeFrame& frame = c.FrameOf(dataset.orientation[i]);
+  const Eigen::Vector3d& p = dataset.deflection_in_probe[i];
+  Eigen::Vector3d tip = core::TipInMachine(
+      frame.machine_from_probe,
       dataset.scale_in_machine[i] +
           (OffsetOf(c, dataset.orientation[i]) - c.sphere_center),
-      dataset.deflection_in_probe[i]);
+      p);
+  if (core::HasQuadratic(c.model)) {
+    tip += frame.quadratic * core::QuadraticTermsOf<double>(p);
+  }
+  return tip;
 }
 
 }  // namespace

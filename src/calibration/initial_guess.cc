@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "calibration/problem.h"
 #include "probecal/sphere_fit.h"
 
 namespace probecal::internal {
@@ -175,6 +178,7 @@ Eigen::Matrix3d ProjectToModel(core::ModelType model,
                                const Eigen::Matrix3d& matrix) {
   switch (model) {
     case core::ModelType::kLinear:
+    case core::ModelType::kQuadratic:
       return matrix;
     case core::ModelType::kRigid: {
       const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
@@ -319,6 +323,70 @@ Status ComputeStartValues(const Dataset& full_dataset, int num_orientations,
     }
   }
   *start = closed_better ? closed : identity;
+  return Status::Ok();
+}
+
+Status ComputeStartParameters(const Dataset& dataset, int num_orientations,
+                              const CalibrationOptions& options,
+                              CalibrationParameters* start, StartKind* kind) {
+  CalibrationParameters out;
+  out.model = options.model;
+  out.orientation_model = options.orientations;
+  out.sphere_radius = options.sphere_radius;
+  auto frame_of = [](const StartValues& values) {
+    ProbeFrame frame;
+    frame.machine_from_probe = values.machine_from_probe;
+    frame.tip_radius = values.tip_radius;
+    return frame;
+  };
+  if (!HasFramePerOrientation(options.orientations) ||
+      num_orientations == 1) {
+    StartValues values;
+    const Status status =
+        ComputeStartValues(dataset, num_orientations, options, &values);
+    if (!status.ok()) return status;
+    out.frames.assign(NumFrames(options.orientations, num_orientations),
+                      frame_of(values));
+    out.sphere_center = values.sphere_center;
+    out.offsets = values.offsets;
+    *kind = values.kind;
+    *start = std::move(out);
+    return Status::Ok();
+  }
+  // A frame per orientation: each orientation's start from its points alone
+  // (its own sphere center c_k), then one center, c_0, and the offsets
+  // c_0 - c_k that put every orientation's spheres on it.
+  std::vector<std::vector<std::size_t>> indices(num_orientations);
+  for (std::size_t i = 0; i < dataset.size(); ++i) {
+    indices[dataset.orientation[i]].push_back(i);
+  }
+  out.frames.resize(num_orientations);
+  out.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> centers(num_orientations);
+  double radius_sum = 0.0;
+  for (int k = 0; k < num_orientations; ++k) {
+    Dataset alone = dataset.Select(indices[k]);
+    std::fill(alone.orientation.begin(), alone.orientation.end(), 0);
+    StartValues values;
+    const Status status = ComputeStartValues(alone, 1, options, &values);
+    if (!status.ok()) {
+      return Status(status.code(), "orientation " + std::to_string(k) +
+                                       " alone: " + status.message());
+    }
+    out.frames[k] = frame_of(values);
+    centers[k] = values.sphere_center;
+    radius_sum += values.tip_radius * static_cast<double>(indices[k].size());
+    if (k == 0) *kind = values.kind;
+  }
+  out.sphere_center = centers[0];
+  for (int k = 1; k < num_orientations; ++k) {
+    out.offsets[k] = centers[0] - centers[k];
+  }
+  if (!HasTipPerOrientation(options.orientations)) {
+    const double shared = radius_sum / static_cast<double>(dataset.size());
+    for (ProbeFrame& frame : out.frames) frame.tip_radius = shared;
+  }
+  *start = std::move(out);
   return Status::Ok();
 }
 

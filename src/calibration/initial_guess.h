@@ -52,6 +52,16 @@ Status ComputeStartValues(const Dataset& dataset, int num_orientations,
                           const CalibrationOptions& options,
                           StartValues* start);
 
+// The start of any orientation model as calibration parameters (frames as
+// `options.orientations` asks: with a frame per orientation, each
+// orientation's start from its points alone, the center orientation 0's and
+// the offsets those that put every orientation's sphere on it; the
+// quadratic model starts with Q = 0); `kind` says how orientation 0's frame
+// was found.
+Status ComputeStartParameters(const Dataset& dataset, int num_orientations,
+                              const CalibrationOptions& options,
+                              CalibrationParameters* start, StartKind* kind);
+
 // Probe readings are in mm (dataset.h), so each probe axis' gain |A e_j| is
 // near 1; a matrix whose gains lie outside [1/5, 5] is a numerical artefact
 // (e.g. the collapse of all tip centres onto the sphere centre), not a probe.

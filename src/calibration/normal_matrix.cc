@@ -98,8 +98,16 @@ void AccumulateResidualBlocks(
     local.resize(m, local_columns);
     for (int b = 0; b < num_blocks; ++b) {
       if (where[b]->ambient_size != where[b]->tangent_size) {
-        local.middleCols(local_column[b], 3) =
-            block_jacobians[b] * plus_jacobian;  // the quaternion
+        // The quaternion.
+        if (where[b]->plus_jacobian != nullptr) {
+          local.middleCols(local_column[b], 3) =
+              block_jacobians[b] *
+              Eigen::Map<const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>>(
+                  where[b]->plus_jacobian);
+        } else {
+          local.middleCols(local_column[b], 3) =
+              block_jacobians[b] * plus_jacobian;
+        }
       } else {
         local.middleCols(local_column[b], where[b]->tangent_size) =
             block_jacobians[b];

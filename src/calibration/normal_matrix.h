@@ -28,6 +28,9 @@ struct BlockColumns {
   int first_column;
   int ambient_size;  // as Ceres stores it (the quaternion: 4)
   int tangent_size;  // as the covariance counts it (the quaternion: 3)
+  // The quaternion's PlusJacobian (4 x 3 row-major) at the block's value;
+  // null: the one given to AccumulateNormalMatrix.
+  const double* plus_jacobian = nullptr;
 };
 
 // The sums of a robust loss' sandwich covariance (covariance.h), over the
@@ -51,8 +54,9 @@ struct RobustSums {
 // parameters, one residual block at a time, on `num_threads` threads whose
 // sums are added in a fixed order (the result does not depend on the
 // scheduling). A block whose ambient and tangent sizes differ is the
-// quaternion, mapped to its tangent space by `plus_jacobian` (its manifold's
-// PlusJacobian at the current parameters). `robust` not null: also its
+// quaternion, mapped to its tangent space by its BlockColumns::plus_jacobian
+// or else `plus_jacobian` (its manifold's PlusJacobian at the current
+// parameters). `robust` not null: also its
 // sums, in the same pass.
 void AccumulateNormalMatrix(
     const ceres::Problem& problem, const std::vector<BlockColumns>& columns,

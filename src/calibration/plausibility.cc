@@ -253,6 +253,20 @@ Status CheckResultPlausibility(const CalibrationResult& result) {
             "or give --tip-radius");
       }
     }
+    // A probe's second-order terms are a small fraction of its deflection
+    // (analog probes: under 1% over their range); |Q m(p)| / |p| is at most
+    // |Q|_F |p| (|m(p)| <= |p|^2).
+    const double non_linearity =
+        frame.quadratic.norm() * result.max_deflection;
+    if (!(non_linearity <= kMaxPlausibleNonLinearity)) {
+      return refuse("the quadratic terms reach " +
+                    Format("%.3g", 100.0 * non_linearity) +
+                    "% of the deflection at its largest (" +
+                    Mm(result.max_deflection) + "), above " +
+                    Format("%.3g", 100.0 * kMaxPlausibleNonLinearity) +
+                    "%: a probe this non-linear is not one; check the file's "
+                    "units and the deflection columns");
+    }
     if (!(frame.tip_radius <= p.sphere_radius)) {
       return refuse("the tip radius " + Mm(frame.tip_radius) +
                     " exceeds the reference sphere's R = " +

@@ -19,7 +19,9 @@
 // The result. The calibration must describe a probe and a stylus:
 //  - every gain |A e_j| in [kMinPlausibleGain, kMaxPlausibleGain];
 //  - the tip radius at most the reference sphere's radius R;
-//  - every head offset at most kMaxPlausibleOffset long.
+//  - every head offset at most kMaxPlausibleOffset long;
+//  - the quadratic model's terms at most kMaxPlausibleNonLinearity of the
+//    largest deflection (bounded by |Q|_F max |p|).
 #ifndef PROBECAL_SRC_CALIBRATION_PLAUSIBILITY_H_
 #define PROBECAL_SRC_CALIBRATION_PLAUSIBILITY_H_
 
@@ -58,6 +60,7 @@ inline constexpr double kMaxPlausibleGain = 2.0;
 // extension bars, probe and stylus: about 0.6 m at most): an offset beyond
 // 2 m between two orientations of one head is not a head.
 inline constexpr double kMaxPlausibleOffset = 2000.0;  // mm
+inline constexpr double kMaxPlausibleNonLinearity = 0.2;
 
 // The sphere that the scale readings of one orientation lie on.
 struct ScaleSphere {

@@ -28,8 +28,13 @@ double ProbeNoiseBiasSd(const CalibrationOptions& options,
   ceres::Problem gain_problem;
   BuildNormalGainProblem(options, sorted, params, &gain_problem);
   ceres::Problem::EvaluateOptions evaluate;
-  evaluate.parameter_blocks = {params->model, params->center,
-                               &params->tip_radius};
+  for (Parameters::Frame& frame : params->frames) {
+    evaluate.parameter_blocks.push_back(frame.data());
+  }
+  evaluate.parameter_blocks.push_back(params->center);
+  for (double& tip_radius : params->tip_radii) {
+    evaluate.parameter_blocks.push_back(&tip_radius);
+  }
   for (int k = 1; k < num_orientations; ++k) {
     evaluate.parameter_blocks.push_back(params->offsets[k].data());
   }
@@ -46,36 +51,43 @@ double ProbeNoiseBiasSd(const CalibrationOptions& options,
       -(static_cast<double>(n) / (2.0 * gain_cost)) * covariance *
       Eigen::Map<const Eigen::VectorXd>(gradient.data(), p);
 
-  // The matrix moved by delta's frame part: delta is far below the frame's
+  // Each matrix moved by delta's frame part: delta is far below the frame's
   // scale (tens of sds at most), so the difference is its first-order effect.
   const int num_model = core::NumParameters(options.model);
   const int num_frame = core::DegreesOfFreedom(options.model);
-  std::vector<double> moved(params->model, params->model + num_model);
-  if (options.model == core::ModelType::kRigid) {
-    ceres::QuaternionManifold().Plus(params->model, delta.data(),
-                                     moved.data());
-  } else {
-    for (int i = 0; i < num_frame; ++i) moved[i] += delta(i);
-  }
-  Eigen::Matrix3d a, a_moved;
-  if (core::MatrixFromParameters(options.model, params->model, &a) !=
-          core::CoreStatus::kOk ||
-      core::MatrixFromParameters(options.model, moved.data(), &a_moved) !=
-          core::CoreStatus::kOk) {
-    return 0.0;
-  }
-  const FrameUncertainty& sd = uncertainty.frame();
+  const UnknownLayout layout = LayoutOf(*params, num_frame);
   double worst = 0.0;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      if (sd.matrix_sd(r, c) > 0.0) {
-        worst = std::max(worst,
-                         std::abs(a_moved(r, c) - a(r, c)) / sd.matrix_sd(r, c));
+  for (int f = 0; f < layout.num_frames; ++f) {
+    const double* theta = params->frames[f].data();
+    const double* step = delta.data() + layout.Frame(f);
+    std::vector<double> moved(theta, theta + num_model);
+    if (options.model == core::ModelType::kRigid) {
+      ceres::QuaternionManifold().Plus(theta, step, moved.data());
+    } else {
+      for (int i = 0; i < num_frame; ++i) moved[i] += step[i];
+    }
+    Eigen::Matrix3d a, a_moved;
+    if (core::MatrixFromParameters(options.model, theta, &a) !=
+            core::CoreStatus::kOk ||
+        core::MatrixFromParameters(options.model, moved.data(), &a_moved) !=
+            core::CoreStatus::kOk) {
+      return 0.0;
+    }
+    const FrameUncertainty& sd = uncertainty.frames[f];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        if (sd.matrix_sd(r, c) > 0.0) {
+          worst = std::max(
+              worst, std::abs(a_moved(r, c) - a(r, c)) / sd.matrix_sd(r, c));
+        }
       }
     }
   }
-  if (sd.tip_radius_sd > 0.0) {
-    worst = std::max(worst, std::abs(delta(num_frame + 3)) / sd.tip_radius_sd);
+  for (int t = 0; t < layout.num_tip_radii; ++t) {
+    const double sd = uncertainty.frames[t].tip_radius_sd;
+    if (sd > 0.0) {
+      worst = std::max(worst, std::abs(delta(layout.TipRadius(t))) / sd);
+    }
   }
   return std::isfinite(worst) ? worst : 0.0;
 }

@@ -3,8 +3,11 @@
 #include "calibration/problem.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <numeric>
+#include <string>
+#include <utility>
 
 #include "calibration/sphere_residual.h"
 
@@ -36,12 +39,12 @@ bool AddResidualBlocks(const Eigen::Vector3d* scale,
         problem->AddResidualBlock(
             Reference::Create(&scale[i], &deflection[i], count, sphere_radius,
                               noise),
-            loss, params->model, params->center, &params->tip_radius);
+            loss, params->FrameOf(k), params->center, params->TipRadiusOf(k));
       } else {
         problem->AddResidualBlock(
             Offset::Create(&scale[i], &deflection[i], count, sphere_radius,
                            noise),
-            loss, params->model, params->center, &params->tip_radius,
+            loss, params->FrameOf(k), params->center, params->TipRadiusOf(k),
             params->offsets[k].data());
       }
     }
@@ -84,11 +87,18 @@ bool AddModelResidualBlocks(core::ModelType model, ResidualKind kind,
     case core::ModelType::kRigid: {
       const bool added = AddResidualBlocksOfKind<core::RigidModel>(
           kind, sorted, sphere_radius, noise, loss, params, problem);
-      problem->SetManifold(params->model, new ceres::QuaternionManifold);
+      for (Parameters::Frame& frame : params->frames) {
+        if (problem->HasParameterBlock(frame.data())) {
+          problem->SetManifold(frame.data(), new ceres::QuaternionManifold);
+        }
+      }
       return added;
     }
     case core::ModelType::kLinear:
       return AddResidualBlocksOfKind<core::LinearModel>(
+          kind, sorted, sphere_radius, noise, loss, params, problem);
+    case core::ModelType::kQuadratic:
+      return AddResidualBlocksOfKind<core::QuadraticModel>(
           kind, sorted, sphere_radius, noise, loss, params, problem);
   }
   return false;
@@ -116,8 +126,74 @@ double MaxDeflection(const Dataset& dataset) {
   return max_deflection;
 }
 
-int NumUnknowns(core::ModelType model, int num_orientations) {
-  return core::DegreesOfFreedom(model) + 4 + 3 * (num_orientations - 1);
+int NumFrames(OrientationModel orientations, int num_orientations) {
+  return HasFramePerOrientation(orientations) ? num_orientations : 1;
+}
+
+int NumTipRadii(OrientationModel orientations, int num_orientations) {
+  return HasTipPerOrientation(orientations) ? num_orientations : 1;
+}
+
+int NumUnknowns(core::ModelType model, OrientationModel orientations,
+                int num_orientations) {
+  return core::DegreesOfFreedom(model) *
+             NumFrames(orientations, num_orientations) +
+         3 + NumTipRadii(orientations, num_orientations) +
+         3 * (num_orientations - 1);
+}
+
+UnknownLayout LayoutOf(const Parameters& params, int frame_size) {
+  UnknownLayout layout;
+  layout.frame_size = frame_size;
+  layout.num_frames = static_cast<int>(params.frames.size());
+  layout.num_tip_radii = static_cast<int>(params.tip_radii.size());
+  layout.num_orientations = std::max<int>(1, params.offsets.size());
+  return layout;
+}
+
+bool SetParameters(core::ModelType model, OrientationModel orientations,
+                   const CalibrationParameters& at, int num_orientations,
+                   Parameters* params, std::string* error) {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  const int num_frames = NumFrames(orientations, num_orientations);
+  const int num_tips = NumTipRadii(orientations, num_orientations);
+  if (static_cast<int>(at.offsets.size()) < num_orientations) {
+    return fail("the parameters need one offset per orientation of the "
+                "dataset");
+  }
+  // One frame in `at` stands for every orientation's.
+  if (at.frames.size() != 1 &&
+      static_cast<int>(at.frames.size()) < num_frames) {
+    return fail("the parameters need one frame per orientation of the "
+                "dataset");
+  }
+  params->frames.assign(num_frames, Parameters::Frame{});
+  params->tip_radii.assign(num_tips, 0.0);
+  for (int f = 0; f < num_frames; ++f) {
+    const ProbeFrame& frame = at.FrameOf(f);
+    if (core::ParametersFromFrame<double>(model, frame.machine_from_probe,
+                                          frame.quadratic,
+                                          params->frames[f].data()) !=
+        core::CoreStatus::kOk) {
+      return fail(std::string("the matrix") +
+                  (num_frames > 1 ? " of orientation " + std::to_string(f)
+                                  : std::string()) +
+                  " is not of the " + core::ModelName(model) +
+                  " model's form");
+    }
+  }
+  for (int t = 0; t < num_tips; ++t) {
+    params->tip_radii[t] = at.FrameOf(t).tip_radius;
+  }
+  for (int j = 0; j < 3; ++j) params->center[j] = at.sphere_center(j);
+  params->offsets.resize(num_orientations);
+  for (int k = 0; k < num_orientations; ++k) {
+    for (int j = 0; j < 3; ++j) params->offsets[k][j] = at.offsets[k](j);
+  }
+  return true;
 }
 
 bool SetParameters(core::ModelType model,
@@ -125,27 +201,25 @@ bool SetParameters(core::ModelType model,
                    const Eigen::Vector3d& sphere_center, double tip_radius,
                    const std::vector<Eigen::Vector3d>& offsets,
                    int num_orientations, Parameters* params) {
-  if (core::ParametersFromMatrix(model, machine_from_probe, params->model) !=
-      core::CoreStatus::kOk) {
-    return false;
-  }
-  for (int j = 0; j < 3; ++j) params->center[j] = sphere_center(j);
-  params->tip_radius = tip_radius;
-  params->offsets.resize(num_orientations);
-  for (int k = 0; k < num_orientations; ++k) {
-    for (int j = 0; j < 3; ++j) params->offsets[k][j] = offsets[k](j);
-  }
-  return true;
+  CalibrationParameters at;
+  at.frame().machine_from_probe = machine_from_probe;
+  at.frame().tip_radius = tip_radius;
+  at.sphere_center = sphere_center;
+  at.offsets = offsets;
+  return SetParameters(model, OrientationModel::kOffset, at, num_orientations,
+                       params);
 }
 
 Eigen::VectorXd PackParameters(const Parameters& params, int num_model) {
-  const int num_offsets = static_cast<int>(params.offsets.size()) - 1;
-  Eigen::VectorXd x(num_model + 4 + 3 * std::max(num_offsets, 0));
+  const UnknownLayout layout = LayoutOf(params, num_model);
+  Eigen::VectorXd x(layout.size());
   int j = 0;
-  for (int i = 0; i < num_model; ++i) x(j++) = params.model[i];
+  for (const Parameters::Frame& frame : params.frames) {
+    for (int i = 0; i < num_model; ++i) x(j++) = frame[i];
+  }
   for (const double c : params.center) x(j++) = c;
-  x(j++) = params.tip_radius;
-  for (int k = 1; k <= num_offsets; ++k) {
+  for (const double r : params.tip_radii) x(j++) = r;
+  for (std::size_t k = 1; k < params.offsets.size(); ++k) {
     for (const double o : params.offsets[k]) x(j++) = o;
   }
   return x;
@@ -154,12 +228,51 @@ Eigen::VectorXd PackParameters(const Parameters& params, int num_model) {
 void UnpackParameters(const Eigen::VectorXd& x, int num_model,
                       Parameters* params) {
   int j = 0;
-  for (int i = 0; i < num_model; ++i) params->model[i] = x(j++);
+  for (Parameters::Frame& frame : params->frames) {
+    for (int i = 0; i < num_model; ++i) frame[i] = x(j++);
+  }
   for (double& c : params->center) c = x(j++);
-  params->tip_radius = x(j++);
+  for (double& r : params->tip_radii) r = x(j++);
   for (std::size_t k = 1; k < params->offsets.size(); ++k) {
     for (double& o : params->offsets[k]) o = x(j++);
   }
+}
+
+bool ToCalibrationParameters(core::ModelType model,
+                             OrientationModel orientations, double sphere_radius,
+                             const Parameters& params,
+                             CalibrationParameters* out) {
+  CalibrationParameters solved;
+  solved.model = model;
+  solved.orientation_model = orientations;
+  solved.sphere_radius = sphere_radius;
+  const int num_orientations = std::max<int>(1, params.offsets.size());
+  solved.frames.assign(params.frames.size(), ProbeFrame());
+  bool ok = true;
+  for (std::size_t f = 0; f < params.frames.size(); ++f) {
+    ProbeFrame& frame = solved.frames[f];
+    const double* theta = params.frames[f].data();
+    frame.model_parameters.assign(theta, theta + core::NumParameters(model));
+    ok = ok &&
+         core::MatrixFromParameters(model, theta, &frame.machine_from_probe) ==
+             core::CoreStatus::kOk &&
+         core::QuadraticFromParameters(model, theta, &frame.quadratic) ==
+             core::CoreStatus::kOk &&
+         core::UnitAxes(frame.machine_from_probe, &frame.unit_axes) ==
+             core::CoreStatus::kOk;
+    frame.tip_radius =
+        params.tip_radii[params.tip_radii.size() == 1 ? 0 : f];
+    ok = ok && std::isfinite(frame.tip_radius);
+  }
+  solved.sphere_center =
+      Eigen::Vector3d(params.center[0], params.center[1], params.center[2]);
+  solved.offsets.assign(num_orientations, Eigen::Vector3d::Zero());
+  for (int k = 1; k < num_orientations; ++k) {
+    solved.offsets[k] = Eigen::Vector3d(
+        params.offsets[k][0], params.offsets[k][1], params.offsets[k][2]);
+  }
+  *out = std::move(solved);
+  return ok;
 }
 
 SortedPoints SortByOrientation(const Dataset& dataset, int num_orientations) {

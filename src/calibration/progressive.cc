@@ -79,6 +79,9 @@ Status CalibrateProgressive(const Dataset& dataset,
   CalibrationResult last;
   Status status;
   std::optional<StartKind> first_start;
+  const bool seed_whole = HasFramePerOrientation(options.orientations) ||
+                          core::HasQuadratic(options.model);
+  std::optional<CalibrationParameters> seed;
   for (std::size_t j = 0; j < stages.size(); ++j) {
     const bool final_stage = j + 1 == stages.size();
     const Dataset subset = final_stage ? Dataset() : dataset.Select(stages[j]);
@@ -88,7 +91,8 @@ Status CalibrateProgressive(const Dataset& dataset,
     }
     const auto ts = std::chrono::steady_clock::now();
     CalibrationResult stage_result;
-    status = CalibrateOnce(data, stage_options, &stage_result);
+    status = CalibrateOnce(data, stage_options, &stage_result,
+                           seed ? &*seed : nullptr);
     StageSummary stage;
     stage.points = data.size();
     stage.iterations = stage_result.summary.iterations;
@@ -102,10 +106,16 @@ Status CalibrateProgressive(const Dataset& dataset,
     total_evaluations += std::max(0, stage.evaluations);
     if (!first_start) first_start = stage_result.summary.start;
     if (status.ok()) {
-      // Seed the next stage (docs/method.md M6).
-      stage_options.initial_matrix =
-          stage_result.parameters.frame().machine_from_probe;
-      stage_options.tip_radius = stage_result.parameters.frame().tip_radius;
+      // Seed the next stage (docs/method.md M6): a shared linear-or-simpler
+      // frame by its matrix and tip radius (the center and offsets then
+      // from sphere fits), richer models by the whole solution.
+      if (seed_whole) {
+        seed = stage_result.parameters;
+      } else {
+        stage_options.initial_matrix =
+            stage_result.parameters.frame().machine_from_probe;
+        stage_options.tip_radius = stage_result.parameters.frame().tip_radius;
+      }
     }
     // An early stage that fails (a handful of points can reach a
     // non-physical optimum) seeds nothing; the next starts where this did.

@@ -1,9 +1,14 @@
 // The sphere-radius residual as a Ceres autodiff cost functor.
 //
-// Residual (docs/method.md M3, M4), for a batch of points of one head orientation:
+// Residual (docs/method.md M3, M4), for a batch of points of one head
+// orientation:
 //
 //   e_i = | s_i + A(theta) p_i + offset - c | - (R + r)
 //
+// and, for the quadratic model, A p_i + Q m(p_i) in place of A p_i (Q the
+// model parameters after A, m(p) = core::QuadraticTermsOf(p)). The frame,
+// tip radius and offset blocks are orientation k's (shared or its own: the
+// functor does not know which).
 // A(theta) comes from the core's templated model (core/probe_model.h): the
 // one implementation of the transform builder, also used by apply, the
 // simulator and firmware. The geometric (orthogonal-distance) residual is
@@ -128,6 +133,14 @@ class SphereRadiusResidual {
     if (offset_ptr != nullptr) {
       shift += core::Vector3<T>(offset_ptr[0], offset_ptr[1], offset_ptr[2]);
     }
+    constexpr bool kQuadratic = core::HasQuadratic(Model::kType);
+    core::QuadraticMatrix<T> quadratic;
+    if constexpr (kQuadratic) {
+      if (core::QuadraticModel::QuadraticFromParameters(
+              model_parameters, &quadratic) != core::CoreStatus::kOk) {
+        return false;
+      }
+    }
     const T radius = T(sphere_radius_) + tip_radius[0];
     using std::sqrt;
     for (int i = 0; i < count_; ++i) {
@@ -147,8 +160,17 @@ class SphereRadiusResidual {
         v[r] = (shift(r) + s(r)) + (machine_from_probe(r, 0) * p(0) +
                                     machine_from_probe(r, 1) * p(1) +
                                     machine_from_probe(r, 2) * p(2));
-        squared_norm += v[r] * v[r];
       }
+      if constexpr (kQuadratic) {
+        const core::QuadraticTerms<double> m =
+            core::QuadraticTermsOf<double>(p);
+        for (int r = 0; r < 3; ++r) {
+          T second_order = quadratic(r, 0) * m(0);
+          for (int j = 1; j < 6; ++j) second_order += quadratic(r, j) * m(j);
+          v[r] += second_order;
+        }
+      }
+      for (int r = 0; r < 3; ++r) squared_norm += v[r] * v[r];
       if constexpr (kKind == ResidualKind::kPlain) {
         residuals[i] = sqrt(squared_norm) - radius;
       } else {

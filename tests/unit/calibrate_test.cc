@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "probecal/calibration/calibration.h"
 #include "probecal/core/probe_model.h"
@@ -116,6 +118,290 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(core::ModelName(info.param.model)) + "_" +
              std::to_string(info.param.orientations) + "orientations";
     });
+
+// Exact data of a probe whose frame, tip radius and offset differ per
+// orientation: orientation k simulated alone on the sphere c - offset_k
+// (so that s + A_k p + offset_k lies on the sphere about c), the datasets
+// concatenated with their orientation ids.
+struct PerOrientationTruth {
+  Eigen::Vector3d center = Eigen::Vector3d(250, -120, -380);
+  double sphere_radius = 25.0;
+  std::vector<Eigen::Matrix3d> frames;
+  std::vector<double> tip_radii;
+  std::vector<Eigen::Vector3d> offsets;
+};
+
+Dataset SimulatePerOrientation(const PerOrientationTruth& truth,
+                               const sim::ScanPlan& plan,
+                               const sim::ErrorModel& errors = {}) {
+  Dataset all;
+  for (std::size_t k = 0; k < truth.frames.size(); ++k) {
+    sim::Truth one;
+    one.sphere_radius = truth.sphere_radius;
+    one.sphere_center = truth.center - truth.offsets[k];
+    one.machine_from_probe = truth.frames[k];
+    one.tip_radius = truth.tip_radii[k];
+    sim::ErrorModel e = errors;
+    e.seed += k;
+    const Dataset part = SimulateOrDie(one, plan, e);
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      all.scale_in_machine.push_back(part.scale_in_machine[i]);
+      all.deflection_in_probe.push_back(part.deflection_in_probe[i]);
+      all.group.push_back(part.group[i] + static_cast<int>(100 * k));
+      all.orientation.push_back(static_cast<int>(k));
+    }
+  }
+  return all;
+}
+
+Eigen::Matrix3d RotationAboutZ(double degrees) {
+  const double t = degrees * 3.14159265358979323846 / 180.0;
+  Eigen::Matrix3d r;
+  r << std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t), 0, 0, 0, 1;
+  return r;
+}
+
+// A head at three angles: the probe frame turned 30 and 90 degrees, one
+// stylus (tip radius 2 mm); orientation 0's frame has gains.
+PerOrientationTruth RotatingHead() {
+  PerOrientationTruth truth;
+  Eigen::Matrix3d gains = Eigen::Matrix3d::Identity();
+  gains(0, 0) = 1.02;
+  gains(1, 1) = 0.985;
+  gains(0, 1) = 0.004;
+  const Eigen::Matrix3d a0 = sim::PaperTruth().machine_from_probe * gains;
+  truth.frames = {a0, RotationAboutZ(30) * a0, RotationAboutZ(90) * a0};
+  truth.tip_radii = {2.0, 2.0, 2.0};
+  truth.offsets = {Eigen::Vector3d::Zero(), Eigen::Vector3d(12, -4, 20),
+                   Eigen::Vector3d(-8, 15, 35)};
+  return truth;
+}
+
+void ExpectRecovered(const PerOrientationTruth& truth,
+                     const CalibrationResult& result) {
+  const CalibrationParameters& p = result.parameters;
+  ASSERT_EQ(p.frames.size(), truth.frames.size());
+  for (std::size_t k = 0; k < truth.frames.size(); ++k) {
+    SCOPED_TRACE("orientation " + std::to_string(k));
+    EXPECT_LE(MaxAbs(p.frames[k].machine_from_probe - truth.frames[k]),
+              kExactMatrixTol);
+    EXPECT_NEAR(p.frames[k].tip_radius, truth.tip_radii[k], kExactLengthTol);
+    EXPECT_LE(MaxAbs(p.offsets[k] - truth.offsets[k]), kExactLengthTol);
+  }
+  EXPECT_LE(MaxAbs(p.sphere_center - truth.center), kExactLengthTol);
+  EXPECT_LT(result.residuals.rms, 1e-12);
+}
+
+// Calibrate with the orientation model and model, failing the test on an
+// error.
+CalibrationResult CalibrateWith(
+    const Dataset& data, double sphere_radius, OrientationModel orientations,
+    ProgressiveOrder progressive = ProgressiveOrder::kNone,
+    core::ModelType model = core::ModelType::kLinear) {
+  CalibrationOptions options;
+  options.model = model;
+  options.sphere_radius = sphere_radius;
+  options.orientations = orientations;
+  options.progressive = progressive;
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return result;
+}
+
+TEST(CalibrateOrientations, AFramePerHeadAngleRecoversEachFrame) {
+  const PerOrientationTruth truth = RotatingHead();
+  sim::ErrorModel errors;
+  errors.path_sigma_mm = 0.002;  // positioning error: data stay exact
+  const Dataset data =
+      SimulatePerOrientation(truth, ObservablePlanWithStem(), errors);
+  const CalibrationResult result =
+      CalibrateWith(data, truth.sphere_radius, OrientationModel::kFrame);
+  ExpectRecovered(truth, result);
+  EXPECT_EQ(result.parameters.orientation_model, OrientationModel::kFrame);
+  // Three frames of 9, the center, one radius, two offsets.
+  EXPECT_EQ(result.uncertainty.num_unknowns, 27 + 3 + 1 + 6);
+  EXPECT_EQ(result.uncertainty.rank, result.uncertainty.num_unknowns);
+  EXPECT_TRUE(result.uncertainty.determined);
+  ASSERT_EQ(result.uncertainty.frames.size(), 3u);
+  // One shared radius: every frame reports its sd.
+  EXPECT_GT(result.uncertainty.frames[2].tip_radius_sd, 0.0);
+  EXPECT_EQ(result.uncertainty.frames[2].tip_radius_sd,
+            result.uncertainty.frames[0].tip_radius_sd);
+}
+
+TEST(CalibrateOrientations, ProgressiveStagesSeedEveryFrame) {
+  // Each stage starts from the previous stage's whole solution (every
+  // frame, radius and offset) and the last reaches the direct solve's.
+  const PerOrientationTruth truth = RotatingHead();
+  const Dataset data = SimulatePerOrientation(truth, ObservablePlanWithStem());
+  const CalibrationResult result =
+      CalibrateWith(data, truth.sphere_radius, OrientationModel::kFrame,
+                    ProgressiveOrder::kSpread);
+  EXPECT_GE(result.summary.stages.size(), 2u);
+  ExpectRecovered(truth, result);
+}
+
+TEST(CalibrateOrientations, OneSharedFrameDoesNotFitARotatingHead) {
+  // The same data with one frame: the 30 and 90 degree turns cannot be
+  // absorbed by offsets, the residuals are far above the data's (exact)
+  // level and the adequacy checks say so.
+  const PerOrientationTruth truth = RotatingHead();
+  const Dataset data = SimulatePerOrientation(truth, ObservablePlanWithStem());
+  const CalibrationResult result =
+      CalibrateWith(data, truth.sphere_radius, OrientationModel::kOffset);
+  EXPECT_GT(result.residuals.rms, 1e-3);
+  EXPECT_FALSE(result.adequacy.adequate);
+}
+
+TEST(CalibrateOrientations, ATipPerOrientationForAStarStylus) {
+  // Five tips of 1 to 3 mm balls, each with its own frame (bending) and
+  // offset.
+  PerOrientationTruth truth;
+  const Eigen::Matrix3d a0 = sim::PaperTruth().machine_from_probe;
+  for (int k = 0; k < 5; ++k) {
+    Eigen::Matrix3d bend = Eigen::Matrix3d::Identity();
+    bend(0, 0) += 0.01 * k;
+    bend(2, 1) = 0.003 * k;
+    truth.frames.push_back(RotationAboutZ(72.0 * k) * a0 * bend);
+    truth.tip_radii.push_back(0.5 + 0.25 * k);
+    truth.offsets.push_back(
+        k == 0 ? Eigen::Vector3d::Zero()
+               : Eigen::Vector3d(20 * std::cos(1.2 * k), 20 * std::sin(1.2 * k),
+                                 -5.0 * k));
+  }
+  const Dataset data = SimulatePerOrientation(truth, ObservablePlanWithStem());
+  const CalibrationResult result =
+      CalibrateWith(data, truth.sphere_radius, OrientationModel::kTip);
+  ExpectRecovered(truth, result);
+  EXPECT_EQ(result.uncertainty.num_unknowns, 45 + 3 + 5 + 12);
+  EXPECT_TRUE(result.uncertainty.determined);
+  // The Cramer-Rao bound of the same problem has the same unknowns.
+  CalibrationOptions options;
+  options.sphere_radius = truth.sphere_radius;
+  options.orientations = OrientationModel::kTip;
+  CalibrationUncertainty bound;
+  ASSERT_TRUE(
+      CramerRaoBound(data, options, result.parameters, 1e-4, &bound).ok());
+  EXPECT_EQ(bound.num_unknowns, result.uncertainty.num_unknowns);
+  EXPECT_GT(bound.frames[4].tip_radius_sd, 0.0);
+}
+
+// Q of a probe 2.5 um off linear at 0.5 mm along its axes, with cross terms.
+Eigen::Matrix<double, 3, 6> NonLinearity() {
+  Eigen::Matrix<double, 3, 6> q;
+  q << 0.01, -0.004, 0.002, 0.003, 0.0, -0.002,  //
+      -0.003, 0.01, 0.001, 0.0, 0.002, 0.003,    //
+      0.002, 0.001, -0.01, -0.002, 0.003, 0.0;
+  return q;
+}
+
+// The simulator's linear data with each scale reading moved by -Q m(p): the
+// same tip centers from a non-linear probe.
+Dataset WithNonLinearity(Dataset data, const Eigen::Matrix<double, 3, 6>& q) {
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    data.scale_in_machine[i] -=
+        q * core::QuadraticTermsOf<double>(data.deflection_in_probe[i]);
+  }
+  return data;
+}
+
+TEST(CalibrateQuadratic, RecoversQFromThreeDepths) {
+  sim::Truth truth = test::TwoOrientationTruth();
+  sim::ScanPlan plan = ObservablePlanWithStem();
+  plan.depths_mm = {0.1, 0.3, 0.5};
+  const Dataset data =
+      WithNonLinearity(SimulateOrDie(truth, plan), NonLinearity());
+  CalibrationOptions options;
+  options.model = core::ModelType::kQuadratic;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult result;
+  const Status status = Calibrate(data, options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  const ProbeFrame& frame = result.parameters.frame();
+  EXPECT_LE(MaxAbs(frame.machine_from_probe - truth.machine_from_probe),
+            kExactMatrixTol);
+  // A unit of Q moves a point by |p|^2 <= 0.25 mm^2: 4x the matrix' bound.
+  EXPECT_LE(MaxAbs(frame.quadratic - NonLinearity()), 4 * kExactMatrixTol);
+  EXPECT_NEAR(frame.tip_radius, truth.tip_radius, kExactLengthTol);
+  EXPECT_LT(result.residuals.rms, 1e-12);
+  EXPECT_EQ(result.uncertainty.num_unknowns, 27 + 4 + 3);
+  EXPECT_TRUE(result.uncertainty.determined);
+  EXPECT_GT(result.uncertainty.frame().quadratic_sd.minCoeff(), 0.0);
+}
+
+TEST(CalibrateQuadratic, ALinearFitOfANonLinearProbeIsInadequate) {
+  // With noise of 0.2 um the 2.5 um non-linearity is 12 sigma: the linear
+  // model's depth means show it.
+  sim::Truth truth = test::TwoOrientationTruth();
+  sim::ScanPlan plan = ObservablePlanWithStem();
+  plan.depths_mm = {0.1, 0.3, 0.5};
+  sim::ErrorModel errors;
+  errors.scale_noise_mm = 2e-4;
+  errors.seed = 5;
+  const Dataset data =
+      WithNonLinearity(SimulateOrDie(truth, plan, errors), NonLinearity());
+  CalibrationOptions options;
+  options.sphere_radius = truth.sphere_radius;
+  CalibrationResult linear;
+  ASSERT_TRUE(Calibrate(data, options, &linear).ok());
+  EXPECT_FALSE(linear.adequacy.adequate);
+  options.model = core::ModelType::kQuadratic;
+  CalibrationResult quadratic;
+  ASSERT_TRUE(Calibrate(data, options, &quadratic).ok());
+  EXPECT_TRUE(quadratic.adequacy.adequate);
+}
+
+TEST(CalibrateQuadratic, OneDepthLeavesQUndetermined) {
+  // On the sphere Q m(p) moves a point along its normal n by a cubic form
+  // in n, whose degree-1 part (as n_x) a shift of the sphere center gives
+  // too: at one depth d they trade; at two, d^2 and a constant separate
+  // (docs/identifiability.md). The degree-1 part is flagged.
+  sim::Truth truth = sim::PaperTruth();
+  sim::ScanPlan plan = ObservablePlanWithStem();
+  plan.depths_mm = {0.3};
+  const CalibrationResult result = CalibrateWith(
+      SimulateOrDie(truth, plan), truth.sphere_radius,
+      OrientationModel::kOffset, ProgressiveOrder::kNone,
+      core::ModelType::kQuadratic);
+  EXPECT_FALSE(result.uncertainty.determined);
+  bool q_flagged = false;
+  for (const Undetermined& u : result.uncertainty.undetermined) {
+    q_flagged |= u.quantity.rfind("quadratic[", 0) == 0;
+  }
+  EXPECT_TRUE(q_flagged);
+}
+
+TEST(CalibrateOrientationsBadInput, TooFewPointsForAFrameOfItsOwn) {
+  Dataset data = SimulateOrDie(test::TwoOrientationTruth(),
+                               ObservablePlanWithStem());
+  // Orientation 1 keeps 12 points: enough for an offset, not for a linear
+  // frame, an offset and a center of its own (13 + 1).
+  Dataset few;
+  int kept = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (data.orientation[i] == 1 && ++kept > 12) continue;
+    few.scale_in_machine.push_back(data.scale_in_machine[i]);
+    few.deflection_in_probe.push_back(data.deflection_in_probe[i]);
+    few.group.push_back(data.group[i]);
+    few.orientation.push_back(data.orientation[i]);
+  }
+  CalibrationOptions options;
+  options.sphere_radius = 25.0;
+  options.orientations = OrientationModel::kFrame;
+  const Status status = ValidateCalibrationInput(few, options);
+  EXPECT_FALSE(status.ok());
+  EXPECT_EQ(status.message(),
+            "orientation 1 has 12 points; every orientation from 0 to 1 needs "
+            "at least 14 (a linear frame of its own, --orientations frame)");
+  options.orientations = OrientationModel::kOffset;
+  EXPECT_TRUE(ValidateCalibrationInput(few, options).ok());
+  options.orientations = OrientationModel::kTip;
+  options.solver = SolverType::kSimplexGa;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("simplex-ga"), std::string::npos) << error;
+}
 
 TEST(Calibrate, Paper5RecoversAFrameNearTheMachineAxes) {
   sim::Truth truth = sim::PaperTruth();

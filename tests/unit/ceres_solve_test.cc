@@ -36,7 +36,7 @@ struct PaperSolve {
   // Largest error of the solution's unit axes.
   double AxisError() const {
     Eigen::Matrix3d a;
-    EXPECT_EQ(core::MatrixFromParameters(options.model, params.model, &a),
+    EXPECT_EQ(core::MatrixFromParameters(options.model, params.frames[0].data(), &a),
               core::CoreStatus::kOk);
     return (a - truth.machine_from_probe).cwiseAbs().maxCoeff();
   }

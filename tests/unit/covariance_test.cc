@@ -101,9 +101,9 @@ TEST(FillUncertainty, StandardDeviationsAreSigmaSquaredTimesTheInverse) {
   EXPECT_EQ(r.residuals.sigma, kSigma);
   // J^T J (normal_matrix_test checks it) inverted by Cholesky, columns:
   // A row-major, center, tip radius.
-  const std::vector<BlockColumns> columns = {{at.params.model, 0, 9, 9},
+  const std::vector<BlockColumns> columns = {{at.params.frames[0].data(), 0, 9, 9},
                                              {at.params.center, 9, 3, 3},
-                                             {&at.params.tip_radius, 12, 1, 1}};
+                                             {&at.params.tip_radii[0], 12, 1, 1}};
   Eigen::MatrixXd jtj;
   double cost = 0.0;
   AccumulateNormalMatrix(at.problem, columns,
@@ -147,8 +147,8 @@ TEST(FillUncertainty, ConstantWeightsScaleByChiSquaredPerDof) {
   AtTruth plain(OnTheSphere(Observable));
   AtTruth weighted(OnTheSphere(Observable), LossType::kNone, 0.0, noise);
   // Off the truth by 1 um in the tip radius: residuals of -1 um.
-  plain.params.tip_radius += 1e-3;
-  weighted.params.tip_radius += 1e-3;
+  plain.params.tip_radii[0] += 1e-3;
+  weighted.params.tip_radii[0] += 1e-3;
   plain.Fill(std::nullopt);
   weighted.Fill(std::nullopt);
   EXPECT_NEAR(weighted.result.residuals.sigma,
@@ -183,7 +183,7 @@ TEST(FillUncertainty, ResidualSigmaFromTheCostWithoutAKnownSigma) {
   // -1 um (to rounding, 1e-13 of it), so the residual variance is
   // 2 cost / (N - p) = N 1e-6 mm^2 / (N - 13).
   AtTruth at(OnTheSphere(Observable));
-  at.params.tip_radius += 1e-3;
+  at.params.tip_radii[0] += 1e-3;
   at.Fill(std::nullopt);
   const double n = static_cast<double>(at.data.size());
   const double expected = 1e-3 * std::sqrt(n / (n - 13.0));
@@ -284,9 +284,9 @@ double Contaminated(int i) {
 }
 
 std::vector<BlockColumns> ColumnsOf(AtTruth* at) {
-  return {{at->params.model, 0, 9, 9},
+  return {{at->params.frames[0].data(), 0, 9, 9},
           {at->params.center, 9, 3, 3},
-          {&at->params.tip_radius, 12, 1, 1}};
+          {&at->params.tip_radii[0], 12, 1, 1}};
 }
 
 TEST(FillUncertainty, RobustLossGivesTheSandwich) {

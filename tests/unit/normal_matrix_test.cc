@@ -62,14 +62,14 @@ struct Fixture {
       this->loss = std::make_unique<ceres::CauchyLoss>(*options.loss_scale);
     }
     const int frame = core::DegreesOfFreedom(model);
-    columns = {{params.model, 0, core::NumParameters(model), frame},
+    columns = {{params.frames[0].data(), 0, core::NumParameters(model), frame},
                {params.center, frame, 3, 3},
-               {&params.tip_radius, frame + 3, 1, 1},
+               {&params.tip_radii[0], frame + 3, 1, 1},
                {params.offsets[1].data(), frame + 4, 3, 3}};
-    blocks = {params.model, params.center, &params.tip_radius,
+    blocks = {params.frames[0].data(), params.center, &params.tip_radii[0],
               params.offsets[1].data()};
     if (model == core::ModelType::kRigid) {
-      ceres::QuaternionManifold().PlusJacobian(params.model,
+      ceres::QuaternionManifold().PlusJacobian(params.frames[0].data(),
                                                plus_jacobian.data());
     }
     p = frame + 7;

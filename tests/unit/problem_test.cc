@@ -42,22 +42,37 @@ TEST(NumOrientations, LargestIndexPlusOne) {
 TEST(NumUnknowns, FramePlusCenterRadiusAndOffsets) {
   // Frame parameters: paper5 5, rigid 3 (the quaternion's tangent space),
   // linear 9; then center 3, tip radius 1, 3 per orientation after the first.
-  EXPECT_EQ(NumUnknowns(core::ModelType::kPaper5, 1), 9);
-  EXPECT_EQ(NumUnknowns(core::ModelType::kRigid, 1), 7);
-  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, 1), 13);
-  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, 3), 19);
+  constexpr OrientationModel kOffset = OrientationModel::kOffset;
+  EXPECT_EQ(NumUnknowns(core::ModelType::kPaper5, kOffset, 1), 9);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kRigid, kOffset, 1), 7);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, kOffset, 1), 13);
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, kOffset, 3), 19);
+  // Quadratic: 9 + 18 frame parameters.
+  EXPECT_EQ(NumUnknowns(core::ModelType::kQuadratic, kOffset, 1), 31);
+}
+
+TEST(NumUnknowns, AFramePerOrientationAndATipPerOrientation) {
+  // frame: 3 frames of 9, center 3, one radius, 2 offsets.
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, OrientationModel::kFrame, 3),
+            27 + 3 + 1 + 6);
+  // tip: 3 radii.
+  EXPECT_EQ(NumUnknowns(core::ModelType::kRigid, OrientationModel::kTip, 3),
+            9 + 3 + 3 + 6);
+  // One orientation: every mode is the same problem.
+  EXPECT_EQ(NumUnknowns(core::ModelType::kLinear, OrientationModel::kTip, 1),
+            13);
 }
 
 // Distinct values in every block, orientations 0..2.
 Parameters DistinctParameters() {
   Parameters params;
   for (int i = 0; i < core::kMaxModelParameters; ++i) {
-    params.model[i] = 1.0 + i;
+    params.frames[0][i] = 1.0 + i;
   }
   params.center[0] = 101.0;
   params.center[1] = 102.0;
   params.center[2] = 103.0;
-  params.tip_radius = 4.5;
+  params.tip_radii[0] = 4.5;
   params.offsets = {{-1.0, -2.0, -3.0}, {11.0, 12.0, 13.0}, {21.0, 22.0, 23.0}};
   return params;
 }
@@ -74,23 +89,48 @@ TEST(PackParameters, BlocksInTheCovariancesOrder) {
   EXPECT_EQ(x(18), 23.0);
 }
 
+TEST(PackParameters, FramesThenCenterThenRadiiThenOffsets) {
+  Parameters params = DistinctParameters();
+  params.frames.resize(3);
+  for (int i = 0; i < 4; ++i) {
+    params.frames[1][i] = 201.0 + i;
+    params.frames[2][i] = 301.0 + i;
+  }
+  params.tip_radii = {4.5, 5.5, 6.5};
+  const Eigen::VectorXd x = PackParameters(params, 4);
+  const UnknownLayout layout = LayoutOf(params, 4);
+  ASSERT_EQ(x.size(), 3 * 4 + 3 + 3 + 6);
+  ASSERT_EQ(layout.size(), x.size());
+  EXPECT_EQ(x(layout.Frame(1)), 201.0);
+  EXPECT_EQ(x(layout.Frame(2) + 3), 304.0);
+  EXPECT_EQ(x(layout.Center()), 101.0);
+  EXPECT_EQ(x(layout.TipRadius(2)), 6.5);
+  EXPECT_EQ(x(layout.Offset(1)), 11.0);
+  EXPECT_EQ(x(layout.Offset(2) + 2), 23.0);
+  // Each orientation's blocks.
+  EXPECT_EQ(params.FrameOf(2)[0], 301.0);
+  EXPECT_EQ(*params.TipRadiusOf(1), 5.5);
+}
+
 TEST(PackParameters, UnpackIsItsInverseToTheBit) {
   for (const int num_model : {3, 4, 5, 9}) {
     for (const std::size_t orientations : {1u, 3u}) {
       Parameters params = DistinctParameters();
       params.offsets.resize(orientations);
       // Values with all 53 bits of the mantissa in use.
-      for (int i = 0; i < num_model; ++i) params.model[i] = std::sqrt(2.0 + i);
-      params.tip_radius = std::sqrt(7.0);
+      for (int i = 0; i < num_model; ++i) {
+        params.frames[0][i] = std::sqrt(2.0 + i);
+      }
+      params.tip_radii[0] = std::sqrt(7.0);
       const Eigen::VectorXd x = PackParameters(params, num_model);
       Parameters back;
       back.offsets.resize(orientations);
       UnpackParameters(x, num_model, &back);
       for (int i = 0; i < num_model; ++i) {
-        EXPECT_EQ(back.model[i], params.model[i]);
+        EXPECT_EQ(back.frames[0][i], params.frames[0][i]);
       }
       for (int j = 0; j < 3; ++j) EXPECT_EQ(back.center[j], params.center[j]);
-      EXPECT_EQ(back.tip_radius, params.tip_radius);
+      EXPECT_EQ(back.tip_radii[0], params.tip_radii[0]);
       for (std::size_t k = 1; k < orientations; ++k) {
         EXPECT_EQ(back.offsets[k], params.offsets[k]);
       }
@@ -99,26 +139,71 @@ TEST(PackParameters, UnpackIsItsInverseToTheBit) {
   }
 }
 
+CalibrationParameters TwoOrientations(const Eigen::Matrix3d& a) {
+  CalibrationParameters at;
+  at.frame().machine_from_probe = a;
+  at.frame().tip_radius = 2.5;
+  at.sphere_center = Eigen::Vector3d(4, 5, 6);
+  at.offsets = {Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 2, 3)};
+  return at;
+}
+
 TEST(SetParameters, FromAMatrixOfTheModelsForm) {
   const sim::Truth truth = sim::PaperTruth();
-  const std::vector<Eigen::Vector3d> offsets = {Eigen::Vector3d::Zero(),
-                                                Eigen::Vector3d(1, 2, 3)};
+  CalibrationParameters at = TwoOrientations(truth.machine_from_probe);
   Parameters params;
-  ASSERT_TRUE(SetParameters(core::ModelType::kLinear, truth.machine_from_probe,
-                            Eigen::Vector3d(4, 5, 6), 2.5, offsets, 2,
-                            &params));
+  ASSERT_TRUE(SetParameters(core::ModelType::kLinear, OrientationModel::kOffset,
+                            at, 2, &params));
   // The linear model's parameters are A row-major.
-  EXPECT_EQ(params.model[1], truth.machine_from_probe(0, 1));
-  EXPECT_EQ(params.model[3], truth.machine_from_probe(1, 0));
+  EXPECT_EQ(params.frames[0][1], truth.machine_from_probe(0, 1));
+  EXPECT_EQ(params.frames[0][3], truth.machine_from_probe(1, 0));
   EXPECT_EQ(params.center[2], 6.0);
-  EXPECT_EQ(params.tip_radius, 2.5);
+  EXPECT_EQ(params.tip_radii[0], 2.5);
   ASSERT_EQ(params.offsets.size(), 2u);
   EXPECT_EQ(params.offsets[1][2], 3.0);
   // A matrix with gains is no rotation.
-  EXPECT_FALSE(SetParameters(core::ModelType::kRigid,
-                             2.0 * Eigen::Matrix3d::Identity(),
-                             Eigen::Vector3d::Zero(), 2.5, offsets, 2,
-                             &params));
+  std::string error;
+  at.frame().machine_from_probe = 2.0 * Eigen::Matrix3d::Identity();
+  EXPECT_FALSE(SetParameters(core::ModelType::kRigid, OrientationModel::kOffset,
+                             at, 2, &params, &error));
+  EXPECT_EQ(error, "the matrix is not of the rigid model's form");
+}
+
+TEST(SetParameters, AFrameAndARadiusPerOrientationAndQ) {
+  CalibrationParameters at = TwoOrientations(Eigen::Matrix3d::Identity());
+  at.model = core::ModelType::kQuadratic;
+  at.frames.resize(2);
+  at.frames[1].machine_from_probe = 1.5 * Eigen::Matrix3d::Identity();
+  at.frames[1].tip_radius = 3.5;
+  at.frames[1].quadratic(2, 5) = 0.25;
+  Parameters params;
+  ASSERT_TRUE(SetParameters(core::ModelType::kQuadratic, OrientationModel::kTip,
+                            at, 2, &params));
+  ASSERT_EQ(params.frames.size(), 2u);
+  ASSERT_EQ(params.tip_radii.size(), 2u);
+  EXPECT_EQ(params.frames[1][0], 1.5);
+  EXPECT_EQ(params.frames[1][core::QuadraticModel::kQuadraticOffset + 17],
+            0.25);
+  EXPECT_EQ(params.tip_radii[1], 3.5);
+  // Back to calibration parameters: the same frames.
+  CalibrationParameters back;
+  ASSERT_TRUE(ToCalibrationParameters(core::ModelType::kQuadratic,
+                                      OrientationModel::kTip, 25.0, params,
+                                      &back));
+  ASSERT_EQ(back.frames.size(), 2u);
+  EXPECT_EQ(back.frames[1].machine_from_probe, at.frames[1].machine_from_probe);
+  EXPECT_EQ(back.frames[1].quadratic, at.frames[1].quadratic);
+  EXPECT_EQ(back.frames[1].tip_radius, 3.5);
+  EXPECT_EQ(back.offsets[1], at.offsets[1]);
+  // A non-zero Q is no linear probe; one frame stands for every
+  // orientation's in frame mode.
+  EXPECT_FALSE(SetParameters(core::ModelType::kLinear, OrientationModel::kTip,
+                             at, 2, &params));
+  at.frames.resize(1);
+  ASSERT_TRUE(SetParameters(core::ModelType::kLinear, OrientationModel::kFrame,
+                            at, 2, &params));
+  EXPECT_EQ(params.frames.size(), 2u);
+  EXPECT_EQ(params.tip_radii.size(), 1u);
 }
 
 TEST(SortByOrientation, SortedDataAreUsedInPlace) {
@@ -164,16 +249,16 @@ TEST(BuildProblem, BatchesLossAndManifold) {
       options.loss = loss;
       options.loss_scale = 1e-3;  // read with a loss only
       Parameters params;
-      params.model[0] = 1.0;  // the identity for either model
-      params.model[4] = 1.0;
-      params.model[8] = 1.0;
+      params.frames[0][0] = 1.0;  // the identity for either model
+      params.frames[0][4] = 1.0;
+      params.frames[0][8] = 1.0;
       params.offsets.resize(2);
       ceres::Problem problem;
       BuildProblem(options, sorted, &params, &problem);
       EXPECT_EQ(problem.NumResidualBlocks(), loss == LossType::kNone ? 5 : 900);
       EXPECT_EQ(problem.NumResiduals(), 900);
       EXPECT_EQ(problem.NumParameterBlocks(), 4);
-      EXPECT_EQ(problem.HasManifold(params.model),
+      EXPECT_EQ(problem.HasManifold(params.frames[0].data()),
                 model == core::ModelType::kRigid);
       std::vector<ceres::ResidualBlockId> blocks;
       problem.GetResidualBlocks(&blocks);
@@ -207,7 +292,7 @@ TEST(BuildProblem, ZeroCostAtTheTruthOfExactData) {
   // Away from the truth by 1 um in the tip radius every residual is -1 um
   // plus its rounding (below 1e-13 mm): the cost is 1/2 N 1e-6 mm^2 to a
   // relative 2e-13 / 1e-3 = 2e-10; 1e-9 holds that.
-  params.tip_radius += 1e-3;
+  params.tip_radii[0] += 1e-3;
   ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost,
                                nullptr, nullptr, nullptr));
   EXPECT_NEAR(cost, 0.5 * static_cast<double>(data.size()) * 1e-6,
