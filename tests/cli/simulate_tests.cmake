@@ -219,6 +219,17 @@ probecal_cli_test(NAME simulate_quadratic CODE 0
        --quadratic 0.01,0,0,0,0,0,0,0.01,0,0,0,0,0,0,0.01,0,0,0
   STDOUT "1152 points, 9 groups, 1 orientations")
 probecal_sim_provides(simulate_quadratic sim_quadratic)
+# A stylus of its own matrix and ball (--matrices replaces --matrix): the
+# truth's top-level keys are orientation 0's.
+probecal_cli_test(NAME simulate_matrices CODE 0
+  ARGS simulate -o ${sim}/matrices.csv --truth ${sim}/matrices.json
+       --matrices 1.02,0,0,0,0.98,0,0,0,1 --tip-radii 1.5 --depths 0.05,0.3
+  STDOUT "768 points, 6 groups, 1 orientations")
+probecal_sim_provides(simulate_matrices sim_matrices)
+probecal_cli_test(NAME simulate_matrices_calibrate CODE 0
+  ARGS calibrate ${sim}/matrices.csv --sphere-radius 25
+  STDOUT "tip radius +1.50000")
+probecal_sim_requires(simulate_matrices_calibrate sim_matrices)
 add_test(NAME cli.simulate_quadratic_truth_keys
   COMMAND ${CMAKE_COMMAND} -DJSON=${sim}/quadratic.json
           -DEXPECT_QUADRATIC_00=0.0086602540378443865
