@@ -24,10 +24,10 @@ namespace probecal::internal {
 
 // Where a parameter block's columns sit in the tangent-space Jacobian.
 struct BlockColumns {
-  const double* block;
-  int first_column;
-  int ambient_size;  // as Ceres stores it (the quaternion: 4)
-  int tangent_size;  // as the covariance counts it (the quaternion: 3)
+  const double* block = nullptr;
+  int first_column = 0;
+  int ambient_size = 0;  // as Ceres stores it (the quaternion: 4)
+  int tangent_size = 0;  // as the covariance counts it (the quaternion: 3)
   // The quaternion's PlusJacobian (4 x 3 row-major) at the block's value;
   // null: the one given to AccumulateNormalMatrix.
   const double* plus_jacobian = nullptr;

@@ -170,7 +170,7 @@ class SphereRadiusResidual {
           v[r] += second_order;
         }
       }
-      for (int r = 0; r < 3; ++r) squared_norm += v[r] * v[r];
+      for (const T& vr : v) squared_norm += vr * vr;
       if constexpr (kKind == ResidualKind::kPlain) {
         residuals[i] = sqrt(squared_norm) - radius;
       } else {
