@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/calibration_json_orientations.h"
 #include "io/json_schema_reader.h"
 #include "io/strict_json.h"
 #include "probecal/core/probe_model.h"
@@ -32,12 +33,15 @@ using internal::Quoted;
 using nlohmann::json;
 
 constexpr char kFormat[] = "probecal-calibration";
-constexpr int kVersion = 1;
+// Version 1: one frame; version 2 adds the orientation model, the
+// per-orientation list, the quadratic terms and the model selection.
+constexpr int kVersion = 2;
 // Relative tolerance of the consistency checks (matrix against the model's
 // parameters, axes against the matrix): core::FormTolerance for double.
 constexpr double kConsistencyTolerance = 1e-9;
 
-bool NearlyEqual(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+template <typename Matrix>
+bool NearlyEqual(const Matrix& a, const Matrix& b) {
   const double scale =
       std::max(1.0, std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
   return (a - b).cwiseAbs().maxCoeff() <= kConsistencyTolerance * scale;
@@ -234,25 +238,124 @@ bool ReadAdequacy(const json& doc, internal::JsonSchemaReader& r,
   return true;
 }
 
+// One frame at `path` ("" for the top level, "orientations[k]"): its
+// matrix, axes, tip radius, model parameters and, for the quadratic model,
+// "quadratic", each consistent with the model's parameters.
+bool ReadFrame(const json& v, const std::string& path, core::ModelType model,
+               internal::JsonSchemaReader& r, ProbeFrame* out) {
+  ProbeFrame frame;
+  const std::string name = core::ModelName(model);
+  if (!r.Positive(v["tip_radius"], Join(path, "tip_radius"),
+                  &frame.tip_radius) ||
+      !r.Matrix(v["matrix"], Join(path, "matrix"), Nullable::kNo,
+                &frame.machine_from_probe) ||
+      !r.Axes(v["axes"], Join(path, "axes"), Nullable::kNo, &frame.unit_axes)) {
+    return false;
+  }
+  const bool quadratic = core::HasQuadratic(model);
+  if (v.contains("quadratic") != quadratic) {
+    return quadratic ? r.Fail(Join(path, "quadratic"),
+                              "missing: the quadratic model has a 3x6 "
+                              "matrix of second-order terms")
+                     : r.Fail(Join(path, "quadratic"),
+                              "only the quadratic model has second-order "
+                              "terms; the model is " + name);
+  }
+  if (quadratic && !r.Quadratic(v["quadratic"], Join(path, "quadratic"),
+                                Nullable::kNo, &frame.quadratic)) {
+    return false;
+  }
+  const std::string params_path = Join(path, "model_parameters");
+  const json& params = v["model_parameters"];
+  if (!r.Array(params, params_path)) return false;
+  const int num_params = core::NumParameters(model);
+  if (params.size() != static_cast<std::size_t>(num_params)) {
+    return r.Fail(params_path, "the " + name + " model has " +
+                                   std::to_string(num_params) +
+                                   " parameters, got " + Describe(params));
+  }
+  frame.model_parameters.resize(num_params);
+  for (int i = 0; i < num_params; ++i) {
+    if (!r.Number(params[i], Index(params_path, i), Nullable::kNo,
+                  &frame.model_parameters[i])) {
+      return false;
+    }
+  }
+  Eigen::Matrix3d from_params;
+  if (core::MatrixFromParameters(model, frame.model_parameters.data(),
+                                 &from_params) != core::CoreStatus::kOk) {
+    return r.Fail(params_path,
+                  "not a valid " + name + " frame (singular parameters)");
+  }
+  if (!NearlyEqual(from_params, frame.machine_from_probe)) {
+    return r.Fail(Join(path, "matrix"), "does not match the " + name +
+                                            " model's parameters, which give " +
+                                            MatrixText(from_params));
+  }
+  core::QuadraticMatrix<double> q_from_params;
+  if (core::QuadraticFromParameters(model, frame.model_parameters.data(),
+                                    &q_from_params) != core::CoreStatus::kOk ||
+      !NearlyEqual(q_from_params, frame.quadratic)) {
+    return r.Fail(Join(path, "quadratic"),
+                  "does not match the quadratic model's parameters 9 to 26");
+  }
+  Eigen::Matrix3d axes;
+  if (core::UnitAxes<double>(frame.machine_from_probe, &axes) !=
+          core::CoreStatus::kOk ||
+      !NearlyEqual(axes, frame.unit_axes)) {
+    return r.Fail(Join(path, "axes"), "are not the unit columns of the matrix");
+  }
+  *out = std::move(frame);
+  return true;
+}
+
+// The standard deviations of one frame in `sd` (an object at `path`).
+bool ReadFrameSd(const json& sd, const std::string& path,
+                 core::ModelType model, internal::JsonSchemaReader& r,
+                 FrameUncertainty* out) {
+  FrameUncertainty frame_sd;
+  if (!r.Number(sd["tip_radius"], Join(path, "tip_radius"), Nullable::kYes,
+                &frame_sd.tip_radius_sd) ||
+      !r.Matrix(sd["matrix"], Join(path, "matrix"), Nullable::kYes,
+                &frame_sd.matrix_sd) ||
+      !r.Axes(sd["axes"], Join(path, "axes"), Nullable::kYes,
+              &frame_sd.unit_axes_sd)) {
+    return false;
+  }
+  if (core::HasQuadratic(model)) {
+    if (!sd.contains("quadratic")) {
+      return r.Fail(Join(path, "quadratic"),
+                    "missing: the quadratic model's terms have sds");
+    }
+    if (!r.Quadratic(sd["quadratic"], Join(path, "quadratic"), Nullable::kYes,
+                     &frame_sd.quadratic_sd)) {
+      return false;
+    }
+  } else if (sd.contains("quadratic")) {
+    return r.Fail(Join(path, "quadratic"),
+                  "only the quadratic model has second-order terms");
+  }
+  *out = frame_sd;
+  return true;
+}
+
 bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                          CalibrationResult* result,
                          std::vector<std::size_t>* outlier_lines) {
-  // The calibration proper: one frame, shared by every orientation.
+  // The calibration proper; the top level holds the reference orientation's
+  // frame (the one frame shared by every orientation in version 1 files).
   CalibrationParameters* out = &result->parameters;
-  ProbeFrame& frame = out->frame();
   std::string model;
   if (!r.String(doc["model"], "model", &model)) return false;
   if (!ParseModelType(model, &out->model)) {
     return r.Fail("model", "unknown model " + Quoted(model) +
-                               "; expected paper5, rigid or linear");
+                               "; expected paper5, rigid, linear or "
+                               "quadratic");
   }
   if (!r.Positive(doc["sphere_radius"], "sphere_radius", &out->sphere_radius) ||
-      !r.Positive(doc["tip_radius"], "tip_radius", &frame.tip_radius) ||
+      !ReadFrame(doc, "", out->model, r, &out->frame()) ||
       !r.Vector(doc["sphere_center"], "sphere_center", Nullable::kNo,
                 &out->sphere_center) ||
-      !r.Matrix(doc["matrix"], "matrix", Nullable::kNo,
-                &frame.machine_from_probe) ||
-      !r.Axes(doc["axes"], "axes", Nullable::kNo, &frame.unit_axes) ||
       !r.Vectors(doc["offsets"], "offsets", Nullable::kNo, &out->offsets)) {
     return false;
   }
@@ -274,38 +377,6 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
                   "the reference orientation's offset must be [0, 0, 0] "
                   "(docs/method.md M4), got " +
                       doc["offsets"][0].dump());
-  }
-  const json& params = doc["model_parameters"];
-  if (!r.Array(params, "model_parameters")) return false;
-  const int num_params = core::NumParameters(out->model);
-  if (params.size() != static_cast<std::size_t>(num_params)) {
-    return r.Fail("model_parameters",
-                  "the " + model + " model has " + std::to_string(num_params) +
-                      " parameters, got " + Describe(params));
-  }
-  frame.model_parameters.resize(num_params);
-  for (int i = 0; i < num_params; ++i) {
-    if (!r.Number(params[i], Index("model_parameters", i), Nullable::kNo,
-                  &frame.model_parameters[i])) {
-      return false;
-    }
-  }
-  Eigen::Matrix3d from_params;
-  if (core::MatrixFromParameters(out->model, frame.model_parameters.data(),
-                                 &from_params) != core::CoreStatus::kOk) {
-    return r.Fail("model_parameters",
-                  "not a valid " + model + " frame (singular parameters)");
-  }
-  if (!NearlyEqual(from_params, frame.machine_from_probe)) {
-    return r.Fail("matrix", "does not match the " + model +
-                                " model's parameters, which give " +
-                                MatrixText(from_params));
-  }
-  Eigen::Matrix3d axes;
-  if (core::UnitAxes<double>(frame.machine_from_probe, &axes) !=
-          core::CoreStatus::kOk ||
-      !NearlyEqual(axes, frame.unit_axes)) {
-    return r.Fail("axes", "are not the unit columns of the matrix");
   }
 
   // Residuals.
@@ -343,15 +414,11 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   // Standard deviations.
   const json& sd = doc["std_dev"];
   if (!r.Object(sd, "std_dev",
-                {"tip_radius", "sphere_center", "matrix", "axes", "offsets"}) ||
-      !r.Number(sd["tip_radius"], "std_dev.tip_radius", Nullable::kYes,
-                &frame_sd.tip_radius_sd) ||
+                {"tip_radius", "sphere_center", "matrix", "axes", "offsets"},
+                {"quadratic"}) ||
+      !ReadFrameSd(sd, "std_dev", out->model, r, &frame_sd) ||
       !r.Vector(sd["sphere_center"], "std_dev.sphere_center", Nullable::kYes,
                 &unc->sphere_center_sd) ||
-      !r.Matrix(sd["matrix"], "std_dev.matrix", Nullable::kYes,
-                &frame_sd.matrix_sd) ||
-      !r.Axes(sd["axes"], "std_dev.axes", Nullable::kYes,
-              &frame_sd.unit_axes_sd) ||
       !r.Vectors(sd["offsets"], "std_dev.offsets", Nullable::kYes,
                  &unc->offsets_sd)) {
     return false;
@@ -405,10 +472,23 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
     const std::string path = Index("undetermined_reasons", i);
     std::string quantity;
     if (!r.String(und[i], Index("undetermined", i), &u.quantity) ||
-        !r.Object(reasons[i], path, {"quantity", "reason"}) ||
+        !r.Object(reasons[i], path, {"quantity", "reason"},
+                  {"orientation"}) ||
         !r.String(reasons[i]["quantity"], Join(path, "quantity"), &quantity) ||
         !r.String(reasons[i]["reason"], Join(path, "reason"), &u.reason)) {
       return false;
+    }
+    if (reasons[i].contains("orientation") &&
+        !r.Integer<int>(reasons[i]["orientation"], Join(path, "orientation"),
+                        -1, &u.orientation)) {
+      return false;
+    }
+    if (u.orientation >= static_cast<int>(out->offsets.size())) {
+      return r.Fail(Join(path, "orientation"),
+                    "orientation " + std::to_string(u.orientation) +
+                        " is not below the " +
+                        std::to_string(out->offsets.size()) +
+                        " orientations (-1: shared)");
     }
     if (quantity != u.quantity) {
       return r.Fail(Join(path, "quantity"),
@@ -546,6 +626,161 @@ bool ReadCalibrationBody(const json& doc, internal::JsonSchemaReader& r,
   return ReadAdequacy(doc, r, result, outlier_lines);
 }
 
+// The first place where `actual` differs from `expected` (at `path`), as a
+// failure of `r`; true when they are equal.
+bool SameJson(const json& actual, const json& expected,
+              const std::string& path, internal::JsonSchemaReader& r) {
+  if (actual.is_object() && expected.is_object()) {
+    for (const auto& [key, value] : expected.items()) {
+      if (!actual.contains(key)) {
+        return r.Fail(Join(path, key), "missing (expected " + value.dump() +
+                                           ")");
+      }
+      if (!SameJson(actual[key], value, Join(path, key), r)) return false;
+    }
+    for (const auto& item : actual.items()) {
+      if (!expected.contains(item.key())) {
+        return r.Fail(Join(path, item.key()), "unknown key");
+      }
+    }
+    return true;
+  }
+  if (actual.is_array() && expected.is_array() &&
+      actual.size() == expected.size()) {
+    for (std::size_t i = 0; i < actual.size(); ++i) {
+      if (!SameJson(actual[i], expected[i], Index(path, i), r)) return false;
+    }
+    return true;
+  }
+  if (actual == expected) return true;
+  return r.Fail(path, "is " + actual.dump() + " but the file's other keys " +
+                          "give " + expected.dump());
+}
+
+// Version 2's "orientation_model" and "orientations": the frames of the
+// orientations after the reference (in the per-orientation models), then
+// the whole list checked against what the rest of the file gives (each
+// entry repeats the top-level offsets, residuals and undetermined
+// quantities, and in the offset model the shared frame).
+bool ReadOrientations(const json& doc, internal::JsonSchemaReader& r,
+                      CalibrationResult* result) {
+  CalibrationParameters& p = result->parameters;
+  CalibrationUncertainty& unc = result->uncertainty;
+  std::string name;
+  if (!r.String(doc["orientation_model"], "orientation_model", &name)) {
+    return false;
+  }
+  if (!ParseOrientationModel(name, &p.orientation_model)) {
+    return r.Fail("orientation_model", "unknown orientation model " +
+                                           Quoted(name) +
+                                           "; expected offset, frame or tip");
+  }
+  const json& list = doc["orientations"];
+  if (!r.Array(list, "orientations")) return false;
+  const std::size_t n = p.offsets.size();
+  if (list.size() != n) {
+    return r.Fail("orientations", "expected one per orientation (" +
+                                      std::to_string(n) + ", as offsets), got " +
+                                      Describe(list));
+  }
+  if (HasFramePerOrientation(p.orientation_model)) {
+    p.frames.resize(n, p.frames[0]);
+    unc.frames.resize(n, unc.frames[0]);
+    for (std::size_t k = 1; k < n; ++k) {
+      const std::string path = Index("orientations", k);
+      const json& entry = list[k];
+      if (!r.Object(entry, path,
+                    {"index", "matrix", "axes", "tip_radius",
+                     "model_parameters", "offset", "std_dev", "residuals",
+                     "determined", "undetermined"},
+                    {"quadratic"}) ||
+          !ReadFrame(entry, path, p.model, r, &p.frames[k])) {
+        return false;
+      }
+      const std::string sd_path = Join(path, "std_dev");
+      if (!r.Object(entry["std_dev"], sd_path,
+                    {"matrix", "axes", "tip_radius", "offset"},
+                    {"quadratic"}) ||
+          !ReadFrameSd(entry["std_dev"], sd_path, p.model, r,
+                       &unc.frames[k])) {
+        return false;
+      }
+      if (!HasTipPerOrientation(p.orientation_model) &&
+          p.frames[k].tip_radius != p.frames[0].tip_radius) {
+        return r.Fail(Join(path, "tip_radius"),
+                      json(p.frames[k].tip_radius).dump() +
+                          " differs from orientation 0's " +
+                          json(p.frames[0].tip_radius).dump() +
+                          ": the frame orientation model has one tip radius "
+                          "(each its own: tip)");
+      }
+    }
+  }
+  return SameJson(list, internal::JsonOrientations(*result), "orientations",
+                  r);
+}
+
+// Version 2's optional "model_selection" (`--model auto`).
+bool ReadModelSelection(const json& doc, internal::JsonSchemaReader& r,
+                        ModelSelection* out) {
+  if (!doc.contains("model_selection")) return true;
+  const json& v = doc["model_selection"];
+  ModelSelection selection;
+  selection.used = true;
+  if (!r.Object(v, "model_selection", {"criterion", "chosen", "candidates"}) ||
+      !r.String(v["criterion"], "model_selection.criterion",
+                &selection.criterion) ||
+      !r.Integer<int>(v["chosen"], "model_selection.chosen", -1,
+                      &selection.chosen) ||
+      !r.Array(v["candidates"], "model_selection.candidates")) {
+    return false;
+  }
+  const json& list = v["candidates"];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string path = Index("model_selection.candidates", i);
+    const json& item = list[i];
+    ModelCandidate c;
+    std::string model, orientations;
+    if (!r.Object(item, path,
+                  {"model", "orientation_model", "unknowns", "sigma",
+                   "criterion", "adequate", "determined", "solved",
+                   "message"}) ||
+        !r.String(item["model"], Join(path, "model"), &model) ||
+        !r.String(item["orientation_model"], Join(path, "orientation_model"),
+                  &orientations) ||
+        !r.Integer<int>(item["unknowns"], Join(path, "unknowns"), 0,
+                        &c.unknowns) ||
+        !r.Number(item["sigma"], Join(path, "sigma"), Nullable::kYes,
+                  &c.sigma) ||
+        !r.Number(item["criterion"], Join(path, "criterion"), Nullable::kYes,
+                  &c.criterion) ||
+        !r.Bool(item["adequate"], Join(path, "adequate"), &c.adequate) ||
+        !r.Bool(item["determined"], Join(path, "determined"),
+                &c.determined) ||
+        !r.Bool(item["solved"], Join(path, "solved"), &c.solved) ||
+        !r.String(item["message"], Join(path, "message"), &c.message)) {
+      return false;
+    }
+    if (!ParseModelType(model, &c.model)) {
+      return r.Fail(Join(path, "model"), "unknown model " + Quoted(model));
+    }
+    if (!ParseOrientationModel(orientations, &c.orientations)) {
+      return r.Fail(Join(path, "orientation_model"),
+                    "unknown orientation model " + Quoted(orientations));
+    }
+    selection.candidates.push_back(std::move(c));
+  }
+  if (selection.chosen >= static_cast<int>(selection.candidates.size())) {
+    return r.Fail("model_selection.chosen",
+                  "candidate " + std::to_string(selection.chosen) +
+                      " is not below the " +
+                      std::to_string(selection.candidates.size()) +
+                      " candidates (-1: none)");
+  }
+  *out = std::move(selection);
+  return true;
+}
+
 // The optional "calibrated_at" date; empty when the file has none.
 bool ReadDate(const json& doc, internal::JsonSchemaReader& r,
               std::string* date) {
@@ -605,27 +840,48 @@ Status ParseDocument(std::string_view text, std::string_view source,
     return r.status();
   }
   int version = 0;
-  if (!r.Object(
-          doc, "",
-          {"format", "version", "model", "sphere_radius", "tip_radius",
-           "sphere_center", "matrix", "axes", "offsets", "model_parameters",
-           "residuals", "std_dev", "identifiability", "determined",
-           "undetermined", "undetermined_reasons", "outliers", "solver"},
-          {"outlier_lines", "adequate", "inadequacies", "adequacy",
-           "probe_noise_bias_sd", "calibrated_at"}) ||
-      !r.Integer<int>(doc["version"], "version", 0, &version)) {
+  if (!doc.contains("version")) {
+    r.FailDocument("missing key 'version'");
     return r.status();
   }
-  if (version != kVersion) {
+  if (!r.Integer<int>(doc["version"], "version", 0, &version)) {
+    return r.status();
+  }
+  if (version != 1 && version != kVersion) {
     r.Fail("version", "version " + std::to_string(version) +
-                          " is not supported; this probecal reads version " +
+                          " is not supported; this probecal reads versions "
+                          "1 to " +
                           std::to_string(kVersion));
     return r.status();
   }
+  const bool keys_ok =
+      version == 1
+          ? r.Object(doc, "",
+                     {"format", "version", "model", "sphere_radius",
+                      "tip_radius", "sphere_center", "matrix", "axes",
+                      "offsets", "model_parameters", "residuals", "std_dev",
+                      "identifiability", "determined", "undetermined",
+                      "undetermined_reasons", "outliers", "solver"},
+                     {"outlier_lines", "adequate", "inadequacies", "adequacy",
+                      "probe_noise_bias_sd", "calibrated_at"})
+          : r.Object(doc, "",
+                     {"format", "version", "model", "orientation_model",
+                      "sphere_radius", "tip_radius", "sphere_center", "matrix",
+                      "axes", "offsets", "model_parameters", "orientations",
+                      "residuals", "std_dev", "identifiability", "determined",
+                      "undetermined", "undetermined_reasons", "outliers",
+                      "solver"},
+                     {"quadratic", "model_selection", "outlier_lines",
+                      "adequate", "inadequacies", "adequacy",
+                      "probe_noise_bias_sd", "calibrated_at"});
+  if (!keys_ok) return r.status();
   CalibrationResult out;
   std::vector<std::size_t> lines;
   std::string date;
-  if (!ReadCalibrationBody(doc, r, &out, &lines) || !ReadDate(doc, r, &date)) {
+  if (!ReadCalibrationBody(doc, r, &out, &lines) ||
+      (version >= 2 && (!ReadOrientations(doc, r, &out) ||
+                        !ReadModelSelection(doc, r, &out.model_selection))) ||
+      !ReadDate(doc, r, &date)) {
     return r.status();
   }
   *result = std::move(out);

@@ -173,6 +173,32 @@ bool JsonSchemaReader::Matrix(const json& v, const std::string& path,
   return true;
 }
 
+bool JsonSchemaReader::Quadratic(const json& v, const std::string& path,
+                                 Nullable nullable,
+                                 Eigen::Matrix<double, 3, 6>* out) {
+  const auto wrong = [&](const json& what) {
+    return Fail(path, "expected 3 rows of 6 numbers, got " + Describe(what));
+  };
+  if (!v.is_array() || v.size() != 3) return wrong(v);
+  Eigen::Matrix<double, 3, 6> value;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const json& row = v[r];
+    if (!row.is_array() || row.size() != 6) {
+      return Fail(Index(path, r),
+                  "expected an array of 6 numbers, got " + Describe(row));
+    }
+    for (std::size_t c = 0; c < 6; ++c) {
+      double x = 0.0;
+      if (!Number(row[c], Index(Index(path, r), c), nullable, &x)) {
+        return false;
+      }
+      value(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = x;
+    }
+  }
+  *out = value;
+  return true;
+}
+
 bool JsonSchemaReader::Axes(const json& v, const std::string& path,
                             Nullable nullable, Eigen::Matrix3d* out) {
   if (!Object(v, path, {"x", "y", "z"})) return false;

@@ -77,6 +77,9 @@ class JsonSchemaReader {
   // [[3],[3],[3]], row-major.
   bool Matrix(const nlohmann::json& v, const std::string& path,
               Nullable nullable, Eigen::Matrix3d* out);
+  // [[6],[6],[6]], row-major (a quadratic probe's Q).
+  bool Quadratic(const nlohmann::json& v, const std::string& path,
+                 Nullable nullable, Eigen::Matrix<double, 3, 6>* out);
   // {"x": [3], "y": [3], "z": [3]}: the columns of `out`.
   bool Axes(const nlohmann::json& v, const std::string& path, Nullable nullable,
             Eigen::Matrix3d* out);

@@ -265,10 +265,20 @@ TEST(CalibrationJsonTest, OutlierLinesFromThePointLines) {
   EXPECT_TRUE(lines.empty());
 }
 
-// A file written before the model-adequacy keys existed still reads, with a
-// result's defaults for them.
+// The version 1 form of a version 2 document: without the per-orientation
+// list, the orientation model and the undetermined quantities' orientation.
+json VersionOne(json doc) {
+  doc["version"] = 1;
+  doc.erase("orientation_model");
+  doc.erase("orientations");
+  for (json& reason : doc["undetermined_reasons"]) reason.erase("orientation");
+  return doc;
+}
+
+// A file written before the model-adequacy keys existed (version 1) still
+// reads, with a result's defaults for them.
 TEST(CalibrationJsonTest, FileWithoutModelAdequacyKeysReads) {
-  json doc = json::parse(CalibrationToJson(AdequacyExample()));
+  json doc = VersionOne(json::parse(CalibrationToJson(AdequacyExample())));
   for (const char* key : {"adequate", "inadequacies", "adequacy",
                           "probe_noise_bias_sd", "outlier_lines"}) {
     doc.erase(key);
@@ -374,8 +384,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"other_format", [](json& d) { d["format"] = "probecal-truth"; },
                 "key 'format': expected 'probecal-calibration', got "
                 "'probecal-truth' (a simulation truth file"},
-        BadCase{"version_2", [](json& d) { d["version"] = 2; },
-                "key 'version': version 2 is not supported"},
+        BadCase{"version_3", [](json& d) { d["version"] = 3; },
+                "key 'version': version 3 is not supported"},
         BadCase{"missing_key", [](json& d) { d.erase("tip_radius"); },
                 "missing key 'tip_radius'"},
         BadCase{"misspelt_key",
@@ -418,7 +428,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "string '25'"},
         BadCase{"unknown_model", [](json& d) { d["model"] = "cubic"; },
                 "key 'model': unknown model 'cubic'; expected paper5, "
-                "rigid or linear"},
+                "rigid, linear or quadratic"},
         BadCase{"offset0_not_zero", [](json& d) { d["offsets"][0][2] = 1e-9; },
                 "key 'offsets[0]': the reference orientation's offset must "
                 "be [0, 0, 0]"},
