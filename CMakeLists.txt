@@ -128,6 +128,7 @@ add_library(probecal
   src/calibration/robust_fit.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
+  src/io/calibration_json_orientations.cc
   src/io/calibration_json_reader.cc
   src/io/strict_json.cc
   src/io/json_schema_reader.cc

@@ -144,6 +144,11 @@ target_include_directories(json_schema_reader_test PRIVATE
   ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME calibration_json_test SOURCES calibration_json_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME calibration_json_orientations_test
+  SOURCES calibration_json_orientations_test.cc
+  LABELS unit LIBS probecal::probecal nlohmann_json::nlohmann_json)
+target_include_directories(calibration_json_orientations_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME core_calibration_test SOURCES core_calibration_test.cc
   LABELS unit LIBS probecal::probecal)
 probecal_add_gtest(NAME c_header_export_test SOURCES c_header_export_test.cc
