@@ -122,6 +122,7 @@ add_library(probecal
   src/calibration/names.cc
   src/calibration/initial_guess.cc
   src/calibration/plausibility.cc
+  src/calibration/model_selection.cc
   src/calibration/report.cc
   src/calibration/evaluate.cc
   src/calibration/progressive.cc

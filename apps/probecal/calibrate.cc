@@ -12,6 +12,7 @@
 #include "max_points_option.h"
 #include "number_options.h"
 #include "probecal/calibration/calibration.h"
+#include "probecal/calibration/model_selection.h"
 #include "probecal/calibration/report.h"
 #include "probecal/io/calibration_json.h"
 #include "probecal/io/csv.h"
@@ -30,9 +31,25 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
                   "Certified radius R of the reference sphere, mm")
       ->required()
       ->check(CLI::PositiveNumber);
-  sub->add_option("--model", o->model, "Probe model")
-      ->check(CLI::IsMember({"paper5", "rigid", "linear"}))
+  sub->add_option("--model", o->model,
+                  "Probe model: paper5, rigid (a rotation), linear (any "
+                  "3x3 matrix), quadratic (linear plus 18 second-order "
+                  "terms; needs three or more deflection depths) or auto "
+                  "(fit rigid, linear and quadratic, with several "
+                  "orientations each with --orientations offset and frame, "
+                  "and keep the one of least BIC that fits the data: "
+                  "docs/model_selection.md)")
+      ->check(CLI::IsMember({"paper5", "rigid", "linear", "quadratic", "auto"}))
       ->default_str("linear");
+  sub->add_option("--orientations", o->orientations,
+                  "What each head orientation has of its own: offset (one "
+                  "frame and tip radius, a translation per orientation), "
+                  "frame (its own frame and offset, one tip radius: a head's "
+                  "angles with one stylus) or tip (its own frame, tip radius "
+                  "and offset: star styli, stylus changes). One sphere "
+                  "center throughout; orientation 0 is the reference")
+      ->check(CLI::IsMember({"offset", "frame", "tip"}))
+      ->default_str("offset");
   sub->add_option("--solver", o->solver,
                   "Minimiser: Levenberg-Marquardt (ceres) or the paper's "
                   "hybrid Nelder-Mead/GA (simplex-ga)")
@@ -102,6 +119,9 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
       "  probecal calibrate scan.csv --sphere-radius 12.7 --model rigid "
       "--json cal.json --strict\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --report report.svg\n"
+      "  probecal calibrate head.csv --sphere-radius 25 --orientations frame\n"
+      "  probecal calibrate scan.csv --sphere-radius 25 --model auto --json "
+      "cal.json\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --solver simplex-ga "
       "--progressive spread\n"
       "  probecal calibrate scan.csv --sphere-radius 25 --loss huber "
@@ -115,13 +135,15 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
 
 int RunCalibrate(const CalibrateOptions& o) {
   CalibrationOptions options;
-  if (!ParseModelType(o.model, &options.model) ||
+  const bool auto_model = o.model == "auto";
+  if ((!auto_model && !ParseModelType(o.model, &options.model)) ||
+      !ParseOrientationModel(o.orientations, &options.orientations) ||
       !ParseLossType(o.loss, &options.loss) ||
       !ParseSolverType(o.solver, &options.solver) ||
       !ParseProgressiveOrder(o.progressive, &options.progressive)) {
     std::fprintf(stderr,
-                 "probecal calibrate: bad --model, --loss, --solver or "
-                 "--progressive\n");
+                 "probecal calibrate: bad --model, --orientations, --loss, "
+                 "--solver or --progressive\n");
     return kExitBadInput;
   }
   options.sphere_radius = o.sphere_radius;
@@ -186,7 +208,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     return kExitBadInput;
   }
   CalibrationResult result;
-  status = Calibrate(dataset, options, &result);
+  status = auto_model ? SelectModel(dataset, options, &result)
+                      : Calibrate(dataset, options, &result);
   if (!status.ok()) {
     std::fprintf(stderr, "probecal calibrate: %s: %s\n", o.data_path.c_str(),
                  status.message().c_str());

@@ -19,7 +19,8 @@ namespace probecal::cli {
 struct CalibrateOptions {
   std::string data_path;
   double sphere_radius = 0.0;
-  std::string model = "linear";
+  std::string model = "linear";  // or "auto": calibration/model_selection.h
+  std::string orientations = "offset";
   std::string solver = "ceres";
   std::string progressive = "none";
   std::uint64_t seed = 1;

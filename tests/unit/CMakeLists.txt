@@ -124,6 +124,8 @@ probecal_add_gtest(NAME plausibility_test SOURCES plausibility_test.cc
 target_include_directories(plausibility_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 probecal_add_gtest(NAME report_test SOURCES report_test.cc
   LABELS unit LIBS probecal::probecal)
+probecal_add_gtest(NAME model_selection_test SOURCES model_selection_test.cc
+  LABELS unit LIBS probecal::probecal)
 
 # Optimizers.
 probecal_add_gtest(NAME simplex_ga_test SOURCES simplex_ga_test.cc
