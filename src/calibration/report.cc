@@ -1,6 +1,7 @@
 #include "probecal/calibration/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstddef>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "calibration/format.h"
+#include "probecal/core/probe_model.h"
 
 namespace probecal {
 namespace {
@@ -67,7 +69,94 @@ void AppendBreakdowns(const char* title,
   }
 }
 
+// A 3x3 matrix and its sds, one row a line.
+void AppendMatrix(const char* title, const Eigen::Matrix3d& m,
+                  const Eigen::Matrix3d& sd, std::string* out) {
+  Append(out, "%s      sd\n", title);
+  for (int i = 0; i < 3; ++i) {
+    Append(out, "  [%12.8f %12.8f %12.8f]   [%.2e %.2e %.2e]\n", m(i, 0),
+           m(i, 1), m(i, 2), sd(i, 0), sd(i, 1), sd(i, 2));
+  }
+}
+
+// The quadratic terms as entries (mm^-1, rows machine x, y, z; columns in
+// m(p)'s order) with their sds, and their largest effect at the data's
+// largest deflection.
+void AppendQuadratic(const ProbeFrame& frame, const FrameUncertainty& sd,
+                     double max_deflection, std::string* out) {
+  Append(out,
+         "quadratic Q (mm^-1; columns px^2 py^2 pz^2 px.py px.pz py.pz), "
+         "largest effect %.4f um at |p| %.4f mm\n",
+         LargestQuadraticEffect(frame, max_deflection) * 1e3, max_deflection);
+  for (int i = 0; i < 3; ++i) {
+    *out += " ";
+    for (int j = 0; j < 6; ++j) Append(out, " %+.3e", frame.quadratic(i, j));
+    *out += "   sd";
+    for (int j = 0; j < 6; ++j) Append(out, " %.1e", sd.quadratic_sd(i, j));
+    *out += "\n";
+  }
+}
+
+// Orientations 1.. with their own frames (the top lines are orientation 0's).
+void AppendOrientationFrames(const CalibrationResult& r, std::string* out) {
+  const CalibrationParameters& p = r.parameters;
+  const CalibrationUncertainty& u = r.uncertainty;
+  for (std::size_t k = 1; k < p.frames.size(); ++k) {
+    const ProbeFrame& frame = p.frames[k];
+    const FrameUncertainty& sd =
+        k < u.frames.size() ? u.frames[k] : u.frames[0];
+    Append(out, "orientation %zu\n", k);
+    if (HasTipPerOrientation(p.orientation_model)) {
+      Append(out, "  tip radius   %.6f mm  sd %.3f um\n", frame.tip_radius,
+             sd.tip_radius_sd * 1e3);
+    }
+    AppendMatrix("  matrix A", frame.machine_from_probe, sd.matrix_sd, out);
+    if (core::HasQuadratic(p.model)) {
+      AppendQuadratic(frame, sd, r.max_deflection, out);
+    }
+  }
+}
+
+// `--model auto`'s comparison, the chosen candidate starred.
+void AppendModelSelection(const ModelSelection& s, std::string* out) {
+  Append(out, "model selection  %s\n", s.criterion.c_str());
+  *out += "    candidate          unknowns  sigma um         BIC  adequate  "
+          "determined\n";
+  for (std::size_t i = 0; i < s.candidates.size(); ++i) {
+    const ModelCandidate& c = s.candidates[i];
+    const std::string name = std::string(core::ModelName(c.model)) + "/" +
+                             OrientationModelName(c.orientations);
+    const char* mark = static_cast<int>(i) == s.chosen ? "*" : " ";
+    if (!c.solved) {
+      Append(out, "  %s %-18s not solved: ", mark, name.c_str());
+      *out += c.message + "\n";
+      continue;
+    }
+    Append(out, "  %s %-18s %8d  %8.4f  %10.1f  %-8s  %s\n", mark,
+           name.c_str(), c.unknowns, c.sigma * 1e3, c.criterion,
+           c.adequate ? "yes" : "NO", c.determined ? "yes" : "NO");
+  }
+}
+
 }  // namespace
+
+double LargestQuadraticEffect(const ProbeFrame& frame, double deflection) {
+  // A Fibonacci lattice: kDirections points evenly spread on the sphere.
+  constexpr int kDirections = 4096;
+  constexpr double kPi = 3.14159265358979323846;
+  const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  double largest = 0.0;
+  for (int i = 0; i < kDirections; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / kDirections;
+    const double radius = std::sqrt(1.0 - z * z);
+    const double phi = golden_angle * i;
+    const Eigen::Vector3d u(radius * std::cos(phi), radius * std::sin(phi), z);
+    const Eigen::Vector3d effect =
+        frame.quadratic * core::QuadraticTermsOf<double>(u);
+    largest = std::max(largest, effect.norm());
+  }
+  return largest * deflection * deflection;
+}
 
 std::string FormatCalibrationReport(const CalibrationResult& r) {
   const CalibrationParameters& p = r.parameters;
@@ -105,6 +194,15 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
   const ProbeFrame& frame = p.frame();
   const FrameUncertainty& frame_sd = u.frame();
   Append(&out, "model          %s\n", core::ModelName(p.model));
+  const bool per_orientation = p.frames.size() > 1;
+  if (p.orientation_model != OrientationModel::kOffset) {
+    Append(&out, "orientations   %s: %s; the lines below up to the offsets are "
+                 "orientation 0's\n",
+           OrientationModelName(p.orientation_model),
+           HasTipPerOrientation(p.orientation_model)
+               ? "each its own frame, tip radius and offset"
+               : "each its own frame and offset, one tip radius");
+  }
   Append(&out, "sphere radius  %.6f mm (given)\n", p.sphere_radius);
   Append(&out, "tip radius     %.6f mm  sd %.3f um\n", frame.tip_radius,
          frame_sd.tip_radius_sd * 1e3);
@@ -113,19 +211,17 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
          p.sphere_center(0), p.sphere_center(1), p.sphere_center(2),
          u.sphere_center_sd(0) * 1e3, u.sphere_center_sd(1) * 1e3,
          u.sphere_center_sd(2) * 1e3);
-  out += "matrix A (probe -> machine; columns = probe axes)      sd\n";
-  for (int i = 0; i < 3; ++i) {
-    Append(&out, "  [%12.8f %12.8f %12.8f]   [%.2e %.2e %.2e]\n",
-           frame.machine_from_probe(i, 0), frame.machine_from_probe(i, 1),
-           frame.machine_from_probe(i, 2), frame_sd.matrix_sd(i, 0),
-           frame_sd.matrix_sd(i, 1), frame_sd.matrix_sd(i, 2));
-  }
+  AppendMatrix("matrix A (probe -> machine; columns = probe axes)",
+               frame.machine_from_probe, frame_sd.matrix_sd, &out);
   const char* names[3] = {"X", "Y", "Z"};
   for (int j = 0; j < 3; ++j) {
     Append(&out, "axis %s         (%.8f, %.8f, %.8f)  sd (%.1e, %.1e, %.1e)\n",
            names[j], frame.unit_axes(0, j), frame.unit_axes(1, j),
            frame.unit_axes(2, j), frame_sd.unit_axes_sd(0, j),
            frame_sd.unit_axes_sd(1, j), frame_sd.unit_axes_sd(2, j));
+  }
+  if (core::HasQuadratic(p.model)) {
+    AppendQuadratic(frame, frame_sd, r.max_deflection, &out);
   }
   for (std::size_t k = 1; k < p.offsets.size(); ++k) {
     Append(&out,
@@ -134,6 +230,7 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
            u.offsets_sd[k](0) * 1e3, u.offsets_sd[k](1) * 1e3,
            u.offsets_sd[k](2) * 1e3);
   }
+  if (per_orientation) AppendOrientationFrames(r, &out);
   Append(&out,
          "residuals      %zu points  rms %.4f um  max |e| %.4f um  form %.4f "
          "um\n",
@@ -189,6 +286,7 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
          u.rank, u.num_unknowns, u.condition_number, r.residuals.sigma * 1e3,
          r.max_deflection);
   Append(&out, "determined     %s\n", u.determined ? "yes" : "NO");
+  if (r.model_selection.used) AppendModelSelection(r.model_selection, &out);
   Append(&out, "solver         %s\n", r.summary.BriefReport().c_str());
   if (!r.summary.stages.empty()) {
     Append(&out, "progressive    %s, %zu stages\n",

@@ -166,5 +166,101 @@ TEST(CalibrationReportTest, UndeterminedWithRobustLossOrNoOutliersBlamesPlan) {
   EXPECT_TRUE(Has(FormatCalibrationReport(r), plan));
 }
 
+// A frame per orientation: orientation 0 on the top lines, the others below
+// with their matrices (and tip radii when each has its own).
+TEST(CalibrationReportTest, FramePerOrientation) {
+  CalibrationResult r = Determined();
+  r.parameters.orientation_model = OrientationModel::kTip;
+  r.parameters.frames.push_back(r.parameters.frame());
+  r.parameters.frames[1].tip_radius = 1.5;
+  r.parameters.frames[1].machine_from_probe(0, 1) = 0.125;
+  r.uncertainty.frames.push_back(r.uncertainty.frame());
+  r.uncertainty.frames[1].tip_radius_sd = 2e-6;
+  std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "orientations   tip: each its own frame, tip radius "
+                        "and offset; the lines below up to the offsets are "
+                        "orientation 0's\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "orientation 1\n  tip radius   1.500000 mm  sd 0.002 "
+                        "um\n  matrix A      sd\n  [  1.01000000   "
+                        "0.12500000"))
+      << text;
+  r.parameters.orientation_model = OrientationModel::kFrame;
+  text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "orientation 1\n  matrix A")) << text;
+  EXPECT_TRUE(Has(text, "each its own frame and offset, one tip radius"))
+      << text;
+  // One shared frame: no orientation blocks.
+  EXPECT_FALSE(Has(FormatCalibrationReport(Determined()), "orientation 1\n"));
+}
+
+// Q's largest effect |Q m(p)| at |p| = d: for Q with one entry q at (x, px^2)
+// it is q d^2, along the probe's X axis.
+TEST(CalibrationReportTest, LargestQuadraticEffect) {
+  ProbeFrame frame;
+  EXPECT_EQ(LargestQuadraticEffect(frame, 0.5), 0.0);
+  frame.quadratic(0, 0) = 0.01;
+  // The lattice's nearest direction to X is within 2 degrees: cos^2 of that.
+  EXPECT_NEAR(LargestQuadraticEffect(frame, 0.5), 0.01 * 0.25,
+              0.01 * 0.25 * 1e-3);
+  // A cross term px.py peaks at 45 degrees in the XY plane: q d^2 / 2.
+  frame.quadratic.setZero();
+  frame.quadratic(2, 3) = -0.02;
+  EXPECT_NEAR(LargestQuadraticEffect(frame, 0.5), 0.02 * 0.25 / 2,
+              0.02 * 0.25 / 2 * 1e-3);
+}
+
+TEST(CalibrationReportTest, QuadraticTermsAndTheirEffect) {
+  CalibrationResult r = Determined();
+  r.parameters.model = core::ModelType::kQuadratic;
+  r.parameters.frame().quadratic(0, 0) = 0.01;
+  r.uncertainty.frame().quadratic_sd(0, 0) = 1e-4;
+  r.max_deflection = 0.5;
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "quadratic Q (mm^-1; columns px^2 py^2 pz^2 px.py "
+                        "px.pz py.pz), largest effect 2.499"))
+      << text;
+  EXPECT_TRUE(Has(text, "  +1.000e-02 +0.000e+00")) << text;
+  EXPECT_TRUE(Has(text, "   sd 1.0e-04 0.0e+00")) << text;
+  EXPECT_FALSE(Has(FormatCalibrationReport(Determined()), "quadratic Q"));
+}
+
+TEST(CalibrationReportTest, ModelSelectionTable) {
+  CalibrationResult r = Determined();
+  ModelSelection& s = r.model_selection;
+  s.used = true;
+  s.criterion = "least BIC";
+  ModelCandidate rigid;
+  rigid.model = core::ModelType::kRigid;
+  rigid.unknowns = 7;
+  rigid.sigma = 4e-4;
+  rigid.criterion = -5000.25;
+  rigid.solved = true;
+  rigid.determined = true;
+  ModelCandidate linear = rigid;
+  linear.model = core::ModelType::kLinear;
+  linear.unknowns = 13;
+  linear.sigma = 2e-4;
+  linear.criterion = -6000.0;
+  linear.adequate = true;
+  ModelCandidate quadratic;
+  quadratic.model = core::ModelType::kQuadratic;
+  quadratic.orientations = OrientationModel::kFrame;
+  quadratic.message = "too few depths";
+  s.candidates = {rigid, linear, quadratic};
+  s.chosen = 1;
+  const std::string text = FormatCalibrationReport(r);
+  EXPECT_TRUE(Has(text, "model selection  least BIC\n")) << text;
+  EXPECT_TRUE(Has(text, "    rigid/offset              7    0.4000     "
+                        "-5000.2  NO        yes\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "  * linear/offset            13    0.2000     "
+                        "-6000.0  yes       yes\n"))
+      << text;
+  EXPECT_TRUE(Has(text, "    quadratic/frame    not solved: too few depths\n"))
+      << text;
+  EXPECT_FALSE(Has(FormatCalibrationReport(Determined()), "model selection"));
+}
+
 }  // namespace
 }  // namespace probecal
