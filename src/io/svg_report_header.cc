@@ -1,5 +1,6 @@
 #include "io/svg_report_header.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "calibration/format.h"
+#include "probecal/calibration/report.h"
 #include "io/svg_report_style.h"
 #include "probecal/core/probe_model.h"
 
@@ -79,6 +81,86 @@ void DrawWarningBox(Svg* svg, double y, double height,
       StringPrintf(R"(fill="%s" font-size="13" font-weight="bold")", kRed));
 }
 
+// The rows of a 3x3 matrix and its sds; `name` prefixes the undetermined
+// quantities' names ("matrix", "orientations[1].matrix").
+template <typename IsRed>
+void AddMatrixRows(const std::string& label, const Eigen::Matrix3d& m,
+                   const Eigen::Matrix3d& sd, const std::string& name,
+                   const IsRed& is_red, std::vector<Row>* rows) {
+  for (int i = 0; i < 3; ++i) {
+    Row row;
+    row.label = i == 0 ? label : "";
+    row.count = 3;
+    for (int j = 0; j < 3; ++j) {
+      row.value[j] = Num("%.8f", m(i, j));
+      row.sd[j] = Num("%.1e", sd(i, j));
+      row.red[j] = is_red(StringPrintf("%s[%d][%d]", name.c_str(), i, j));
+    }
+    rows->push_back(row);
+  }
+}
+
+// Q (mm^-1) in two blocks of three columns, the squares then the cross
+// terms, with its largest effect at the data's largest deflection.
+template <typename IsRed>
+void AddQuadraticRows(const ProbeFrame& frame, const FrameUncertainty& sd,
+                      double max_deflection, const std::string& name,
+                      const IsRed& is_red, std::vector<Row>* rows) {
+  static constexpr const char* kBlocks[2] = {"Q px\xC2\xB2 py\xC2\xB2 pz\xC2\xB2",
+                                             "Q px\xC2\xB7py px\xC2\xB7pz py\xC2\xB7pz"};
+  for (int block = 0; block < 2; ++block) {
+    for (int i = 0; i < 3; ++i) {
+      Row row;
+      row.label = i == 0 ? kBlocks[block] : "";
+      row.count = 3;
+      for (int j = 0; j < 3; ++j) {
+        const int c = 3 * block + j;
+        row.value[j] = Num("%.3e", frame.quadratic(i, c));
+        row.sd[j] = Num("%.1e", sd.quadratic_sd(i, c));
+        row.red[j] = is_red(StringPrintf("%s[%d][%d]", name.c_str(), i, c));
+      }
+      if (block == 1 && i == 2) row.unit = "mm\xE2\x81\xBB\xC2\xB9";  // mm⁻¹
+      rows->push_back(row);
+    }
+  }
+  Row effect;
+  effect.label = "Q largest effect";
+  effect.count = 1;
+  effect.value[0] =
+      Num("%.4f", LargestQuadraticEffect(frame, max_deflection) * 1e3);
+  effect.unit = StringPrintf("\xC2\xB5m at |p| %.4f mm", max_deflection);
+  rows->push_back(effect);
+}
+
+// `--model auto`'s candidates, one line each, the chosen one in bold.
+double DrawModelSelection(Svg* svg, const HeaderLayout& l,
+                          const ModelSelection& s, double y) {
+  svg->Raw("<g class=\"model-selection\">\n");
+  svg->Text(l.label, y, "model selection: " + s.criterion,
+            StringPrintf(R"(fill="%s" font-style="italic")", kGrey));
+  y += kReportLine;
+  for (std::size_t i = 0; i < s.candidates.size(); ++i) {
+    const ModelCandidate& c = s.candidates[i];
+    const bool chosen = static_cast<int>(i) == s.chosen;
+    const std::string name = std::string(core::ModelName(c.model)) + "/" +
+                             OrientationModelName(c.orientations);
+    const std::string text =
+        c.solved
+            ? StringPrintf("%-18s %3d unknowns  \xCF\x83 %.4f \xC2\xB5m  "
+                           "BIC %.1f  adequate %s  determined %s",
+                           name.c_str(), c.unknowns, c.sigma * 1e3,
+                           c.criterion, c.adequate ? "yes" : "NO",
+                           c.determined ? "yes" : "NO")
+            : name + "  not solved: " + c.message.substr(0, 90);
+    svg->Text(l.label + 10, y, (chosen ? "* " : "  ") + text,
+              std::string(kMono) + " font-size=\"11\"" +
+                  (chosen ? " font-weight=\"bold\"" : ""));
+    y += kReportLine;
+  }
+  svg->Raw("</g>\n");
+  return y;
+}
+
 }  // namespace
 
 double DrawReportHeader(Svg* svg, const Dataset& dataset,
@@ -94,6 +176,12 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     undetermined.insert(u.quantity);
   auto is_red = [&](const std::string& name) {
     return undetermined.count(name) > 0;
+  };
+  // Orientation 0's frame quantities, named with or without their prefix.
+  const bool per_orientation = p.frames.size() > 1;
+  auto is_red_0 = [&](const std::string& name) {
+    return is_red(name) ||
+           (per_orientation && is_red("orientations[0]." + name));
   };
 
   // Heading and the verdict.
@@ -146,6 +234,18 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.value[0] = core::ModelName(p.model);
     rows.push_back(row);
   }
+  if (p.orientation_model != OrientationModel::kOffset) {
+    Row row;
+    row.label = "orientations";
+    row.count = 1;
+    row.value[0] = OrientationModelName(p.orientation_model);
+    row.unit = HasTipPerOrientation(p.orientation_model)
+                   ? "each its own frame and tip radius; rows below: "
+                     "orientation 0"
+                   : "each its own frame, one tip radius; rows below: "
+                     "orientation 0";
+    rows.push_back(row);
+  }
   {
     Row row;
     row.label = "sphere radius R";
@@ -162,7 +262,7 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.unit = "mm";
     row.sd[0] = Num("%.3f", frame_sd.tip_radius_sd * 1e3);
     row.sd_unit = "\xC2\xB5m";  // µm
-    row.red[0] = is_red("tip_radius");
+    row.red[0] = is_red_0("tip_radius");
     rows.push_back(row);
   }
   {
@@ -178,17 +278,8 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.sd_unit = "\xC2\xB5m";
     rows.push_back(row);
   }
-  for (int i = 0; i < 3; ++i) {
-    Row row;
-    row.label = i == 0 ? "matrix A (rows)" : "";
-    row.count = 3;
-    for (int j = 0; j < 3; ++j) {
-      row.value[j] = Num("%.8f", frame.machine_from_probe(i, j));
-      row.sd[j] = Num("%.1e", frame_sd.matrix_sd(i, j));
-      row.red[j] = is_red(StringPrintf("matrix[%d][%d]", i, j));
-    }
-    rows.push_back(row);
-  }
+  AddMatrixRows("matrix A (rows)", frame.machine_from_probe,
+                frame_sd.matrix_sd, "matrix", is_red_0, &rows);
   const char* axis_labels[3] = {"axis X", "axis Y", "axis Z"};
   for (int a = 0; a < 3; ++a) {
     Row row;
@@ -197,9 +288,13 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     for (int i = 0; i < 3; ++i) {
       row.value[i] = Num("%.8f", frame.unit_axes(i, a));
       row.sd[i] = Num("%.1e", frame_sd.unit_axes_sd(i, a));
-      row.red[i] = is_red(StringPrintf("axes.%s[%d]", axis_names[a], i));
+      row.red[i] = is_red_0(StringPrintf("axes.%s[%d]", axis_names[a], i));
     }
     rows.push_back(row);
+  }
+  if (core::HasQuadratic(p.model)) {
+    AddQuadraticRows(frame, frame_sd, r.max_deflection, "quadratic", is_red_0,
+                     &rows);
   }
   constexpr std::size_t kMaxOffsets = 12;
   const std::size_t num_offsets =
@@ -219,6 +314,33 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     row.sd_unit = "\xC2\xB5m";
     rows.push_back(row);
   }
+  // The other orientations' own frames, as many as fit.
+  constexpr std::size_t kMaxFrames = 4;
+  for (std::size_t k = 1; per_orientation && k < p.frames.size() &&
+                          k <= kMaxFrames;
+       ++k) {
+    const FrameUncertainty& sd =
+        k < unc.frames.size() ? unc.frames[k] : unc.frames[0];
+    const std::string prefix = StringPrintf("orientations[%zu].", k);
+    if (HasTipPerOrientation(p.orientation_model)) {
+      Row row;
+      row.label = StringPrintf("orientation %zu tip radius", k);
+      row.count = 1;
+      row.value[0] = Num("%.6f", p.frames[k].tip_radius);
+      row.unit = "mm";
+      row.sd[0] = Num("%.3f", sd.tip_radius_sd * 1e3);
+      row.sd_unit = "\xC2\xB5m";
+      row.red[0] = is_red(prefix + "tip_radius");
+      rows.push_back(row);
+    }
+    AddMatrixRows(StringPrintf("orientation %zu A", k),
+                  p.frames[k].machine_from_probe, sd.matrix_sd,
+                  prefix + "matrix", is_red, &rows);
+    if (core::HasQuadratic(p.model)) {
+      AddQuadraticRows(p.frames[k], sd, r.max_deflection, prefix + "quadratic",
+                       is_red, &rows);
+    }
+  }
   for (const Row& row : rows) {
     DrawRow(svg, l, y, row);
     y += kReportLine;
@@ -227,6 +349,14 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
     svg->Text(l.label, y,
               StringPrintf("... and %zu more head offsets (see the JSON)",
                            num_offsets - kMaxOffsets),
+              StringPrintf("fill=\"%s\"", kGrey));
+    y += kReportLine;
+  }
+  if (per_orientation && p.frames.size() > kMaxFrames + 1) {
+    svg->Text(l.label, y,
+              StringPrintf("... and %zu more orientations' frames (see the "
+                           "JSON)",
+                           p.frames.size() - kMaxFrames - 1),
               StringPrintf("fill=\"%s\"", kGrey));
     y += kReportLine;
   }
@@ -269,6 +399,7 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   svg->Text(l.label, y, "solver  " + r.summary.BriefReport(),
             StringPrintf(R"(fill="%s" font-size="11")", kGrey));
   y += kReportLine;
+  if (r.model_selection.used) y = DrawModelSelection(svg, l, r.model_selection, y);
   svg->Raw("</g>\n");
 
   // A model that does not fit the data, loud (docs/adequacy.md): each failed

@@ -144,5 +144,77 @@ TEST(DrawReportHeaderTest, AtMostTwelveOffsetsListed) {
   EXPECT_TRUE(more);
 }
 
+// With a frame per orientation each orientation's matrix (and tip radius,
+// each its own) is a row block of its own; its undetermined entries are red.
+TEST(DrawReportHeaderTest, FramePerOrientationRows) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  CalibrationResult result = CalibrateOrFail(data);
+  CalibrationParameters& p = result.parameters;
+  p.orientation_model = OrientationModel::kTip;
+  p.offsets.resize(3, Eigen::Vector3d(1, 2, 3));
+  result.uncertainty.offsets_sd.resize(3, Eigen::Vector3d::Zero());
+  p.frames.resize(3, p.frame());
+  p.frames[2].machine_from_probe(1, 2) = 0.0625;
+  p.frames[2].tip_radius = 1.75;
+  result.uncertainty.frames.resize(3, result.uncertainty.frame());
+  result.uncertainty.determined = false;
+  result.uncertainty.undetermined.push_back(
+      {"orientations[2].matrix[1][2]", "sd 3 um exceeds 1 um", 2});
+  result.uncertainty.undetermined.push_back(
+      {"orientations[0].matrix[0][0]", "sd 3 um exceeds 1 um", 0});
+  const std::vector<Element> elements = Header(data, result);
+  bool mode = false, block = false, tip = false;
+  for (const Element& e : elements) {
+    mode |= e.text == "tip";
+    block |= e.text == "orientation 2 A";
+    tip |= e.text == "1.750000";
+  }
+  EXPECT_TRUE(mode);
+  EXPECT_TRUE(block);
+  EXPECT_TRUE(tip);
+  const std::vector<std::string> red = TextsFilled(elements, kRed);
+  EXPECT_TRUE(AnyContains(red, "0.06250000"));
+  // Orientation 0's entries are the top rows, named with their prefix.
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.8f",
+                p.frame().machine_from_probe(0, 0));
+  EXPECT_TRUE(AnyContains(red, buffer)) << buffer;
+}
+
+TEST(DrawReportHeaderTest, QuadraticRowsAndModelSelection) {
+  const Dataset data = Simulated(3, 0.5e-3);
+  CalibrationResult result = CalibrateOrFail(data);
+  result.parameters.model = core::ModelType::kQuadratic;
+  result.parameters.frame().quadratic(1, 4) = 0.015625;
+  result.max_deflection = 0.5;
+  ModelSelection& s = result.model_selection;
+  s.used = true;
+  s.criterion = "least BIC";
+  ModelCandidate linear;
+  linear.solved = true;
+  linear.unknowns = 13;
+  ModelCandidate quadratic;
+  quadratic.model = core::ModelType::kQuadratic;
+  quadratic.message = "too few depths";
+  s.candidates = {linear, quadratic};
+  s.chosen = 0;
+  const std::vector<Element> elements = Header(data, result);
+  bool entry = false, effect = false, heading = false, chosen = false,
+       failed = false;
+  for (const Element& e : elements) {
+    entry |= e.text == "1.562e-02";
+    effect |= e.text == "Q largest effect";
+    heading |= e.text == "model selection: least BIC";
+    chosen |= e.text.rfind("* linear/offset", 0) == 0 &&
+              Attribute(e, "font-weight") == "bold";
+    failed |= e.text == "  quadratic/offset  not solved: too few depths";
+  }
+  EXPECT_TRUE(entry);
+  EXPECT_TRUE(effect);
+  EXPECT_TRUE(heading);
+  EXPECT_TRUE(chosen);
+  EXPECT_TRUE(failed);
+}
+
 }  // namespace
 }  // namespace probecal::internal
