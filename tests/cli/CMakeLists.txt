@@ -231,6 +231,8 @@ set_tests_properties(cli.calibrate_json_stages PROPERTIES LABELS cli
 
 # probecal simulate.
 include(${CMAKE_CURRENT_SOURCE_DIR}/simulate_tests.cmake)
+# The orientation models, the quadratic model and --model auto.
+include(${CMAKE_CURRENT_SOURCE_DIR}/calibrate_models_tests.cmake)
 
 # probecal apply, export, report, fit-sphere.
 include(${CMAKE_CURRENT_SOURCE_DIR}/apply_tests.cmake)
