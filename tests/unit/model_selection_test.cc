@@ -6,10 +6,14 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "probecal/core/probe_model.h"
+#include "probecal/calibration/report.h"
 #include "probecal/simulation/simulate.h"
 #include "support/sim_support.h"
 
@@ -131,6 +135,118 @@ TEST(ModelSelectionTest, RigidProbeChoosesRigid) {
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_EQ(Chosen(result), "rigid/offset");
   EXPECT_EQ(result.parameters.model, core::ModelType::kRigid);
+}
+
+// A probe of known frames per orientation scanned by the model's equations,
+// s = c + (R + r) n - A_k p - Q_k m(p) - offset_k: great circles about X, Y
+// and Z and latitude circles at +-30 and +-60 degrees (as sim::ObservablePlan)
+// at three depths, each deflection tilted off the normal by a 0.2 friction,
+// and `noise` (mm, per axis) on s.
+struct Probe {
+  std::vector<Eigen::Matrix3d> matrices;  // one per orientation
+  std::vector<Eigen::Matrix<double, 3, 6>> quadratic;
+  std::vector<Eigen::Vector3d> offsets;
+};
+
+Dataset Scan(const Probe& probe, double noise, std::uint64_t seed) {
+  const double sphere_radius = 25.0, tip_radius = 2.0;
+  const Eigen::Vector3d center(250, -120, -380);
+  sim::Random random(seed);
+  Dataset data;
+  // Each circle: the rotation taking Z to its axis, and its elevation.
+  const Eigen::Matrix3d about_z = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d about_x =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d about_y =
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const std::vector<std::pair<Eigen::Matrix3d, double>> circles = {
+      {about_x, 0.0},    {about_y, 0.0},   {about_z, 0.0},  {about_z, 30.0},
+      {about_z, -30.0}, {about_z, 60.0}, {about_z, -60.0}};
+  int group = 0;
+  for (std::size_t k = 0; k < probe.matrices.size(); ++k) {
+    const Eigen::Matrix3d inverse = probe.matrices[k].inverse();
+    for (const auto& [axis, elevation_deg] : circles) {
+      for (const double depth : {0.1, 0.3, 0.5}) {
+        for (int i = 0; i < 36; ++i) {
+          const double azimuth = 2.0 * M_PI * i / 36.0;
+          const double elevation = elevation_deg * M_PI / 180.0;
+          const Eigen::Vector3d n =
+              axis * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                     std::cos(elevation) * std::sin(azimuth),
+                                     std::sin(elevation));
+          const Eigen::Vector3d t =
+              axis * Eigen::Vector3d(-std::sin(azimuth), std::cos(azimuth), 0.0);
+          const Eigen::Vector3d p = inverse * (depth * (-n + 0.2 * t));
+          const Eigen::Vector3d s =
+              center + (sphere_radius + tip_radius) * n -
+              probe.matrices[k] * p -
+              probe.quadratic[k] * core::QuadraticTermsOf<double>(p) -
+              probe.offsets[k] + noise * random.Normal3();
+          data.Add(s, p, group, static_cast<int>(k));
+        }
+        ++group;
+      }
+    }
+  }
+  return data;
+}
+
+CalibrationOptions ScanOptions() {
+  CalibrationOptions options;
+  options.sphere_radius = 25.0;
+  return options;
+}
+
+Eigen::Matrix3d Rotation(double z_deg, double x_deg) {
+  return (Eigen::AngleAxisd(z_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(x_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// A linear probe with 2.5 um of second-order terms at 0.5 mm (Q's entries
+// 0.01 mm^-1): BIC's penalty for Q's 18 unknowns (18 ln N = 119 at 756
+// points) is small against what a 2.5 um systematic error costs a linear
+// fit at 0.2 um noise (0 of 200 seeds chose another model; without Q, 0 of
+// 200 chose other than linear).
+TEST(ModelSelectionTest, QuadraticProbeChoosesQuadratic) {
+  Probe probe;
+  probe.matrices = {Rotation(3.0, 2.0) *
+                    Eigen::Vector3d(1.01, 0.99, 1.0).asDiagonal()};
+  Eigen::Matrix<double, 3, 6> q;
+  q << 0.01, -0.004, 0.002, 0.006, 0.0, -0.003, 0.003, 0.01, -0.002, 0.0,
+      0.005, 0.004, -0.002, 0.003, 0.01, 0.004, -0.006, 0.0;
+  probe.quadratic = {q};
+  probe.offsets = {Eigen::Vector3d::Zero()};
+  const Dataset data = Scan(probe, kScaleNoise, 7);
+  CalibrationResult result;
+  const Status status = SelectModel(data, ScanOptions(), &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(Chosen(result), "quadratic/offset")
+      << FormatCalibrationReport(result);
+  EXPECT_EQ(result.parameters.model, core::ModelType::kQuadratic);
+}
+
+// A head whose angles rotate the probe by 5 degrees each: one frame for all
+// three cannot fit, a frame per orientation can (0 of 50 seeds chose another
+// model; with the same frame at every angle, 0 of 50 chose other than
+// linear/offset).
+TEST(ModelSelectionTest, RotatingHeadChoosesFrame) {
+  Probe probe;
+  const Eigen::Matrix3d a =
+      Rotation(3.0, 2.0) * Eigen::Vector3d(1.01, 0.99, 1.0).asDiagonal();
+  for (int k = 0; k < 3; ++k) {
+    probe.matrices.push_back(Rotation(5.0 * k, 0.0) * a);
+    probe.quadratic.push_back(Eigen::Matrix<double, 3, 6>::Zero());
+  }
+  probe.offsets = {Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 0, 5),
+                   Eigen::Vector3d(-20, 3, 1)};
+  const Dataset data = Scan(probe, kScaleNoise, 9);
+  CalibrationResult result;
+  const Status status = SelectModel(data, ScanOptions(), &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(Chosen(result), "linear/frame");
+  EXPECT_EQ(result.parameters.orientation_model, OrientationModel::kFrame);
+  EXPECT_EQ(result.parameters.frames.size(), 3u);
 }
 
 TEST(ModelSelectionTest, BadInputIsRefusedOnce) {
