@@ -81,14 +81,17 @@ void AppendMatrix(const char* title, const Eigen::Matrix3d& m,
 
 // The quadratic terms as entries (mm^-1, rows machine x, y, z; columns in
 // m(p)'s order) with their sds, and their largest effect at the data's
-// largest deflection.
+// largest deflection; each line after `indent`.
 void AppendQuadratic(const ProbeFrame& frame, const FrameUncertainty& sd,
-                     double max_deflection, std::string* out) {
+                     double max_deflection, const char* indent,
+                     std::string* out) {
   Append(out,
-         "quadratic Q (mm^-1; columns px^2 py^2 pz^2 px.py px.pz py.pz), "
+         "%squadratic Q (mm^-1; columns px^2 py^2 pz^2 px.py px.pz py.pz), "
          "largest effect %.4f um at |p| %.4f mm\n",
-         LargestQuadraticEffect(frame, max_deflection) * 1e3, max_deflection);
+         indent, LargestQuadraticEffect(frame, max_deflection) * 1e3,
+         max_deflection);
   for (int i = 0; i < 3; ++i) {
+    *out += indent;
     *out += " ";
     for (int j = 0; j < 6; ++j) Append(out, " %+.3e", frame.quadratic(i, j));
     *out += "   sd";
@@ -112,7 +115,7 @@ void AppendOrientationFrames(const CalibrationResult& r, std::string* out) {
     }
     AppendMatrix("  matrix A", frame.machine_from_probe, sd.matrix_sd, out);
     if (core::HasQuadratic(p.model)) {
-      AppendQuadratic(frame, sd, r.max_deflection, out);
+      AppendQuadratic(frame, sd, r.max_deflection, "  ", out);
     }
   }
 }
@@ -221,7 +224,7 @@ std::string FormatCalibrationReport(const CalibrationResult& r) {
            frame_sd.unit_axes_sd(1, j), frame_sd.unit_axes_sd(2, j));
   }
   if (core::HasQuadratic(p.model)) {
-    AppendQuadratic(frame, frame_sd, r.max_deflection, &out);
+    AppendQuadratic(frame, frame_sd, r.max_deflection, "", &out);
   }
   for (std::size_t k = 1; k < p.offsets.size(); ++k) {
     Append(&out,

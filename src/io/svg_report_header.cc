@@ -460,6 +460,17 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
                      unc.undetermined.size() == 1 ? "it" : "them"));
     const double column_width =
         (kReportWidth - 2 * kReportMargin - 20) / columns;
+    // The reasons start after the longest name listed (bold monospace 11 px:
+    // about 6.7 px a character), at least 100 px in, and are cut to the
+    // column's width (about 6 px a character of the sans-serif text).
+    std::size_t longest = 0;
+    for (std::size_t i = 0; i < listed; ++i) {
+      longest = std::max(longest, unc.undetermined[i].quantity.size());
+    }
+    const double name_width =
+        std::max(100.0, 6.7 * static_cast<double>(longest) + 12.0);
+    const std::size_t max_chars = static_cast<std::size_t>(
+        std::max(20.0, (column_width - name_width - 10.0) / 6.0));
     for (std::size_t i = 0; i < listed; ++i) {
       const std::size_t column = i / per_column;
       const double x =
@@ -471,10 +482,9 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
           StringPrintf(R"(%s fill="%s" font-size="11" font-weight="bold")",
                        kMono, kRed));
       std::string reason = u.reason;
-      const std::size_t max_chars = columns == 2 ? 62 : 130;
       if (reason.size() > max_chars)
         reason = reason.substr(0, max_chars - 3) + "...";
-      svg->Text(x + 100, yy, reason,
+      svg->Text(x + name_width, yy, reason,
                 StringPrintf(R"(fill="%s" font-size="11")", kRed));
     }
     if (unc.undetermined.size() > listed) {
