@@ -1,7 +1,8 @@
 // The SVG report's header: the heading with the verdict badge, the
-// calibration table (model, radii, sphere centre, matrix A, unit axes, head
-// offsets) beside its standard deviations, the residual statistics and
-// identifiability, the solver line, and the undetermined quantities with
+// calibration table (model, orientation model, radii, sphere center, matrix
+// A, unit axes, Q, head offsets, each orientation's own frame) beside its
+// standard deviations, the residual statistics and identifiability, the
+// solver line, the model selection, and the undetermined quantities with
 // their reasons. Every quantity the data do not determine is drawn in red
 // (docs/physics.md P4).
 #ifndef PROBECAL_SRC_IO_SVG_REPORT_HEADER_H_

@@ -4,10 +4,13 @@
 // office suite or an archive years later.
 //
 // Contents, top to bottom:
-//  - a header with the calibration (model, radii, sphere centre, matrix A,
-//    unit axes, head offsets) beside its standard deviations, the residual
-//    statistics and identifiability; every quantity the data do not determine
-//    is drawn in red and listed with its reason (docs/physics.md P4);
+//  - a header with the calibration (model and orientation model, radii,
+//    sphere center, matrix A, unit axes, the quadratic model's Q with its
+//    largest effect, head offsets, and with a frame per orientation each
+//    orientation's matrix and tip radius) beside its standard deviations,
+//    the residual statistics and identifiability, and `--model auto`'s
+//    candidates; every quantity the data do not determine is drawn in red
+//    and listed with its reason (docs/physics.md P4);
 //  - the residual e_i (um) versus the angle along each group, one trace per
 //    group (circle), outliers ringed in red;
 //  - the residual against the deflection |p| with the mean of each depth
