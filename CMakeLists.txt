@@ -122,12 +122,14 @@ add_library(probecal
   src/calibration/names.cc
   src/calibration/initial_guess.cc
   src/calibration/plausibility.cc
+  src/calibration/model_selection.cc
   src/calibration/report.cc
   src/calibration/evaluate.cc
   src/calibration/progressive.cc
   src/calibration/robust_fit.cc
   src/calibration/simplex_ga_solver.cc
   src/io/calibration_json.cc
+  src/io/calibration_json_orientations.cc
   src/io/calibration_json_reader.cc
   src/io/strict_json.cc
   src/io/json_schema_reader.cc

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/calibration_json_orientations.h"
 #include "io/json_values.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/io/atomic_file.h"
@@ -131,7 +132,8 @@ std::string CalibrationToJson(const CalibrationResult& r,
                               std::string_view calibrated_at) {
   const CalibrationParameters& p = r.parameters;
   const CalibrationUncertainty& unc = r.uncertainty;
-  // The file holds one frame: the reference orientation's.
+  // The top-level keys describe the reference orientation; "orientations"
+  // holds every orientation's.
   const ProbeFrame& frame = p.frame();
   const FrameUncertainty& frame_sd = unc.frame();
   json offsets = json::array();
@@ -144,8 +146,9 @@ std::string CalibrationToJson(const CalibrationResult& r,
   json undetermined_detail = json::array();
   for (const Undetermined& u : unc.undetermined) {
     undetermined.push_back(u.quantity);
-    undetermined_detail.push_back(
-        json{{"quantity", u.quantity}, {"reason", u.reason}});
+    undetermined_detail.push_back(json{{"quantity", u.quantity},
+                                       {"reason", u.reason},
+                                       {"orientation", u.orientation}});
   }
   json stages = json::array();
   for (const StageSummary& st : r.summary.stages) {
@@ -157,8 +160,9 @@ std::string CalibrationToJson(const CalibrationResult& r,
   }
   json doc = {
       {"format", "probecal-calibration"},
-      {"version", 1},
+      {"version", 2},
       {"model", core::ModelName(p.model)},
+      {"orientation_model", OrientationModelName(p.orientation_model)},
       {"sphere_radius", internal::JsonNumber(p.sphere_radius)},
       {"tip_radius", internal::JsonNumber(frame.tip_radius)},
       {"sphere_center", internal::JsonVector(p.sphere_center)},
@@ -218,6 +222,14 @@ std::string CalibrationToJson(const CalibrationResult& r,
         {"scale_noise", JsonOptional(r.summary.noise.scale)},
         {"probe_noise", JsonOptional(r.summary.noise.probe)}}},
   };
+  doc["orientations"] = internal::JsonOrientations(r);
+  if (core::HasQuadratic(p.model)) {
+    doc["quadratic"] = internal::JsonQuadratic(frame.quadratic);
+    doc["std_dev"]["quadratic"] = internal::JsonQuadratic(frame_sd.quadratic_sd);
+  }
+  if (r.model_selection.used) {
+    doc["model_selection"] = internal::JsonModelSelection(r.model_selection);
+  }
   // The outliers' lines in the dataset file, where the caller knows them.
   if (!point_lines.empty() &&
       std::all_of(r.outliers.begin(), r.outliers.end(),
