@@ -161,6 +161,7 @@ std::string CalibrationToJson(const CalibrationResult& r,
   json doc = {
       {"format", "probecal-calibration"},
       {"version", 2},
+      {"format_version", 2},
       {"model", core::ModelName(p.model)},
       {"orientation_model", OrientationModelName(p.orientation_model)},
       {"sphere_radius", internal::JsonNumber(p.sphere_radius)},

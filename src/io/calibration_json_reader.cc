@@ -865,7 +865,8 @@ Status ParseDocument(std::string_view text, std::string_view source,
                      {"outlier_lines", "adequate", "inadequacies", "adequacy",
                       "probe_noise_bias_sd", "calibrated_at"})
           : r.Object(doc, "",
-                     {"format", "version", "model", "orientation_model",
+                     {"format", "version", "format_version", "model",
+                      "orientation_model",
                       "sphere_radius", "tip_radius", "sphere_center", "matrix",
                       "axes", "offsets", "model_parameters", "orientations",
                       "residuals", "std_dev", "identifiability", "determined",
@@ -875,6 +876,20 @@ Status ParseDocument(std::string_view text, std::string_view source,
                       "adequate", "inadequacies", "adequacy",
                       "probe_noise_bias_sd", "calibrated_at"});
   if (!keys_ok) return r.status();
+  // From version 2 the layout is also named by `format_version`, which must
+  // agree with `version`.
+  int format_version = 1;
+  if (version >= 2 && (!r.Integer<int>(doc["format_version"], "format_version",
+                                       0, &format_version) ||
+                       format_version != version)) {
+    if (r.status().ok()) {
+      r.Fail("format_version", "format_version " +
+                                   std::to_string(format_version) +
+                                   " does not match version " +
+                                   std::to_string(version));
+    }
+    return r.status();
+  }
   CalibrationResult out;
   std::vector<std::size_t> lines;
   std::string date;

@@ -4,7 +4,7 @@ file(READ "${JSON}" doc)
 foreach(key model sphere_radius tip_radius sphere_center matrix axes offsets
             residuals std_dev determined undetermined outliers solver
             outlier_lines adequate inadequacies adequacy probe_noise_bias_sd
-            version orientation_model orientations)
+            version format_version orientation_model orientations)
   string(JSON type ERROR_VARIABLE err TYPE "${doc}" ${key})
   if(err)
     message(FATAL_ERROR "missing key '${key}' in ${JSON}: ${err}")
@@ -44,8 +44,10 @@ if(NOT offset0 EQUAL 0)
   message(FATAL_ERROR "offsets[0] must be zero")
 endif()
 string(JSON version GET "${doc}" version)
-if(NOT version EQUAL 2)
-  message(FATAL_ERROR "version ${version}, expected 2")
+string(JSON format_version GET "${doc}" format_version)
+if(NOT version EQUAL 2 OR NOT format_version EQUAL 2)
+  message(FATAL_ERROR
+    "version ${version}, format_version ${format_version}, expected 2 and 2")
 endif()
 # One "orientations" entry per orientation, each with its frame and offset.
 string(JSON num_offsets LENGTH "${doc}" offsets)

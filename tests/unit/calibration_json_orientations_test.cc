@@ -265,6 +265,7 @@ TEST(CalibrationJsonOrientationsTest, VersionOneReadsAsOneSharedFrame) {
   const CalibrationResult written = Example(core::ModelType::kRigid, 3);
   json doc = json::parse(CalibrationToJson(written));
   doc["version"] = 1;
+  doc.erase("format_version");
   doc.erase("orientation_model");
   doc.erase("orientations");
   for (json& reason : doc["undetermined_reasons"]) reason.erase("orientation");

@@ -269,6 +269,7 @@ TEST(CalibrationJsonTest, OutlierLinesFromThePointLines) {
 // list, the orientation model and the undetermined quantities' orientation.
 json VersionOne(json doc) {
   doc["version"] = 1;
+  doc.erase("format_version");
   doc.erase("orientation_model");
   doc.erase("orientations");
   for (json& reason : doc["undetermined_reasons"]) reason.erase("orientation");
@@ -386,6 +387,13 @@ INSTANTIATE_TEST_SUITE_P(
                 "'probecal-truth' (a simulation truth file"},
         BadCase{"version_3", [](json& d) { d["version"] = 3; },
                 "key 'version': version 3 is not supported"},
+        BadCase{"format_version_disagrees",
+                [](json& d) { d["format_version"] = 1; },
+                "key 'format_version': format_version 1 does not match "
+                "version 2"},
+        BadCase{"missing_format_version",
+                [](json& d) { d.erase("format_version"); },
+                "missing key 'format_version'"},
         BadCase{"missing_key", [](json& d) { d.erase("tip_radius"); },
                 "missing key 'tip_radius'"},
         BadCase{"misspelt_key",
