@@ -387,9 +387,8 @@ ApplyData<T>& MakeApplyData(std::size_t n) {
   slot = std::make_unique<ApplyData<T>>();
   ApplyData<T>& d = *slot;
   d.calibration.SetIdentity();
-  d.calibration.machine_from_probe =
-      RealisticTruth().machine_from_probe.cast<T>();
-  d.calibration.tip_radius = T(5);
+  d.calibration.SetSharedFrame(RealisticTruth().machine_from_probe.cast<T>(),
+                               T(5));
   d.calibration.num_orientations = 2;
   d.calibration.offset_in_machine[1] = core::Vector3<T>(T(1.5), T(-20), T(3));
   sim::Random random(5);
@@ -532,7 +531,7 @@ BENCHMARK_TEMPLATE(BM_ApplyStreamFloor, double)->ArgName("n")->Arg(1000000)
 template <typename T>
 void BM_ApplyBareLoop(benchmark::State& state) {
   ApplyData<T>& d = MakeApplyData<T>(static_cast<std::size_t>(state.range(0)));
-  const core::Matrix3<T> a = d.calibration.machine_from_probe;
+  const core::Matrix3<T> a = d.calibration.machine_from_probe[0];
   const core::Vector3<T> offset = d.calibration.offset_in_machine[1];
   TimeReadingLoop(state, d, [&d, &a, &offset](std::size_t i) {
     d.out[i] = d.scale[i] + a * d.deflection[i] + offset;
@@ -550,7 +549,7 @@ BENCHMARK_TEMPLATE(BM_ApplyBareLoop, double)->ArgName("n")->Arg(1000000)
 template <typename T>
 void BM_ApplyDivisionFloor(benchmark::State& state) {
   ApplyData<T>& d = MakeApplyData<T>(static_cast<std::size_t>(state.range(0)));
-  const T tip_radius = d.calibration.tip_radius;
+  const T tip_radius = d.calibration.tip_radius[0];
   TimeReadingLoop(state, d, [&d, tip_radius](std::size_t i) {
     d.out[i] = (tip_radius / d.deflection[i].norm()) * d.deflection[i];
   });

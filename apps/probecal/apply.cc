@@ -96,7 +96,8 @@ int RunApply(const ApplyOptions& o) {
   CalibrationResult calibration;
   Status status = ReadCalibrationJson(o.calibration_path, &calibration);
   if (!status.ok()) return Fail(status.message());
-  // The core's struct, 24 KiB: on the heap.
+  // The core's struct, about 250 KiB: on the heap. Each orientation is
+  // applied with its own frame, tip radius and (quadratic model) Q.
   auto core_calibration = std::make_unique<FullProbeCalibration>();
   status = ToProbeCalibration(calibration.parameters, core_calibration.get());
   if (!status.ok()) return Fail(o.calibration_path + ": " + status.message());
@@ -185,9 +186,11 @@ int RunApply(const ApplyOptions& o) {
   if (undefined > 0) {
     std::fprintf(stderr,
                  "probecal apply: warning: %zu of %zu points have a deflection "
-                 "|A p| below %g mm: no contact direction, qx,qy,qz left "
+                 "%s below %g mm: no contact direction, qx,qy,qz left "
                  "empty (first at %s)\n",
-                 undefined, n, o.min_deflection,
+                 undefined, n,
+                 core_calibration->has_quadratic ? "|A p + Q m(p)|" : "|A p|",
+                 o.min_deflection,
                  rows.Location(first_undefined, -1).c_str());
   }
   if (!to_stdout) {

@@ -258,9 +258,13 @@ Status CalibrationToCHeader(const CalibrationResult& r,
     const auto in_range = [](double v) {
       return std::abs(v) <= std::numeric_limits<float>::max();
     };
-    const Eigen::Matrix3d& a = p.frame().machine_from_probe;
-    bool all = std::all_of(a.data(), a.data() + 9, in_range) &&
-               in_range(p.frame().tip_radius);
+    bool all = true;
+    for (const ProbeFrame& f : p.frames) {
+      const Eigen::Matrix3d& a = f.machine_from_probe;
+      all = all && std::all_of(a.data(), a.data() + 9, in_range) &&
+            in_range(f.tip_radius) &&
+            std::all_of(f.quadratic.data(), f.quadratic.data() + 18, in_range);
+    }
     for (const Eigen::Vector3d& v : p.offsets) {
       all = all && std::all_of(v.data(), v.data() + 3, in_range);
     }
@@ -294,6 +298,18 @@ Status CalibrationToCHeader(const CalibrationResult& r,
   const std::string unfit = Unfitness(r);
   const int n = static_cast<int>(p.offsets.size());
   const std::string count = std::to_string(n);
+  // A frame per orientation only when the parameters hold one; entry 0
+  // serves every orientation otherwise (c_api.h, flags).
+  const bool per_orientation = p.frames.size() > 1;
+  const bool quadratic = core::HasQuadratic(p.model);
+  const int num_frames = per_orientation ? n : 1;
+  std::string flags;
+  if (per_orientation) flags = "PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME";
+  if (quadratic) {
+    flags += (flags.empty() ? "" : " |\n              ") +
+             std::string("PROBECAL_CALIBRATION_QUADRATIC");
+  }
+  if (flags.empty()) flags = "0";
   const auto literal = [&](double v) { return Literal(v, o.precision); };
 
   std::string h;
@@ -328,7 +344,11 @@ Status CalibrationToCHeader(const CalibrationResult& r,
        "\n";
   h += " *   solver        " + CommentSafe(SolverTypeName(r.summary.solver)) +
        ", " + TerminationTypeName(r.summary.termination) + "\n";
-  h += " *   orientations  " + count + "\n";
+  h += " *   orientations  " + count + " (orientation model " +
+       OrientationModelName(p.orientation_model) + ": " +
+       (per_orientation ? "a frame per orientation"
+                        : "one frame, shared") +
+       ")\n";
   h += " *   precision     " + std::string(is_float ? "float" : "double") +
        "\n *\n";
   if (!unfit.empty()) {
@@ -336,7 +356,10 @@ Status CalibrationToCHeader(const CalibrationResult& r,
                  CommentSafe(unfit) + ".") +
          " *\n";
   }
-  h += " * tip = scale + A deflection + offset[orientation] (mm), with\n";
+  h += quadratic ? " * tip = scale + A p + Q m(p) + offset[orientation] (mm), "
+                   "m(p) =\n * (px^2, py^2, pz^2, px py, px pz, py pz), with\n"
+                 : " * tip = scale + A deflection + offset[orientation] (mm), "
+                   "with\n";
   h += std::string(is_float ? " * probecal_tip_center_f() and "
                               "probecal_surface_point_f()"
                             : " * probecal_tip_center() and "
@@ -370,21 +393,38 @@ Status CalibrationToCHeader(const CalibrationResult& r,
   h += "    .struct_size = sizeof(" + type + "),\n";
   h += "    .api_version = PROBECAL_C_API_VERSION,\n";
   h += "    .max_orientations = PROBECAL_C_MAX_ORIENTATIONS,\n";
-  h += "    .flags = 0,\n";
+  h += "    .flags = " + flags + ",\n";
   h += "    .num_orientations = " + count + ",\n";
   h += "    .calibration_id = UINT64_C(" + id + "),\n";
-  h += "    /* A, row-major */\n";
+  h += per_orientation ? "    /* A per orientation, row-major */\n"
+                       : "    /* A, row-major; [0] serves every orientation "
+                         "*/\n";
   h += "    .machine_from_probe = {";
   const std::string indent(std::string("    .machine_from_probe = {").size(),
                            ' ');
-  for (int row = 0; row < 3; ++row) {
-    h += row ? ",\n" + indent : "";
-    for (int col = 0; col < 3; ++col) {
-      h += (col ? ", " : "") + literal(p.frame().machine_from_probe(row, col));
+  // "[k] = {" and the entries of a row-major matrix, rows on their own lines.
+  const auto matrix = [&](int k, const auto& m, const std::string& at) {
+    const std::string head = "[" + std::to_string(k) + "] = {";
+    std::string text = head;
+    for (int row = 0; row < m.rows(); ++row) {
+      text += row ? ",\n" + at + std::string(head.size(), ' ') : "";
+      for (int col = 0; col < m.cols(); ++col) {
+        text += (col ? ", " : "") + literal(m(row, col));
+      }
     }
+    return text + "}";
+  };
+  for (int k = 0; k < num_frames; ++k) {
+    h += (k ? ",\n" + indent : "") +
+         matrix(k, p.FrameOf(k).machine_from_probe, indent);
   }
   h += "},\n";
-  h += "    .tip_radius = " + literal(p.frame().tip_radius) + ", /* mm */\n";
+  h += "    .tip_radius = {";
+  for (int k = 0; k < num_frames; ++k) {
+    h += (k ? ", " : "") + std::string("[") + std::to_string(k) +
+         "] = " + literal(p.FrameOf(k).tip_radius);
+  }
+  h += "}, /* mm */\n";
   h += "    /* mm; [0], the reference orientation's, is zero */\n";
   h += "    .offset_in_machine = {";
   const std::string offset_indent(
@@ -395,7 +435,18 @@ Status CalibrationToCHeader(const CalibrationResult& r,
          "] = {" + literal(v(0)) + ", " + literal(v(1)) + ", " +
          literal(v(2)) + "}";
   }
-  h += "}};\n\n#endif /* " + guard + " */\n";
+  h += "}";
+  if (quadratic) {
+    h += ",\n    /* Q, 3 rows of 6 in the order of m(p), mm^-1 */\n";
+    h += "    .quadratic = {";
+    const std::string q_indent(std::string("    .quadratic = {").size(), ' ');
+    for (int k = 0; k < num_frames; ++k) {
+      h += (k ? ",\n" + q_indent : "") +
+           matrix(k, p.FrameOf(k).quadratic, q_indent);
+    }
+    h += "}";
+  }
+  h += "};\n\n#endif /* " + guard + " */\n";
   *text = std::move(h);
   return Status::Ok();
 }

@@ -549,10 +549,9 @@ FloatApplyFigures CompareFloatApply(const sim::Truth& truth,
   core::ProbeCalibration<float> cal_f;
   cal_d.SetIdentity();
   cal_f.SetIdentity();
-  cal_d.machine_from_probe = truth.machine_from_probe;
-  cal_f.machine_from_probe = truth.machine_from_probe.cast<float>();
-  cal_d.tip_radius = truth.tip_radius;
-  cal_f.tip_radius = static_cast<float>(truth.tip_radius);
+  cal_d.SetSharedFrame(truth.machine_from_probe, truth.tip_radius);
+  cal_f.SetSharedFrame(truth.machine_from_probe.cast<float>(),
+                       static_cast<float>(truth.tip_radius));
   FloatApplyFigures f;
   for (std::size_t i = 0; i < data.size(); ++i) {
     const Eigen::Vector3d s = data.scale_in_machine[i] - datum;

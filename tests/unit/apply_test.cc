@@ -31,9 +31,9 @@ class ApplyTest : public ::testing::Test {
   // 2), r = 2 mm, orientation 1 offset (10, 20, 30) mm.
   void SetUp() override {
     cal_.SetIdentity();
-    cal_.machine_from_probe << T(0), T(-1), T(0), T(1), T(0), T(0), T(0), T(0),
-        T(2);
-    cal_.tip_radius = T(2);
+    Matrix3<T> a;
+    a << T(0), T(-1), T(0), T(1), T(0), T(0), T(0), T(0), T(2);
+    cal_.SetSharedFrame(a, T(2));
     cal_.num_orientations = 2;
     cal_.offset_in_machine[1] = StoredVector3<T>(T(10), T(20), T(30));
   }
@@ -74,7 +74,7 @@ TYPED_TEST(ApplyTest, SurfacePointOppositeTheDeflection) {
   EXPECT_NEAR(surface(0), T(0), tol);
   EXPECT_NEAR(surface(1), T(0.05) - T(2), tol);
   EXPECT_NEAR(surface(2), T(25), tol);
-  EXPECT_NEAR((surface - tip).norm(), this->cal_.tip_radius, tol);
+  EXPECT_NEAR((surface - tip).norm(), this->cal_.tip_radius[0], tol);
 }
 
 TYPED_TEST(ApplyTest, SmallDeflectionHasNoDirection) {
@@ -188,15 +188,16 @@ TYPED_TEST(ApplyTest, PerPointAndBatchEqualTheEigenExpressionsBitForBit) {
   using T = TypeParam;
   ProbeCalibration<T> cal;
   cal.SetIdentity();
-  cal.machine_from_probe << T(1.0123), T(-0.0217), T(0.0431), T(0.0189),
-      T(0.9871), T(-0.0333), T(-0.0521), T(0.0277), T(1.0049);
-  cal.tip_radius = T(2.5);
+  Matrix3<T> full;
+  full << T(1.0123), T(-0.0217), T(0.0431), T(0.0189), T(0.9871), T(-0.0333),
+      T(-0.0521), T(0.0277), T(1.0049);
+  cal.SetSharedFrame(full, T(2.5));
   cal.num_orientations = 2;
   cal.offset_in_machine[1] = StoredVector3<T>(T(10.25), T(-20.5), T(30.125));
   const Readings<T> r(1003);
   const int n = r.size();
   const T min_deflection = T(kDefaultMinDeflection);
-  const Matrix3<T> a = cal.machine_from_probe;
+  const Matrix3<T> a = cal.machine_from_probe[0];
   for (int k = 0; k < 2; ++k) {
     std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
     ASSERT_EQ(cal.TipCenters(r.scale[0].data(), r.deflection[0].data(), n, k,
@@ -213,7 +214,7 @@ TYPED_TEST(ApplyTest, PerPointAndBatchEqualTheEigenExpressionsBitForBit) {
       if (k > 0) tip += cal.offset_in_machine[k];
       Vector3<T> expected;
       const CoreStatus expected_status =
-          SurfaceFromTip(tip, d, cal.tip_radius, min_deflection, &expected);
+          SurfaceFromTip(tip, d, cal.tip_radius[0], min_deflection, &expected);
       EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
       EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
       Vector3<T> surface, surface_tip;
@@ -257,7 +258,7 @@ TYPED_TEST(ApplyTest, ZeroDeflectionHasNoDirectionWithDenormalsAreZero) {
   using T = TypeParam;
   ProbeCalibration<T> cal;
   cal.SetIdentity();
-  cal.tip_radius = T(2);
+  cal.SetSharedFrame(Matrix3<T>::Identity(), T(2));
   cal.num_orientations = 2;
   const Vector3<T> s(T(1), T(2), T(3));
   const Vector3<T> zero = Vector3<T>::Zero();

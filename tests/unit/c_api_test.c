@@ -25,8 +25,8 @@ int main(void) {
   probecal_calibration_init(&cal);
   /* A = [[0,-1,0],[1,0,0],[0,0,2]] row-major; r = 2; offset[1] = (10,20,30). */
   const double a[9] = {0, -1, 0, 1, 0, 0, 0, 0, 2};
-  memcpy(cal.machine_from_probe, a, sizeof a);
-  cal.tip_radius = 2.0;
+  memcpy(cal.machine_from_probe[0], a, sizeof a);
+  cal.tip_radius[0] = 2.0;
   cal.num_orientations = 2;
   cal.offset_in_machine[1][0] = 10;
   cal.offset_in_machine[1][1] = 20;
@@ -119,8 +119,8 @@ int main(void) {
   /* float flavour. */
   probecal_calibration_f calf;
   probecal_calibration_init_f(&calf);
-  for (int i = 0; i < 9; ++i) calf.machine_from_probe[i] = (float)a[i];
-  calf.tip_radius = 2.0f;
+  for (int i = 0; i < 9; ++i) calf.machine_from_probe[0][i] = (float)a[i];
+  calf.tip_radius[0] = 2.0f;
   calf.num_orientations = 1;
   const float sf[3] = {0, 0, 25};
   const float pf[3] = {0.05f, 0, 0};
@@ -157,18 +157,18 @@ int main(void) {
     CHECK(c.flags == 0 && cf.flags == 0 && c.calibration_id == 0 &&
           cf.calibration_id == 0);
     CHECK(c.num_orientations == 1 && cf.num_orientations == 1);
-    CHECK(c.machine_from_probe[0] == 1 && c.machine_from_probe[1] == 0 &&
-          c.machine_from_probe[4] == 1 && c.machine_from_probe[8] == 1);
-    CHECK(cf.machine_from_probe[8] == 1 && cf.machine_from_probe[7] == 0);
-    CHECK(c.tip_radius == 0 && cf.tip_radius == 0);
+    CHECK(c.machine_from_probe[0][0] == 1 && c.machine_from_probe[0][1] == 0 &&
+          c.machine_from_probe[0][4] == 1 && c.machine_from_probe[0][8] == 1);
+    CHECK(cf.machine_from_probe[0][8] == 1 && cf.machine_from_probe[0][7] == 0);
+    CHECK(c.tip_radius[0] == 0 && cf.tip_radius[0] == 0);
     CHECK(c.offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS - 1][2] == 0 &&
           cf.offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS - 1][2] == 0);
     CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
-    c.tip_radius = 1.0;
+    c.tip_radius[0] = 1.0;
     CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
     CHECK(probecal_check_calibration(NULL) == PROBECAL_INVALID_ARGUMENT);
     CHECK(probecal_check_calibration_f(&cf) == PROBECAL_INVALID_CALIBRATION);
-    cf.tip_radius = 1.0f;
+    cf.tip_radius[0] = 1.0f;
     CHECK(probecal_check_calibration_f(&cf) == PROBECAL_OK);
   }
 
@@ -189,11 +189,77 @@ int main(void) {
     CHECK(probecal_tip_centers(&c, s, p, 1, 0, out, NULL) ==
           PROBECAL_VERSION_MISMATCH);
     c = cal;
-    c.flags = PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME;
+    c.flags = 1u << 2; /* a feature this library does not know */
     CHECK(probecal_surface_points(&c, s, p, 1, 0, 1e-3, out, NULL, NULL,
                                   NULL) == PROBECAL_VERSION_MISMATCH);
-    c.flags = PROBECAL_CALIBRATION_QUADRATIC;
+    c.flags = PROBECAL_CALIBRATION_KNOWN_FLAGS | (1u << 31);
     CHECK(probecal_check_calibration(&c) == PROBECAL_VERSION_MISMATCH);
+    /* A version 2 struct (one matrix and tip radius) is refused, not
+     * misread as the version 3 layout. */
+    c = cal;
+    c.api_version = 2;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_VERSION_MISMATCH);
+    CHECK(probecal_tip_center(&c, s, p, 0, out) == PROBECAL_VERSION_MISMATCH);
+  }
+
+  /* Version 3: a frame per orientation and second-order terms. Orientation 1
+   * with A_1 = 2 I, r_1 = 0.5 and Q_1 with q_00 = 0.5 (the px^2 term) and
+   * q_25 = -0.25 (py pz into z): d = A_1 p + Q_1 m(p). */
+  {
+    probecal_calibration c = cal;
+    const double p1[3] = {0.1, 0.2, 0.4};
+    double tip[3], surface[3], expected_d[3];
+    int i;
+    /* Without PER_ORIENTATION_FRAME entries 1.. are not read; without
+     * QUADRATIC neither is Q. */
+    c.machine_from_probe[1][0] = NAN;
+    c.tip_radius[1] = NAN;
+    c.quadratic[0][0] = NAN;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    CHECK(probecal_tip_center(&c, s, p, 1, tip) == PROBECAL_OK);
+    c.flags = PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_tip_center(&c, s, p, 0, tip) == PROBECAL_OK);
+    CHECK(probecal_tip_center(&c, s, p, 1, tip) ==
+          PROBECAL_INVALID_CALIBRATION);
+    for (i = 0; i < 9; ++i) c.machine_from_probe[1][i] = i % 4 == 0 ? 2.0 : 0.0;
+    c.tip_radius[1] = 0.5;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    c.flags |= PROBECAL_CALIBRATION_QUADRATIC;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
+    c.quadratic[0][0] = 0.0;
+    c.quadratic[1][0] = 0.5;
+    c.quadratic[1][2 * 6 + 5] = -0.25;
+    CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
+    expected_d[0] = 2 * 0.1 + 0.5 * 0.1 * 0.1;
+    expected_d[1] = 2 * 0.2;
+    expected_d[2] = 2 * 0.4 - 0.25 * 0.2 * 0.4;
+    CHECK(probecal_surface_point(&c, s, p1, 1, 1e-3, surface, tip) ==
+          PROBECAL_OK);
+    {
+      const double norm = sqrt(expected_d[0] * expected_d[0] +
+                               expected_d[1] * expected_d[1] +
+                               expected_d[2] * expected_d[2]);
+      for (i = 0; i < 3; ++i) {
+        const double want = s[i] + expected_d[i] + c.offset_in_machine[1][i];
+        /* two ulps of the 300 mm coordinates */
+        CHECK(fabs(tip[i] - want) < 1e-13);
+        CHECK(fabs(surface[i] - (want - 0.5 * expected_d[i] / norm)) < 1e-13);
+      }
+    }
+    /* Orientation 0 keeps its own frame (and Q_0 = 0). */
+    {
+      double tip0[3], tip_cal[3];
+      CHECK(probecal_tip_center(&c, s, p1, 0, tip0) == PROBECAL_OK);
+      CHECK(probecal_tip_center(&cal, s, p1, 0, tip_cal) == PROBECAL_OK);
+      CHECK(memcmp(tip0, tip_cal, sizeof tip0) == 0);
+    }
+    /* A NaN in Q_1 with QUADRATIC: refused for orientation 1 only. */
+    c.quadratic[1][7] = NAN;
+    CHECK(probecal_surface_point(&c, s, p1, 1, 1e-3, surface, tip) ==
+          PROBECAL_INVALID_CALIBRATION);
+    CHECK(probecal_surface_point(&c, s, p1, 0, 1e-3, surface, tip) ==
+          PROBECAL_OK);
   }
 
   /* A calibration that cannot be applied: INVALID_CALIBRATION; results that
@@ -203,18 +269,18 @@ int main(void) {
     double out[3], out_tip[3];
     const double huge_s[3] = {1e308, 0, 0};
     CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
-    c.tip_radius = NAN;
+    c.tip_radius[0] = NAN;
     CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
     CHECK(probecal_surface_point(&c, s2, p2, 0, 1e-3, out, NULL) ==
           PROBECAL_INVALID_CALIBRATION);
     CHECK(probecal_tip_center(&c, s2, p2, 0, out) ==
           PROBECAL_INVALID_CALIBRATION);
-    c.tip_radius = -2.0;
+    c.tip_radius[0] = -2.0;
     CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
     CHECK(probecal_surface_points(&c, s2, p2, 1, 0, 1e-3, out, NULL, NULL,
                                   NULL) == PROBECAL_INVALID_CALIBRATION);
     /* Huge but finite: the check passes, the surface point overflows. */
-    c.tip_radius = DBL_MAX;
+    c.tip_radius[0] = DBL_MAX;
     CHECK(probecal_check_calibration(&c) == PROBECAL_OK);
     CHECK(probecal_surface_point(&c, s2, p2, 0, 1e-3, out, out_tip) ==
           PROBECAL_NON_FINITE);
@@ -231,7 +297,7 @@ int main(void) {
     /* The matrix and the used offset, per call; every offset and the
      * determinant in the full check only. */
     c = cal;
-    c.machine_from_probe[5] = INFINITY;
+    c.machine_from_probe[0][5] = INFINITY;
     CHECK(probecal_tip_center(&c, s, p, 0, out) ==
           PROBECAL_INVALID_CALIBRATION);
     c = cal;
@@ -241,9 +307,9 @@ int main(void) {
           PROBECAL_INVALID_CALIBRATION);
     CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
     c = cal;
-    c.machine_from_probe[6] = c.machine_from_probe[3]; /* row 3 = row 2 */
-    c.machine_from_probe[7] = c.machine_from_probe[4];
-    c.machine_from_probe[8] = c.machine_from_probe[5];
+    c.machine_from_probe[0][6] = c.machine_from_probe[0][3]; /* row 3 = row 2 */
+    c.machine_from_probe[0][7] = c.machine_from_probe[0][4];
+    c.machine_from_probe[0][8] = c.machine_from_probe[0][5];
     CHECK(probecal_check_calibration(&c) == PROBECAL_INVALID_CALIBRATION);
     c = cal;
     c.num_orientations = 0;
@@ -260,8 +326,8 @@ int main(void) {
     double tip_m[3], surface_m[3];
     int i;
     probecal_calibration_init_f(&c);
-    for (i = 0; i < 9; ++i) c.machine_from_probe[i] = (float)a[i];
-    c.tip_radius = 2.0f;
+    for (i = 0; i < 9; ++i) c.machine_from_probe[0][i] = (float)a[i];
+    c.tip_radius[0] = 2.0f;
     c.num_orientations = 2;
     c.offset_in_machine[1][0] = 10;
     c.offset_in_machine[1][1] = 20;
@@ -297,10 +363,10 @@ int main(void) {
           PROBECAL_BAD_ORIENTATION);
     CHECK(probecal_tip_correction_f(&c, pm, 0, NULL) ==
           PROBECAL_INVALID_ARGUMENT);
-    c.tip_radius = -1.0f;
+    c.tip_radius[0] = -1.0f;
     CHECK(probecal_surface_point_mixed(&c, sm, pm, 0, 1e-3f, surface_m,
                                        NULL) == PROBECAL_INVALID_CALIBRATION);
-    c.tip_radius = 2.0f;
+    c.tip_radius[0] = 2.0f;
     c.struct_size = (uint32_t)sizeof(probecal_calibration);
     CHECK(probecal_tip_correction_f(&c, pm, 0, correction) ==
           PROBECAL_VERSION_MISMATCH);

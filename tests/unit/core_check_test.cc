@@ -19,16 +19,22 @@ class CoreCheckTest : public ::testing::Test {
   // orientation 1 offset (-5, 15, 40) mm.
   void SetUp() override {
     cal_.SetIdentity();
-    cal_.machine_from_probe.diagonal() << T(1.01), T(0), T(0);
-    cal_.machine_from_probe(2, 1) = T(0.98);
-    cal_.machine_from_probe(1, 2) = T(-1);
-    cal_.tip_radius = T(1.5);
+    Matrix3<T> a = Matrix3<T>::Zero();
+    a(0, 0) = T(1.01);
+    a(2, 1) = T(0.98);
+    a(1, 2) = T(-1);
+    cal_.SetSharedFrame(a, T(1.5));
     cal_.num_orientations = 2;
     cal_.offset_in_machine[1] = StoredVector3<T>(T(-5), T(15), T(40));
   }
 
   // Per point and batched (two readings, the bad one second), surface
   // points and tip centers.
+  // Every orientation's tip radius (the fixture's frame is shared).
+  void SetTipRadius(const T& r) {
+    cal_.SetSharedFrame(cal_.machine_from_probe[0], r);
+  }
+
   CoreStatus Surface(const Vector3<T>& s) {
     Vector3<T> surface;
     const CoreStatus single =
@@ -68,13 +74,13 @@ TYPED_TEST(CoreCheckTest, SetIdentityIsInvalidUntilTheRadiusIsSet) {
   ProbeCalibration<TypeParam> cal;
   cal.SetIdentity();
   EXPECT_EQ(cal.Check(), CoreStatus::kInvalidCalibration);
-  cal.tip_radius = TypeParam(1);
+  cal.tip_radius[0] = TypeParam(1);
   EXPECT_EQ(cal.Check(), CoreStatus::kOk);
 }
 
 TYPED_TEST(CoreCheckTest, NanTipRadiusIsInvalidAndNeverOk) {
   using T = TypeParam;
-  this->cal_.tip_radius = std::numeric_limits<T>::quiet_NaN();
+  this->SetTipRadius(std::numeric_limits<T>::quiet_NaN());
   EXPECT_EQ(this->cal_.Check(), CoreStatus::kInvalidCalibration);
   EXPECT_EQ(this->Surface(this->s_), CoreStatus::kNonFinite);
   EXPECT_EQ(this->first_non_finite_, 0);
@@ -84,7 +90,7 @@ TYPED_TEST(CoreCheckTest, NegativeOrZeroTipRadiusIsInvalid) {
   using T = TypeParam;
   for (const T r : {T(-2), T(0), -std::numeric_limits<T>::infinity(),
                     std::numeric_limits<T>::infinity()}) {
-    this->cal_.tip_radius = r;
+    this->SetTipRadius(r);
     EXPECT_EQ(this->cal_.Check(), CoreStatus::kInvalidCalibration) << r;
   }
 }
@@ -92,7 +98,7 @@ TYPED_TEST(CoreCheckTest, NegativeOrZeroTipRadiusIsInvalid) {
 TYPED_TEST(CoreCheckTest, HugeTipRadiusGivesNonFiniteSurfaceNotOk) {
   using T = TypeParam;
   // Finite, so Check passes, but r / |A p| overflows.
-  this->cal_.tip_radius = std::numeric_limits<T>::max();
+  this->SetTipRadius(std::numeric_limits<T>::max());
   EXPECT_EQ(this->cal_.Check(), CoreStatus::kOk);
   EXPECT_EQ(this->Surface(this->s_), CoreStatus::kNonFinite);
   EXPECT_EQ(this->first_non_finite_, 0);
@@ -114,7 +120,7 @@ TYPED_TEST(CoreCheckTest, NanScaleReadingIsNonFinite) {
 TYPED_TEST(CoreCheckTest, NonFiniteMatrixOrOffsetIsInvalid) {
   using T = TypeParam;
   ProbeCalibration<T> cal = this->cal_;
-  cal.machine_from_probe(1, 2) = std::numeric_limits<T>::infinity();
+  cal.machine_from_probe[0](1, 2) = std::numeric_limits<T>::infinity();
   EXPECT_EQ(cal.Check(), CoreStatus::kInvalidCalibration);
   cal = this->cal_;
   cal.offset_in_machine[1](2) = std::numeric_limits<T>::quiet_NaN();
@@ -127,7 +133,8 @@ TYPED_TEST(CoreCheckTest, NonFiniteMatrixOrOffsetIsInvalid) {
 
 TYPED_TEST(CoreCheckTest, SingularMatrixIsInvalid) {
   using T = TypeParam;
-  this->cal_.machine_from_probe.col(1) = -this->cal_.machine_from_probe.col(0);
+  this->cal_.machine_from_probe[0].col(1) =
+      -this->cal_.machine_from_probe[0].col(0);
   EXPECT_EQ(this->cal_.Check(), CoreStatus::kInvalidCalibration);
 }
 

@@ -80,8 +80,7 @@ static T ApplyAllModels() {
 
   pc::ProbeCalibration<T> cal;
   cal.SetIdentity();
-  cal.machine_from_probe = a;
-  cal.tip_radius = T(2.5);
+  cal.SetSharedFrame(a, T(2.5));
   cal.num_orientations = 3;
   cal.offset_in_machine[2] = pc::StoredVector3<T>(T(1), T(2), T(3));
   for (int i = 0; i < 1000; ++i) {
@@ -129,7 +128,7 @@ int main() {
 
   probecal_calibration cal;
   probecal_calibration_init(&cal);
-  cal.tip_radius = 2.0;
+  cal.tip_radius[0] = 2.0;
   const double s[3] = {1, 2, 3}, p[3] = {0.05, 0, 0};
   double surface[3], tip[3];
   CHECK(probecal_surface_point(&cal, s, p, 0, 1e-3, surface, tip) ==

@@ -60,7 +60,7 @@ TEST(CoreJet, InverseAndApplyCompileForJets) {
 
   ProbeCalibration<Jet> cal;
   cal.SetIdentity();
-  cal.tip_radius = Jet(2.0, 3);  // d/d r
+  cal.tip_radius[0] = Jet(2.0, 3);  // d/d r
   const Vector3<Jet> s(Jet(0), Jet(0), Jet(25));
   const Vector3<Jet> p(Jet(0), Jet(0), Jet(0.05));
   Vector3<Jet> surface, tip;

@@ -30,28 +30,60 @@ struct Calibrations {
   ProbeCalibration<float> cal_f;
   probecal_calibration_f c_f;
 
-  Calibrations() {
+  // own_frames: orientation 1 with its own matrix and tip radius, and both
+  // with second-order terms Q of up to 2.5 um at 0.5 mm (a non-linear probe
+  // on an articulating head).
+  explicit Calibrations(bool own_frames = false) {
     cal_d.SetIdentity();
-    cal_d.machine_from_probe << 0.9987654321, -0.0123456789, 0.0345678901,
-        0.0213141516, 1.0031415926, -0.0271828182, -0.0314159265,
-        0.0161803398, 0.9976543210;
-    cal_d.tip_radius = 2.5000123;
+    Matrix3<double> a;
+    a << 0.9987654321, -0.0123456789, 0.0345678901, 0.0213141516, 1.0031415926,
+        -0.0271828182, -0.0314159265, 0.0161803398, 0.9976543210;
+    cal_d.SetSharedFrame(a, 2.5000123);
     cal_d.num_orientations = 2;
     cal_d.offset_in_machine[1] =
         StoredVector3<double>(123.4567891, -287.6543219, 299.9876543);
     cal_f.SetIdentity();
-    cal_f.machine_from_probe = cal_d.machine_from_probe.cast<float>();
-    cal_f.tip_radius = static_cast<float>(cal_d.tip_radius);
+    cal_f.SetSharedFrame(a.cast<float>(), static_cast<float>(2.5000123));
     cal_f.num_orientations = 2;
     cal_f.offset_in_machine[1] = cal_d.offset_in_machine[1].cast<float>();
     probecal_calibration_init_f(&c_f);
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) {
-        c_f.machine_from_probe[3 * i + j] = cal_f.machine_from_probe(i, j);
+    if (own_frames) {
+      Matrix3<double> a1;  // about 90 degrees about z, gains near 1
+      a1 << 0.0123456789, -1.0012345678, 0.0234567891, 0.9976543219,
+          0.0187654321, -0.0312345678, -0.0271234567, 0.0298765432,
+          1.0023456789;
+      cal_d.machine_from_probe[1] = a1;
+      cal_d.tip_radius[1] = 1.4999876;
+      cal_d.has_quadratic = true;
+      for (int k = 0; k < 2; ++k) {
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 6; ++j) {
+            cal_d.quadratic[k](i, j) = 0.01 * std::sin(1.0 + 7 * k + 6 * i + j);
+          }
+        }
       }
+      cal_f.machine_from_probe[1] = a1.cast<float>();
+      cal_f.tip_radius[1] = static_cast<float>(cal_d.tip_radius[1]);
+      cal_f.has_quadratic = true;
+      c_f.flags = PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME |
+                  PROBECAL_CALIBRATION_QUADRATIC;
+    }
+    for (int k = 0; k < 2; ++k) {
+      cal_f.quadratic[k] = cal_d.quadratic[k].cast<float>();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          c_f.machine_from_probe[k][3 * i + j] =
+              cal_f.machine_from_probe[k](i, j);
+        }
+        for (int j = 0; j < 6; ++j) {
+          c_f.quadratic[k][6 * i + j] = cal_f.quadratic[k](i, j);
+        }
+      }
+      c_f.tip_radius[k] = cal_f.tip_radius[k];
+    }
+    for (int i = 0; i < 3; ++i) {
       c_f.offset_in_machine[1][i] = cal_f.offset_in_machine[1](i);
     }
-    c_f.tip_radius = cal_f.tip_radius;
     c_f.num_orientations = 2;
   }
 };
@@ -62,12 +94,16 @@ struct Exact {
 
 Exact Reference(const ProbeCalibration<double>& cal, const Vector3<double>& s,
                 const Vector3<float>& p, int k) {
-  const Matrix3L a = cal.machine_from_probe.cast<long double>();
+  const Matrix3L a = cal.machine_from_probe[k].cast<long double>();
   Exact e;
   e.d = a * p.cast<long double>();
+  if (cal.has_quadratic) {
+    e.d += cal.quadratic[k].cast<long double>() *
+           QuadraticTermsOf<long double>(p.cast<long double>());
+  }
   e.tip = s.cast<long double>() + e.d;
   if (k > 0) e.tip += cal.offset_in_machine[k].cast<long double>();
-  e.surface = e.tip - (static_cast<long double>(cal.tip_radius) /
+  e.surface = e.tip - (static_cast<long double>(cal.tip_radius[k]) /
                        std::sqrt(e.d.squaredNorm())) *
                           e.d;
   return e;
@@ -85,22 +121,29 @@ Bounds MixedBounds(const ProbeCalibration<double>& cal, const Exact& e,
   const Vector3<double> offset =
       k > 0 ? Vector3<double>(cal.offset_in_machine[k])
             : Vector3<double>::Zero();
-  const Vector3<double> sum_ap =
-      (cal.machine_from_probe.cwiseAbs() * p.cast<double>().cwiseAbs());
+  // c_api.h's S_i and K: with Q, S_i also counts 2 sum_j |q_ij m_j(p)|.
+  Vector3<double> sum_ap =
+      (Matrix3<double>(cal.machine_from_probe[k]).cwiseAbs() *
+       p.cast<double>().cwiseAbs());
+  if (cal.has_quadratic) {
+    sum_ap += 2 * (QuadraticMatrix<double>(cal.quadratic[k]).cwiseAbs() *
+                   QuadraticTermsOf<double>(p.cast<double>()).cwiseAbs());
+  }
+  const double factor = cal.has_quadratic ? 5 : 4;
   const Vector3<double> correction = (e.tip.cast<double>() - s).cwiseAbs();
   const Vector3<double> surface_correction =
       (e.surface.cast<double>() - s).cwiseAbs();
   const Vector3<double> n =
       (e.d / std::sqrt(e.d.squaredNorm())).cast<double>().cwiseAbs();
   const double d_norm = std::sqrt(static_cast<double>(e.d.squaredNorm()));
-  const double e_norm = (4 * kU * sum_ap).norm();
+  const double e_norm = (factor * kU * sum_ap).norm();
   Bounds b;
   const Vector3<double> tip_correction =
-      kU * (offset.cwiseAbs() + correction + 4 * sum_ap);
+      kU * (offset.cwiseAbs() + correction + factor * sum_ap);
   b.tip = (1 + 1e-3) * tip_correction +
           kUd * e.tip.cast<double>().cwiseAbs();
   b.surface = (1 + 1e-3) * (tip_correction + kU * surface_correction +
-                            cal.tip_radius * (6 * kU * n +
+                            cal.tip_radius[k] * (6 * kU * n +
                                               Vector3<double>::Constant(
                                                   2 * e_norm / d_norm))) +
               kUd * e.surface.cast<double>().cwiseAbs();
@@ -210,10 +253,26 @@ TEST(MixedPrecisionTest, WithinTheRoundingBoundAt500To2000Millimetres) {
   }
 }
 
+// The same bound for a frame per orientation with second-order terms, at
+// 1000 mm.
+TEST(MixedPrecisionTest, OwnFramesAndQuadraticTermsWithinTheRoundingBound) {
+  const Calibrations setup(/*own_frames=*/true);
+  std::mt19937 rng(20261218);
+  BandErrors e;
+  MeasureBand(setup, 1000.0, &rng, &e);
+  if (HasFatalFailure()) return;
+  std::printf("1000 mm, own frames and Q: mixed error / bound <= %.2f, "
+              "|bound| <= %.4f um\n",
+              e.bound_use, 1e3 * e.bound);
+  EXPECT_LT(e.bound, 0.1e-3);
+  EXPECT_GT(e.bound_use, 0.1);
+}
+
 // The corrections are the parts the mixed results add to the scale reading,
 // and the C API's are the C++ ones.
 TEST(MixedPrecisionTest, CorrectionsAreWhatTheMixedResultsAdd) {
-  const Calibrations setup;
+  for (const bool own_frames : {false, true}) {
+  const Calibrations setup(own_frames);
   const Vector3<double> s(1234.5678, -987.6543, 1999.9999);
   const Vector3<float> p(0.31f, -0.12f, 0.05f);
   for (int k = 0; k < 2; ++k) {
@@ -236,6 +295,7 @@ TEST(MixedPrecisionTest, CorrectionsAreWhatTheMixedResultsAdd) {
       EXPECT_EQ(c[i], tip_c(i));
       EXPECT_EQ(sc[i], surface_c(i));
     }
+  }
   }
 }
 

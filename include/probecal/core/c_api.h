@@ -4,10 +4,18 @@
  * no allocation. Link probecal::core_c, or compile
  * probecal/core/c_api_impl.h into one C++ translation unit of your own.
  *
- *   tip     = scale + A * deflection + offset[orientation]   (offset[0] = 0)
- *   surface = tip - tip_radius * (A deflection) / |A deflection|
+ * For head orientation (or stylus tip) k, with its frame f = k when the
+ * flags have PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME, else f = 0 (one
+ * frame shared by every orientation):
  *
- * A (machine_from_probe) is stored row-major; units are mm.
+ *   d       = A_f p + Q_f m(p)     (Q_f only with PROBECAL_CALIBRATION_QUADRATIC)
+ *   tip     = scale + d + offset[k]                          (offset[0] = 0)
+ *   surface = tip - tip_radius[f] * d / |d|
+ *
+ * p is the deflection in probe coordinates, m(p) = (px^2, py^2, pz^2, px py,
+ * px pz, py pz), d the deflection's displacement in machine coordinates. A_f
+ * (machine_from_probe[f]) is stored row-major, Q_f (quadratic[f], 3 rows of
+ * 6 in the order of m(p)) row-major; units are mm.
  *
  * Versioning. A calibration struct starts with a 24-byte header (struct_size,
  * api_version, max_orientations, flags, num_orientations, calibration_id)
@@ -15,9 +23,9 @@
  * PROBECAL_VERSION_MISMATCH for a struct whose struct_size, api_version,
  * max_orientations or flags this library does not know; fill the header with
  * probecal_calibration_init() (or designated initialisers that set all four).
- * Version 3 will append fields after offset_in_machine (a probe frame and tip
- * radius per orientation, a quadratic term) and announce them with the
- * PROBECAL_CALIBRATION_* flag bits below; a version 2 struct stays valid.
+ * Version 3 holds a matrix, tip radius, offset and Q per orientation; its
+ * layout differs from version 2's after the header, so a version 2 struct
+ * (api_version 2, or flags with unknown bits) is refused, never misread.
  *
  * Layout: every field is at a multiple of its own size, the sizes add up
  * without implicit padding on any ABI (i386 and Cortex-M included) and the
@@ -35,7 +43,7 @@ extern "C" {
 #endif
 
 /* The layout and semantics of the structs below. */
-#define PROBECAL_C_API_VERSION 2
+#define PROBECAL_C_API_VERSION 3
 
 /* Head orientations a struct holds: a compile-time capacity, 1..255. A
  * firmware build may define it (e.g. -DPROBECAL_C_MAX_ORIENTATIONS=4 to save
@@ -46,10 +54,19 @@ extern "C" {
 #define PROBECAL_C_MAX_ORIENTATIONS 16
 #endif
 
-/* Feature bits of `flags`, reserved for version 3: a version 2 struct has
- * flags == 0 and a library refuses bits it does not know. */
+/* Feature bits of `flags` (a library refuses bits it does not know):
+ *   PER_ORIENTATION_FRAME  orientation k uses machine_from_probe[k],
+ *                          tip_radius[k] and quadratic[k]; without it every
+ *                          orientation uses entry 0 and entries 1.. are not
+ *                          read (the offset mode: one frame, an offset per
+ *                          orientation);
+ *   QUADRATIC              the quadratic model: d includes Q m(p); without it
+ *                          quadratic[] is not read. */
 #define PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME (1u << 0)
 #define PROBECAL_CALIBRATION_QUADRATIC (1u << 1)
+#define PROBECAL_CALIBRATION_KNOWN_FLAGS       \
+  (PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME | \
+   PROBECAL_CALIBRATION_QUADRATIC)
 
 enum {
   PROBECAL_OK = 0,
@@ -59,7 +76,7 @@ enum {
   PROBECAL_BAD_ORIENTATION = 4,
   PROBECAL_NON_FINITE = 5,
   PROBECAL_INVALID_ARGUMENT = 6,
-  /* Non-finite matrix or offset, tip radius not positive and finite,
+  /* Non-finite matrix, Q or offset, tip radius not positive and finite,
    * num_orientations outside 1..max_orientations, or a singular matrix. */
   PROBECAL_INVALID_CALIBRATION = 7,
   /* struct_size, api_version, max_orientations or flags not this
@@ -69,31 +86,38 @@ enum {
 
 /* A C header: C has typedef, not alias declarations. */
 /* NOLINTBEGIN(modernize-use-using) */
+/* 24 + 248 * PROBECAL_C_MAX_ORIENTATIONS bytes (3992 at 16). */
 typedef struct probecal_calibration {
   uint32_t struct_size;      /* sizeof(probecal_calibration) */
   uint16_t api_version;      /* PROBECAL_C_API_VERSION */
   uint16_t max_orientations; /* PROBECAL_C_MAX_ORIENTATIONS built with */
-  uint32_t flags;            /* PROBECAL_CALIBRATION_* bits; 0 in version 2 */
+  uint32_t flags;            /* PROBECAL_CALIBRATION_* bits */
   int32_t num_orientations;  /* 1 .. max_orientations */
   uint64_t calibration_id;   /* FNV-1a 64 of the calibration JSON file's
                                 bytes; 0 = none */
-  double machine_from_probe[9]; /* row-major a11, a12, ..., a33 */
-  double tip_radius;            /* mm, positive */
-  double offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS][3]; /* [0] unused */
+  /* Per orientation (only [0] without PER_ORIENTATION_FRAME): */
+  double machine_from_probe[PROBECAL_C_MAX_ORIENTATIONS][9]; /* row-major
+                                                   a11, a12, ..., a33 */
+  double tip_radius[PROBECAL_C_MAX_ORIENTATIONS];            /* mm, > 0 */
+  double offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS][3];  /* [0] unused */
+  double quadratic[PROBECAL_C_MAX_ORIENTATIONS][18]; /* Q row-major, with
+                                                        QUADRATIC only */
 } probecal_calibration;
 
-/* The same with float in place of double. With an odd capacity the offsets
- * end 4 bytes short of a multiple of 8: reserved_padding fills them. */
+/* The same with float in place of double: 24 + 124 * capacity bytes (2008
+ * at 16). With an odd capacity the arrays end 4 bytes short of a multiple of
+ * 8: reserved_padding fills them. */
 typedef struct probecal_calibration_f {
   uint32_t struct_size;      /* sizeof(probecal_calibration_f) */
   uint16_t api_version;      /* PROBECAL_C_API_VERSION */
   uint16_t max_orientations; /* PROBECAL_C_MAX_ORIENTATIONS built with */
-  uint32_t flags;            /* PROBECAL_CALIBRATION_* bits; 0 in version 2 */
+  uint32_t flags;            /* PROBECAL_CALIBRATION_* bits */
   int32_t num_orientations;  /* 1 .. max_orientations */
   uint64_t calibration_id;   /* as in probecal_calibration */
-  float machine_from_probe[9];
-  float tip_radius;
+  float machine_from_probe[PROBECAL_C_MAX_ORIENTATIONS][9];
+  float tip_radius[PROBECAL_C_MAX_ORIENTATIONS];
   float offset_in_machine[PROBECAL_C_MAX_ORIENTATIONS][3];
+  float quadratic[PROBECAL_C_MAX_ORIENTATIONS][18];
 #if PROBECAL_C_MAX_ORIENTATIONS % 2 != 0
   uint32_t reserved_padding; /* 0 */
 #endif
@@ -126,35 +150,43 @@ PROBECAL_C_STATIC_ASSERT(PROBECAL_C_MAX_ORIENTATIONS >= 1 &&
 PROBECAL_C_ASSERT_HEADER(probecal_calibration);
 PROBECAL_C_ASSERT_HEADER(probecal_calibration_f);
 #undef PROBECAL_C_ASSERT_HEADER
+#define PROBECAL_C_N PROBECAL_C_MAX_ORIENTATIONS
 PROBECAL_C_STATIC_ASSERT(
-    offsetof(probecal_calibration, tip_radius) == 24 + 72 &&
-        offsetof(probecal_calibration, offset_in_machine) == 24 + 72 + 8 &&
-        sizeof(probecal_calibration) ==
-            24 + 72 + 8 + 24 * PROBECAL_C_MAX_ORIENTATIONS,
+    offsetof(probecal_calibration, tip_radius) == 24 + 72 * PROBECAL_C_N &&
+        offsetof(probecal_calibration, offset_in_machine) ==
+            24 + 80 * PROBECAL_C_N &&
+        offsetof(probecal_calibration, quadratic) == 24 + 104 * PROBECAL_C_N &&
+        sizeof(probecal_calibration) == 24 + 248 * PROBECAL_C_N,
     probecal_calibration_layout);
 PROBECAL_C_STATIC_ASSERT(
-    offsetof(probecal_calibration_f, tip_radius) == 24 + 36 &&
-        offsetof(probecal_calibration_f, offset_in_machine) == 24 + 36 + 4 &&
+    offsetof(probecal_calibration_f, tip_radius) == 24 + 36 * PROBECAL_C_N &&
+        offsetof(probecal_calibration_f, offset_in_machine) ==
+            24 + 40 * PROBECAL_C_N &&
+        offsetof(probecal_calibration_f, quadratic) ==
+            24 + 52 * PROBECAL_C_N &&
         sizeof(probecal_calibration_f) ==
-            24 + 36 + 4 + 12 * PROBECAL_C_MAX_ORIENTATIONS +
-                4 * (PROBECAL_C_MAX_ORIENTATIONS % 2) &&
+            24 + 124 * PROBECAL_C_N + 4 * (PROBECAL_C_N % 2) &&
         sizeof(probecal_calibration_f) % 8 == 0,
     probecal_calibration_f_layout);
+#undef PROBECAL_C_N
 
-/* Sets the header (struct_size, api_version, max_orientations, flags 0), an
- * identity matrix, tip radius 0 (invalid until set), one orientation, zero
- * offsets and calibration_id 0. Does nothing for NULL. */
+/* Sets the header (struct_size, api_version, max_orientations, flags 0),
+ * identity matrices, tip radii 0 (invalid until set), one orientation, zero
+ * offsets and Q, calibration_id 0. Does nothing for NULL. */
 void probecal_calibration_init(probecal_calibration* calibration);
 void probecal_calibration_init_f(probecal_calibration_f* calibration);
 
 /* The full check of a calibration, for once after loading it: NULL:
  * PROBECAL_INVALID_ARGUMENT; a header not this library's:
  * PROBECAL_VERSION_MISMATCH; num_orientations outside 1..max_orientations,
- * a non-finite matrix entry or offset (offset_in_machine[0 ..
- * num_orientations - 1]), a tip radius not positive and finite, or
- * det(A) == 0: PROBECAL_INVALID_CALIBRATION; else PROBECAL_OK. Every other
- * call checks the header, the count, the matrix, the tip radius and the
- * offset it uses (not the determinant) and returns the same statuses. */
+ * or, for a frame in use (entry 0, or with PER_ORIENTATION_FRAME entries
+ * 0 .. num_orientations - 1), a non-finite matrix entry or (QUADRATIC) Q
+ * entry, a tip radius not positive and finite or det(A) == 0, or a
+ * non-finite offset (offset_in_machine[1 .. num_orientations - 1]):
+ * PROBECAL_INVALID_CALIBRATION; else PROBECAL_OK. Every other call checks
+ * the header, the count, the orientation (PROBECAL_BAD_ORIENTATION), then the
+ * matrix, Q, tip radius and offset it uses (not the determinant) and returns
+ * the same statuses. */
 int probecal_check_calibration(const probecal_calibration* calibration);
 int probecal_check_calibration_f(const probecal_calibration_f* calibration);
 
@@ -169,7 +201,7 @@ int probecal_tip_center_f(const probecal_calibration_f* calibration,
                           float tip_in_machine[3]);
 
 /* Surface contact point; tip_in_machine may be NULL. Returns
- * PROBECAL_UNDEFINED_DIRECTION when |A deflection| < min_deflection (mm); the
+ * PROBECAL_UNDEFINED_DIRECTION when |d| < min_deflection (mm); the
  * tip center is still written then. */
 int probecal_surface_point(const probecal_calibration* calibration,
                            const double scale_in_machine[3],
@@ -189,16 +221,18 @@ int probecal_surface_point_f(const probecal_calibration_f* calibration,
  * and every reading is computed. The status is, by precedence:
  *   PROBECAL_INVALID_ARGUMENT     a null calibration or array (count > 0),
  *                                 count < 0: nothing written;
- *   PROBECAL_VERSION_MISMATCH,
- *   PROBECAL_INVALID_CALIBRATION  the struct fails the per-call check
- *                                 (probecal_check_calibration): nothing
- *                                 written;
- *   PROBECAL_BAD_ORIENTATION      nothing written;
+ *   PROBECAL_VERSION_MISMATCH     the header is not this library's;
+ *   PROBECAL_INVALID_CALIBRATION  num_orientations out of range;
+ *   PROBECAL_BAD_ORIENTATION      orientation not in 0..num_orientations-1;
+ *   PROBECAL_INVALID_CALIBRATION  the orientation's frame or offset fails
+ *                                 the per-call check
+ *                                 (probecal_check_calibration); nothing
+ *                                 written in all these cases;
  *   PROBECAL_NON_FINITE           some result is not finite; *first_invalid
  *                                 is the lowest such index (those readings'
  *                                 outputs are unspecified, the others' valid);
  *   PROBECAL_UNDEFINED_DIRECTION  (surface points) all finite, but some
- *                                 |A deflection| < min_deflection;
+ *                                 |d| < min_deflection;
  *                                 *first_invalid is the first of them; their
  *                                 surface outputs are NaN and defined[i] = 0;
  *   PROBECAL_OK                   *first_invalid = -1.

@@ -28,55 +28,106 @@ inline bool KnownHeader(const Calibration& calibration) noexcept {
   return calibration.struct_size == sizeof(Calibration) &&
          calibration.api_version == PROBECAL_C_API_VERSION &&
          calibration.max_orientations == PROBECAL_C_MAX_ORIENTATIONS &&
-         calibration.flags == 0u;
+         (calibration.flags & ~PROBECAL_CALIBRATION_KNOWN_FLAGS) == 0u;
+}
+
+// The entry of the frame orientation k uses (c_api.h: f).
+template <typename Calibration>
+inline int FrameIndex(const Calibration& calibration, int k) noexcept {
+  return (calibration.flags & PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME) != 0u
+             ? k
+             : 0;
+}
+
+template <typename Calibration>
+inline bool HasQuadraticTerms(const Calibration& calibration) noexcept {
+  return (calibration.flags & PROBECAL_CALIBRATION_QUADRATIC) != 0u;
 }
 
 template <typename T, typename Calibration>
 inline Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> MatrixOf(
-    const Calibration& calibration) noexcept {
+    const Calibration& calibration, int f) noexcept {
   return Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(
-      calibration.machine_from_probe);
+      calibration.machine_from_probe[f]);
 }
 
-// The checks of every call (c_api.h): null, the header, the count, the
-// matrix and the tip radius.
 template <typename T, typename Calibration>
-inline CoreStatus CheckStruct(const Calibration* calibration) noexcept {
+inline Eigen::Map<const Eigen::Matrix<T, 3, 6, Eigen::RowMajor>> QuadraticOf(
+    const Calibration& calibration, int f) noexcept {
+  return Eigen::Map<const Eigen::Matrix<T, 3, 6, Eigen::RowMajor>>(
+      calibration.quadratic[f]);
+}
+
+// The checks before any orientation is read: null, the header, the count.
+template <typename Calibration>
+inline CoreStatus CheckHeader(const Calibration* calibration) noexcept {
   if (calibration == nullptr) return CoreStatus::kInvalidArgument;
   if (!KnownHeader(*calibration)) return CoreStatus::kVersionMismatch;
-  return CheckFrame(MatrixOf<T>(*calibration), T(calibration->tip_radius),
-                    static_cast<int>(calibration->num_orientations),
+  return CheckCount(static_cast<int>(calibration->num_orientations),
                     PROBECAL_C_MAX_ORIENTATIONS);
 }
 
-// probecal_check_calibration: CheckStruct, every offset, the determinant.
+// probecal_check_calibration: CheckHeader, then every orientation's frame
+// in use, offset and determinant.
 template <typename T, typename Calibration>
 inline int CheckCalibration(const Calibration* calibration) noexcept {
-  const CoreStatus status = CheckStruct<T>(calibration);
+  const CoreStatus status = CheckHeader(calibration);
   if (status != CoreStatus::kOk) return static_cast<int>(status);
-  return static_cast<int>(CheckOffsetsAndDeterminant(
-      Matrix3<T>(MatrixOf<T>(*calibration)),
-      static_cast<int>(calibration->num_orientations), [&](int k) {
-        return Eigen::Map<const Vector3<T>>(
-            calibration->offset_in_machine[k]);
-      }));
+  const bool quadratic = HasQuadraticTerms(*calibration);
+  for (int k = 0; k < calibration->num_orientations; ++k) {
+    const int f = FrameIndex(*calibration, k);
+    const QuadraticMatrix<T> q = QuadraticOf<T>(*calibration, f);
+    const CoreStatus orientation = CheckOrientation(
+        Matrix3<T>(MatrixOf<T>(*calibration, f)),
+        T(calibration->tip_radius[f]), quadratic ? &q : nullptr, k,
+        Eigen::Map<const Vector3<T>>(calibration->offset_in_machine[k]));
+    if (orientation != CoreStatus::kOk) return static_cast<int>(orientation);
+  }
+  return static_cast<int>(CoreStatus::kOk);
 }
 
-// The calibration's matrix (converted from row-major) and the orientation's
-// offset, after the per-call checks of the struct, the orientation and its
-// offset.
+// What a call computes with: one orientation's matrix, Q (if any), tip
+// radius and offset (null for the reference orientation).
+template <typename T>
+struct Unpacked {
+  Matrix3<T> a;
+  QuadraticMatrix<T> q;
+  bool quadratic = false;
+  T tip_radius = T(0);
+  Vector3<T> offset_value;
+  bool with_offset = false;
+
+  const QuadraticMatrix<T>* Quadratic() const noexcept {
+    return quadratic ? &q : nullptr;
+  }
+  const Vector3<T>* Offset() const noexcept {
+    return with_offset ? &offset_value : nullptr;
+  }
+};
+
+// The orientation's fields, after the per-call checks (c_api.h's
+// precedence): CheckHeader, the orientation, its frame (matrix, Q, tip
+// radius) and offset.
 template <typename T, typename Calibration>
 inline int Unpack(const Calibration* calibration, int orientation,
-                  Matrix3<T>* machine_from_probe, Vector3<T>* offset) noexcept {
-  const CoreStatus status = CheckStruct<T>(calibration);
+                  Unpacked<T>* out) noexcept {
+  const CoreStatus status = CheckHeader(calibration);
   if (status != CoreStatus::kOk) return static_cast<int>(status);
   if (orientation < 0 || orientation >= calibration->num_orientations) {
     return static_cast<int>(CoreStatus::kBadOrientation);
   }
-  *machine_from_probe = MatrixOf<T>(*calibration);
-  *offset =
+  const int f = FrameIndex(*calibration, orientation);
+  out->a = MatrixOf<T>(*calibration, f);
+  out->tip_radius = T(calibration->tip_radius[f]);
+  out->quadratic = HasQuadraticTerms(*calibration);
+  if (out->quadratic) out->q = QuadraticOf<T>(*calibration, f);
+  const CoreStatus frame =
+      CheckFrame(out->a, out->tip_radius, out->Quadratic());
+  if (frame != CoreStatus::kOk) return static_cast<int>(frame);
+  out->with_offset = orientation > 0;
+  out->offset_value =
       Eigen::Map<const Vector3<T>>(calibration->offset_in_machine[orientation]);
-  if (orientation > 0 && !AllFinite(*offset)) {
+  if (out->with_offset && !AllFinite(out->offset_value)) {
     return static_cast<int>(CoreStatus::kInvalidCalibration);
   }
   return static_cast<int>(CoreStatus::kOk);
@@ -87,17 +138,19 @@ inline int Unpack(const Calibration* calibration, int orientation,
 template <typename T, typename Calibration>
 inline void InitCalibration(Calibration* calibration) noexcept {
   if (calibration == nullptr) return;
-  *calibration = Calibration{};  // zero offsets, id and padding
+  *calibration = Calibration{};  // zero offsets, Q, id and padding
   calibration->struct_size = sizeof(Calibration);
   calibration->api_version = PROBECAL_C_API_VERSION;
   calibration->max_orientations = PROBECAL_C_MAX_ORIENTATIONS;
   calibration->flags = 0u;
   calibration->num_orientations = 1;
   calibration->calibration_id = 0u;
-  for (int k = 0; k < 9; ++k) {
-    calibration->machine_from_probe[k] = k % 4 == 0 ? T(1) : T(0);
+  for (int f = 0; f < PROBECAL_C_MAX_ORIENTATIONS; ++f) {
+    for (int k = 0; k < 9; ++k) {
+      calibration->machine_from_probe[f][k] = k % 4 == 0 ? T(1) : T(0);
+    }
+    calibration->tip_radius[f] = T(0);
   }
-  calibration->tip_radius = T(0);
 }
 
 // The argument checks of the batched calls, before the struct's (c_api.h's
@@ -118,13 +171,12 @@ inline int TipCenters(const Calibration* calibration, const T* scale,
   if (BadArrays(calibration, scale, deflection, count, tip_out)) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
-  Matrix3<T> a;
-  Vector3<T> offset;
-  const int status = Unpack(calibration, orientation, &a, &offset);
+  Unpacked<T> u;
+  const int status = Unpack(calibration, orientation, &u);
   if (status != 0) return status;
   BatchReport report;
   const CoreStatus result =
-      TipCentersInMachine<T>(a, orientation > 0 ? &offset : nullptr, scale,
+      TipCentersInMachine<T>(u.a, u.Quadratic(), u.Offset(), scale,
                              deflection, count, tip_out, &report);
   if (first_invalid != nullptr) *first_invalid = report.first_non_finite;
   return static_cast<int>(result);
@@ -139,15 +191,13 @@ inline int SurfacePoints(const Calibration* calibration, const T* scale,
   if (BadArrays(calibration, scale, deflection, count, surface_out)) {
     return static_cast<int>(CoreStatus::kInvalidArgument);
   }
-  Matrix3<T> a;
-  Vector3<T> offset;
-  const int status = Unpack(calibration, orientation, &a, &offset);
+  Unpacked<T> u;
+  const int status = Unpack(calibration, orientation, &u);
   if (status != 0) return status;
   BatchReport report;
   const CoreStatus result = SurfacePointsInMachine<T>(
-      a, orientation > 0 ? &offset : nullptr, T(calibration->tip_radius), scale,
-      deflection, count, min_deflection, surface_out, tip_out, defined,
-      &report);
+      u.a, u.Quadratic(), u.Offset(), u.tip_radius, scale, deflection, count,
+      min_deflection, surface_out, tip_out, defined, &report);
   if (first_invalid != nullptr) {
     *first_invalid = result == CoreStatus::kNonFinite ? report.first_non_finite
                                                       : report.first_undefined;
@@ -191,17 +241,16 @@ inline int SurfacePoint(const Calibration* calibration, const T* scale,
 
 // The corrections and the mixed-precision calls (apply.h): after the checks
 // of every call (the pointers, the struct, the orientation),
-// compute(A, offset or null) gives the status; outputs are written only when
-// valid (the tip also when the direction is undefined).
+// compute(the orientation's Unpacked) gives the status; outputs are written
+// only when valid (the tip also when the direction is undefined).
 template <typename T, typename Calibration, typename Compute>
 inline int WithCalibration(const Calibration* calibration, bool pointers_valid,
                            int orientation, const Compute& compute) noexcept {
   if (!pointers_valid) return static_cast<int>(CoreStatus::kInvalidArgument);
-  Matrix3<T> a;
-  Vector3<T> offset;
-  const int status = Unpack(calibration, orientation, &a, &offset);
+  Unpacked<T> u;
+  const int status = Unpack(calibration, orientation, &u);
   if (status != 0) return status;
-  return static_cast<int>(compute(a, orientation > 0 ? &offset : nullptr));
+  return static_cast<int>(compute(u));
 }
 
 template <typename S>
@@ -216,12 +265,12 @@ inline int TipCorrection(const Calibration* calibration, const T* deflection,
                          int orientation, T* correction_out) noexcept {
   return WithCalibration<T>(
       calibration, deflection != nullptr && correction_out != nullptr,
-      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+      orientation, [&](const Unpacked<T>& u) {
         Vector3<T> correction;
         return WriteIfOk(
             TipCorrectionInMachine<T>(
-                a, offset, Eigen::Map<const Vector3<T>>(deflection),
-                &correction),
+                u.a, u.Quadratic(), u.Offset(),
+                Eigen::Map<const Vector3<T>>(deflection), &correction),
             correction, correction_out);
       });
 }
@@ -232,10 +281,10 @@ inline int SurfaceCorrection(const Calibration* calibration,
                              T min_deflection, T* correction_out) noexcept {
   return WithCalibration<T>(
       calibration, deflection != nullptr && correction_out != nullptr,
-      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+      orientation, [&](const Unpacked<T>& u) {
         Vector3<T> correction;
         return WriteIfOk(SurfaceCorrectionInMachine<T>(
-                             a, offset, T(calibration->tip_radius),
+                             u.a, u.Quadratic(), u.Offset(), u.tip_radius,
                              Eigen::Map<const Vector3<T>>(deflection),
                              min_deflection, &correction),
                          correction, correction_out);
@@ -249,10 +298,11 @@ inline int TipCenterMixed(const Calibration* calibration, const S* scale,
   return WithCalibration<T>(
       calibration,
       scale != nullptr && deflection != nullptr && tip_out != nullptr,
-      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+      orientation, [&](const Unpacked<T>& u) {
         Vector3<S> tip;
         return WriteIfOk(TipCenterMixedInMachine<S, T>(
-                             a, offset, Eigen::Map<const Vector3<S>>(scale),
+                             u.a, u.Quadratic(), u.Offset(),
+                             Eigen::Map<const Vector3<S>>(scale),
                              Eigen::Map<const Vector3<T>>(deflection), &tip),
                          tip, tip_out);
       });
@@ -266,10 +316,10 @@ inline int SurfacePointMixed(const Calibration* calibration, const S* scale,
   return WithCalibration<T>(
       calibration,
       scale != nullptr && deflection != nullptr && surface_out != nullptr,
-      orientation, [&](const Matrix3<T>& a, const Vector3<T>* offset) {
+      orientation, [&](const Unpacked<T>& u) {
         Vector3<S> surface, tip;
         const CoreStatus result = SurfacePointMixedInMachine<S, T>(
-            a, offset, T(calibration->tip_radius),
+            u.a, u.Quadratic(), u.Offset(), u.tip_radius,
             Eigen::Map<const Vector3<S>>(scale),
             Eigen::Map<const Vector3<T>>(deflection), min_deflection,
             &surface, &tip);

@@ -16,14 +16,18 @@ namespace probecal {
 
 // Head orientations a calibration can hold (the dataset's ids 0..1023).
 inline constexpr int kMaxCalibrationOrientations = kMaxOrientationId + 1;
-// 24 KiB: allocate it, do not put it on a small stack.
+// About 250 KiB (a matrix, Q, tip radius and offset per orientation):
+// allocate it, do not put it on a stack.
 using FullProbeCalibration =
     core::ProbeCalibration<double, kMaxCalibrationOrientations>;
 
-// Fills the core's apply struct. Rejects parameters that hold no usable
-// calibration: not one frame shared by every orientation (the core holds
-// one), non-finite values, a tip radius not positive, no offsets, more than
-// kMaxCalibrationOrientations, offsets[0] not zero.
+// Fills the core's apply struct: each orientation's matrix, tip radius,
+// offset and (quadratic model) Q; a shared frame (frames.size() == 1) is
+// copied to every orientation. Rejects parameters that hold no usable
+// calibration: neither one frame nor one per orientation, non-finite values,
+// a singular matrix, a tip radius not positive, second-order terms in a
+// model without them, no offsets, more than kMaxCalibrationOrientations,
+// offsets[0] not zero.
 Status ToProbeCalibration(const CalibrationParameters& parameters,
                           FullProbeCalibration* calibration);
 

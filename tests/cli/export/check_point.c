@@ -51,7 +51,7 @@ static double TipTolerance(int i, const double scale[3],
   double sum = fabs(scale[i]);
   int j;
   for (j = 0; j < 3; ++j) {
-    sum += fabs((double)PROBECAL_CALIBRATION.machine_from_probe[3 * i + j] *
+    sum += fabs((double)PROBECAL_CALIBRATION.machine_from_probe[0][3 * i + j] *
                 deflection[j]);
   }
   sum += fabs((double)PROBECAL_CALIBRATION.offset_in_machine[orientation][i]);
@@ -71,7 +71,7 @@ static double SurfaceTolerance(int i, const double scale[3],
   for (row = 0; row < 3; ++row) {
     v[row] = abs_sum[row] = 0;
     for (j = 0; j < 3; ++j) {
-      const double a = PROBECAL_CALIBRATION.machine_from_probe[3 * row + j];
+      const double a = PROBECAL_CALIBRATION.machine_from_probe[0][3 * row + j];
       v[row] += a * deflection[j];
       abs_sum[row] += fabs(a * deflection[j]);
     }
@@ -80,7 +80,7 @@ static double SurfaceTolerance(int i, const double scale[3],
   }
   return TipTolerance(i, scale, deflection, orientation) +
          2 * ROUNDOFF *
-             (PROBECAL_CALIBRATION.tip_radius *
+             (PROBECAL_CALIBRATION.tip_radius[0] *
                   (5 * sqrt(abs_norm / norm) + 4) +
               fabs(surface[i]));
 #else

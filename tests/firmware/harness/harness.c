@@ -1,6 +1,8 @@
 /* Computes a fixed set of tip centers and surface points with the C API, in
  * double and float, per reading and batched, for scale readings at 0-2000 mm
- * in three orientations, and the statuses of bad calls; prints each value as
+ * in three orientations, with one shared frame and (lines prefixed "own_")
+ * with a frame and second-order terms per orientation, and the statuses of
+ * bad calls; prints each value as
  * its sign and magnitude bit pattern in hex (compare_targets.cmake reads
  * them). The readings are made with integer arithmetic and correctly rounded
  * conversions only, so every target starts from the same bits. */
@@ -13,6 +15,9 @@
 enum { kReadings = 60, kOrientations = 3 };
 
 static void Print(const char* text) { harness_write(text, (int)strlen(text)); }
+
+/* Printed before every result line's name: "" or "own_". */
+static const char* g_prefix = "";
 
 static void PrintHex(uint64_t value, int digits) {
   char text[17];
@@ -54,6 +59,7 @@ static void PrintFloat(float value) {
 static void Line(const char* name, int index, int status, const double* d,
                  const float* f) {
   int i;
+  Print(g_prefix);
   Print(name);
   Print(" ");
   PrintInt(index);
@@ -69,6 +75,7 @@ static void Line(const char* name, int index, int status, const double* d,
 /* "<name> <orientation> <status> <first_invalid>" of a batched call. */
 static void BatchLine(const char* name, int orientation, int status,
                       int first_invalid) {
+  Print(g_prefix);
   Print(name);
   Print(" ");
   PrintInt(orientation);
@@ -86,6 +93,10 @@ static int32_t Next(int32_t modulus) {
   return (int32_t)((g_state >> 8) % (uint32_t)modulus);
 }
 
+/* The shared-frame calibration, the one with a frame and Q per orientation,
+ * and the one in use. */
+static probecal_calibration g_shared, g_own;
+static probecal_calibration_f g_shared_f, g_own_f;
 static probecal_calibration g_cal;
 static probecal_calibration_f g_cal_f;
 static double g_scale[kReadings][3], g_deflection[kReadings][3];
@@ -101,16 +112,38 @@ static void MakeInputs(void) {
   probecal_calibration_init(&g_cal);
   probecal_calibration_init_f(&g_cal_f);
   for (i = 0; i < 9; ++i) {
-    g_cal.machine_from_probe[i] = kA[i];
-    g_cal_f.machine_from_probe[i] = (float)kA[i];
+    g_cal.machine_from_probe[0][i] = kA[i];
+    g_cal_f.machine_from_probe[0][i] = (float)kA[i];
   }
-  g_cal.tip_radius = 1.49995;
-  g_cal_f.tip_radius = (float)g_cal.tip_radius;
+  g_cal.tip_radius[0] = 1.49995;
+  g_cal_f.tip_radius[0] = (float)g_cal.tip_radius[0];
   g_cal.num_orientations = g_cal_f.num_orientations = kOrientations;
   for (k = 0; k < kOrientations; ++k) {
     for (i = 0; i < 3; ++i) {
       g_cal.offset_in_machine[k][i] = kOffsets[k][i];
       g_cal_f.offset_in_machine[k][i] = (float)kOffsets[k][i];
+    }
+  }
+  g_shared = g_cal;
+  g_shared_f = g_cal_f;
+  /* Per orientation k: the rows of A permuted k times (a head turned 90
+   * degrees about a diagonal), a radius of 1.5 + k/4 mm and Q entries of up
+   * to 0.02 / mm (8 um at 0.5 mm; dyadic, so float holds them exactly). */
+  g_own = g_cal;
+  g_own_f = g_cal_f;
+  g_own.flags = g_own_f.flags = PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME |
+                                PROBECAL_CALIBRATION_QUADRATIC;
+  for (k = 0; k < kOrientations; ++k) {
+    for (i = 0; i < 9; ++i) {
+      const int row = (i / 3 + k) % 3;
+      g_own.machine_from_probe[k][i] = kA[3 * row + i % 3];
+      g_own_f.machine_from_probe[k][i] = (float)kA[3 * row + i % 3];
+    }
+    g_own.tip_radius[k] = 1.5 + 0.25 * k;
+    g_own_f.tip_radius[k] = (float)g_own.tip_radius[k];
+    for (i = 0; i < 18; ++i) {
+      g_own.quadratic[k][i] = (double)((i * 7 + k * 5) % 11 - 5) / 256.0;
+      g_own_f.quadratic[k][i] = (float)g_own.quadratic[k][i];
     }
   }
   /* Scale readings on a micrometre grid over 0-2000 mm (the first at 0),
@@ -222,16 +255,16 @@ static void BadCalls(void) {
   Line("check_calibration", 0, probecal_check_calibration(&g_cal), NULL, NULL);
   Line("check_calibration_f", 0, probecal_check_calibration_f(&g_cal_f), NULL,
        NULL);
-  bad.tip_radius = nan;
+  bad.tip_radius[0] = nan;
   Line("nan_tip_radius", 0,
        probecal_surface_point(&bad, s, p, 0, 1e-3, out, NULL), NULL, NULL);
-  bad.tip_radius = -1.5;
+  bad.tip_radius[0] = -1.5;
   Line("negative_tip_radius", 0, probecal_check_calibration(&bad), NULL, NULL);
-  bad.tip_radius = 1e308;
+  bad.tip_radius[0] = 1e308;
   Line("huge_tip_radius", 0,
        probecal_surface_point(&bad, s, p, 0, 1e-3, out, NULL), NULL, NULL);
   bad = g_cal;
-  bad.machine_from_probe[4] = inf;
+  bad.machine_from_probe[0][4] = inf;
   Line("inf_matrix", 0, probecal_tip_center(&bad, s, p, 0, out), NULL, NULL);
   bad = g_cal;
   bad.struct_size -= 8;
@@ -272,11 +305,45 @@ static void BadCalls(void) {
   }
 }
 
+/* The version 3 fields' refusals: an orientation's own NaN matrix or Q,
+ * refused for it alone, and a version 2 struct. */
+static void BadOwnFrames(void) {
+  const double zero = 0.0;
+  const double nan = zero / zero;
+  double out[3];
+  probecal_calibration bad = g_own;
+  bad.quadratic[2][4] = nan;
+  Line("nan_quadratic", 2, probecal_tip_center(&bad, g_scale[1],
+                                               g_deflection[1], 2, out),
+       NULL, NULL);
+  Line("nan_quadratic_other_orientation", 1,
+       probecal_tip_center(&bad, g_scale[1], g_deflection[1], 1, out), NULL,
+       NULL);
+  Line("nan_quadratic_check", 0, probecal_check_calibration(&bad), NULL, NULL);
+  bad = g_own;
+  bad.machine_from_probe[1][0] = nan;
+  Line("nan_own_matrix", 1,
+       probecal_surface_point(&bad, g_scale[1], g_deflection[1], 1, 1e-3, out,
+                              NULL),
+       NULL, NULL);
+  bad = g_own;
+  bad.api_version = 2;
+  Line("version_2", 0, probecal_check_calibration(&bad), NULL, NULL);
+}
+
 int harness_main(void) {
   int k, batches_equal = 1;
   MakeInputs();
   for (k = 0; k < kOrientations; ++k) PerReading(k);
   for (k = 0; k < kOrientations; ++k) batches_equal &= Batched(k);
   BadCalls();
+  g_prefix = "own_";
+  g_cal = g_own;
+  g_cal_f = g_own_f;
+  for (k = 0; k < kOrientations; ++k) PerReading(k);
+  for (k = 0; k < kOrientations; ++k) batches_equal &= Batched(k);
+  BadOwnFrames();
+  g_cal = g_shared;
+  g_cal_f = g_shared_f;
   return batches_equal ? 0 : 1;
 }

@@ -40,8 +40,8 @@ int harness_main(void) {
   Calibration cal;
   int i, status = 0;
   CALIBRATION_INIT(&cal);
-  for (i = 0; i < 9; ++i) cal.machine_from_probe[i] = kA[i];
-  cal.tip_radius = (Real)1.49995f;
+  for (i = 0; i < 9; ++i) cal.machine_from_probe[0][i] = kA[i];
+  cal.tip_radius[0] = (Real)1.49995f;
   cal.num_orientations = 2;
   for (i = 0; i < 3; ++i) cal.offset_in_machine[1][i] = kOffset[i];
   for (i = 0; i < CALLS; ++i) {

@@ -6,7 +6,7 @@
 int main(void) {
   probecal_calibration cal;
   probecal_calibration_init(&cal); /* header, identity, one orientation */
-  cal.tip_radius = 2.0;
+  cal.tip_radius[0] = 2.0;
   const double s[3] = {0, 0, 25}, p[3] = {0, 0, 0.05};
   double tip[3];
   const int status = probecal_tip_center(&cal, s, p, 0, tip);

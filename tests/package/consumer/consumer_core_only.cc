@@ -8,7 +8,7 @@
 int main() {
   probecal::core::ProbeCalibration<float> cal;
   cal.SetIdentity();
-  cal.tip_radius = 1.0f;
+  cal.tip_radius[0] = 1.0f;
   if (cal.Check() != probecal::core::CoreStatus::kOk) return 1;
   probecal::core::Vector3<double> surface;
   const auto status = cal.SurfacePointMixed(

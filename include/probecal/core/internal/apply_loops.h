@@ -1,7 +1,7 @@
 // The loops behind the batched apply functions (TipCentersInMachine,
 // SurfacePointsInMachine in probecal/core/apply.h): the readings of one
 // orientation, the SSE2 kernels (internal/apply_sse2.h) first where they are
-// built, the rest with the per-point expressions; finiteness checked without
+// built (linear frames only), the rest with the per-point expressions; finiteness checked without
 // a branch per reading, and a second pass that finds the exceptions only when
 // there are some.
 #ifndef PROBECAL_CORE_INTERNAL_APPLY_LOOPS_H_
@@ -15,19 +15,25 @@
 #include <type_traits>
 
 #include "probecal/core/internal/apply_sse2.h"
+#include "probecal/core/probe_model.h"
 #include "probecal/core/types.h"
 
 namespace probecal {
 namespace core {
 namespace internal {
 
-// The arithmetic of one reading in the batched forms: d = A p, tip = s + d
-// (+ offset), the per-point forms' expressions in their order, so that both
-// round identically. Returns whether the tip is finite.
-template <bool kWithOffset, typename MatrixA, typename T>
-inline bool Tip(const MatrixA& a, const Vector3<T>& offset, const T* s,
-                const T* p, Vector3<T>* d, Vector3<T>* tip) noexcept {
-  *d = a * Eigen::Map<const Vector3<T>>(p);
+// The arithmetic of one reading in the batched forms: d = A p (+ Q m(p)),
+// tip = s + d (+ offset), the per-point forms' expressions in their order
+// (DeflectionInMachine in apply.h), so that both round identically; q is
+// read only with kQuadratic (and may be null without). Returns whether the
+// tip is finite.
+template <bool kWithOffset, bool kQuadratic, typename MatrixA, typename T>
+inline bool Tip(const MatrixA& a, const QuadraticMatrix<T>* q,
+                const Vector3<T>& offset, const T* s, const T* p,
+                Vector3<T>* d, Vector3<T>* tip) noexcept {
+  const Eigen::Map<const Vector3<T>> deflection(p);
+  *d = a * deflection;
+  if constexpr (kQuadratic) *d += *q * QuadraticTermsOf<T>(deflection);
   *tip = Eigen::Map<const Vector3<T>>(s) + *d;
   if constexpr (kWithOffset) *tip += offset;
   // & rather than &&: no branch per coordinate.
@@ -57,9 +63,11 @@ inline int FirstNonFinite(const T* values, int count) noexcept {
   return -1;
 }
 
-template <typename T, bool kWithOffset>
-inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
-                          const T* s, const T* p, int count, T* tip_out,
+template <typename T, bool kWithOffset, bool kQuadratic>
+inline CoreStatus TipLoop(const Matrix3<T>& a_in,
+                          const QuadraticMatrix<T>* q,
+                          const Vector3<T>& offset_in, const T* s, const T* p,
+                          int count, T* tip_out,
                           BatchReport* report) noexcept {
   // Locals: the compiler can keep them in registers (references would be
   // reloaded after every output store, which might alias them).
@@ -70,7 +78,8 @@ inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
   T finiteness = T(0);
   int done = 0;  // readings the vector loop took
 #if PROBECAL_CORE_APPLY_SSE2
-  if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
+  if constexpr (!kQuadratic &&
+                (std::is_same_v<T, float> || std::is_same_v<T, double>)) {
     bool sum_finite = true;
     done = Sse2TipLoop<T, kWithOffset>(a, offset, s, p, count, tip_out,
                                        &sum_finite);
@@ -82,8 +91,8 @@ inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
     const int first = 3 * start;
     for (int j = 0; j < m; ++j) {
       Vector3<T> d, tip;
-      Tip<kWithOffset>(a, offset, s + first + 3 * j, p + first + 3 * j, &d,
-                       &tip);
+      Tip<kWithOffset, kQuadratic>(a, q, offset, s + first + 3 * j,
+                                   p + first + 3 * j, &d, &tip);
       Eigen::Map<Vector3<T>>(tip_out + first + 3 * j) = tip;
     }
     finiteness += FinitenessSum(tip_out + first, 3 * m);
@@ -96,8 +105,9 @@ inline CoreStatus TipLoop(const Matrix3<T>& a_in, const Vector3<T>& offset_in,
   return CoreStatus::kNonFinite;
 }
 
-template <typename T, bool kWithOffset>
+template <typename T, bool kWithOffset, bool kQuadratic>
 inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
+                              const QuadraticMatrix<T>* q,
                               const Vector3<T>& offset_in,
                               const T& tip_radius_in,
                               const T& min_deflection_in, const T* s,
@@ -121,7 +131,8 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
   bool vector_sum_finite = true;
   int done = 0;  // readings the vector loop took
 #if PROBECAL_CORE_APPLY_SSE2
-  if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
+  if constexpr (!kQuadratic &&
+                (std::is_same_v<T, float> || std::is_same_v<T, double>)) {
     done = Sse2SurfaceLoop<T, kWithOffset>(
         a, offset, tip_radius, min_deflection, s, p, count, surface_out,
         tip_out, defined_out, &vector_sum_finite);
@@ -129,7 +140,8 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
 #endif
   for (int i = done; i < count; ++i) {
     Vector3<T> d, tip;
-    Tip<kWithOffset>(a, offset, s + 3 * i, p + 3 * i, &d, &tip);
+    Tip<kWithOffset, kQuadratic>(a, q, offset, s + 3 * i, p + 3 * i, &d,
+                                 &tip);
     const T length = sqrt(d.squaredNorm());
     const bool has_direction = (length >= min_deflection) & (length > T(0));
     const T scale = tip_radius / length;
@@ -152,7 +164,8 @@ inline CoreStatus SurfaceLoop(const Matrix3<T>& a_in,
     for (int i = 0; i < count; ++i) {  // rare: find the exceptions
       Vector3<T> d, tip;
       const bool finite =
-          Tip<kWithOffset>(a, offset, s + 3 * i, p + 3 * i, &d, &tip);
+          Tip<kWithOffset, kQuadratic>(a, q, offset, s + 3 * i, p + 3 * i, &d,
+                                 &tip);
       const T length = sqrt(d.squaredNorm());
       const bool has_direction = length >= min_deflection && length > T(0);
       if (!(finite & IsFiniteValue(length)) ||
