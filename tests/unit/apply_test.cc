@@ -184,7 +184,9 @@ TYPED_TEST(ApplyTest, PerPointAndBatchEqualTheEigenExpressionsBitForBit) {
   // Per point and batched (SSE2 kernels for float and double where they are
   // built), tip and surface must have the bits of the Eigen expressions of
   // the header comment, for a matrix with no zero entries (so that the
-  // summation order shows), with and without the offset.
+  // summation order shows), with and without the offset; with one shared
+  // frame, and with a frame and second-order terms Q per orientation (d =
+  // A_k p + Q_k m(p), the scalar loops: no SSE2 kernel for Q).
   using T = TypeParam;
   ProbeCalibration<T> cal;
   cal.SetIdentity();
@@ -197,41 +199,56 @@ TYPED_TEST(ApplyTest, PerPointAndBatchEqualTheEigenExpressionsBitForBit) {
   const Readings<T> r(1003);
   const int n = r.size();
   const T min_deflection = T(kDefaultMinDeflection);
-  const Matrix3<T> a = cal.machine_from_probe[0];
-  for (int k = 0; k < 2; ++k) {
-    std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
-    ASSERT_EQ(cal.TipCenters(r.scale[0].data(), r.deflection[0].data(), n, k,
-                             tips[0].data()),
-              CoreStatus::kOk);
-    ASSERT_EQ(cal.SurfacePoints(r.scale[0].data(), r.deflection[0].data(), n,
-                                k, min_deflection, surfaces[0].data(),
-                                surface_tips[0].data()),
-              CoreStatus::kUndefinedDirection);
-    int undefined = 0;
-    for (int i = 0; i < n; ++i) {
-      const Vector3<T> d = a * r.deflection[i];
-      Vector3<T> tip = r.scale[i] + d;
-      if (k > 0) tip += cal.offset_in_machine[k];
-      Vector3<T> expected;
-      const CoreStatus expected_status =
-          SurfaceFromTip(tip, d, cal.tip_radius[0], min_deflection, &expected);
-      EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
-      EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
-      Vector3<T> surface, surface_tip;
-      const CoreStatus status =
-          cal.SurfacePoint(r.scale[i], r.deflection[i], k, min_deflection,
-                           &surface, &surface_tip);
-      ASSERT_EQ(status, expected_status) << i;
-      EXPECT_TRUE(SameBits(tip, surface_tip.data())) << i;
-      if (status == CoreStatus::kOk) {
-        EXPECT_TRUE(SameBits(expected, surface.data())) << i;
-        EXPECT_TRUE(SameBits(expected, surfaces[i].data())) << i;
-      } else {
-        EXPECT_TRUE(surfaces[i].array().isNaN().all()) << i;
-        ++undefined;
+  for (const bool own_frames : {false, true}) {
+    if (own_frames) {
+      cal.machine_from_probe[1] = full.transpose();
+      cal.tip_radius[1] = T(1.75);
+      cal.has_quadratic = true;
+      for (int k = 0; k < 2; ++k) {
+        for (int j = 0; j < 18; ++j) {
+          cal.quadratic[k](j / 6, j % 6) = T(0.01) * T(j % 5 - 2 + k);
+        }
       }
     }
-    EXPECT_EQ(undefined, 11);  // i % 97 == 5 for i < 1003
+    for (int k = 0; k < 2; ++k) {
+      const Matrix3<T> a = cal.machine_from_probe[k];
+      const QuadraticMatrix<T> q = cal.quadratic[k];
+      std::vector<Vector3<T>> tips(n), surfaces(n), surface_tips(n);
+      ASSERT_EQ(cal.TipCenters(r.scale[0].data(), r.deflection[0].data(), n, k,
+                               tips[0].data()),
+                CoreStatus::kOk);
+      ASSERT_EQ(cal.SurfacePoints(r.scale[0].data(), r.deflection[0].data(), n,
+                                  k, min_deflection, surfaces[0].data(),
+                                  surface_tips[0].data()),
+                CoreStatus::kUndefinedDirection);
+      int undefined = 0;
+      for (int i = 0; i < n; ++i) {
+        Vector3<T> d = a * r.deflection[i];
+        if (own_frames) d += q * QuadraticTermsOf<T>(r.deflection[i]);
+        Vector3<T> tip = r.scale[i] + d;
+        if (k > 0) tip += cal.offset_in_machine[k];
+        Vector3<T> expected;
+        const CoreStatus expected_status =
+            SurfaceFromTip(tip, d, cal.tip_radius[k], min_deflection,
+                           &expected);
+        EXPECT_TRUE(SameBits(tip, tips[i].data())) << i;
+        EXPECT_TRUE(SameBits(tip, surface_tips[i].data())) << i;
+        Vector3<T> surface, surface_tip;
+        const CoreStatus status =
+            cal.SurfacePoint(r.scale[i], r.deflection[i], k, min_deflection,
+                             &surface, &surface_tip);
+        ASSERT_EQ(status, expected_status) << i;
+        EXPECT_TRUE(SameBits(tip, surface_tip.data())) << i;
+        if (status == CoreStatus::kOk) {
+          EXPECT_TRUE(SameBits(expected, surface.data())) << i;
+          EXPECT_TRUE(SameBits(expected, surfaces[i].data())) << i;
+        } else {
+          EXPECT_TRUE(surfaces[i].array().isNaN().all()) << i;
+          ++undefined;
+        }
+      }
+      EXPECT_EQ(undefined, 11);  // i % 97 == 5 for i < 1003
+    }
   }
   // Non-finite input, and a deflection whose squared length overflows.
   Vector3<T> surface, tip;

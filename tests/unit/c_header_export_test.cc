@@ -65,7 +65,7 @@ std::string CommonHead(const std::string& precision_line,
                        const std::string& rounding) {
   return "/* probe_cal.h: a probe calibration as constants for the probecal "
          "C API\n"
-         " * (probecal/core/c_api.h, PROBECAL_C_API_VERSION 2), written by\n"
+         " * (probecal/core/c_api.h, PROBECAL_C_API_VERSION 3), written by\n"
          " * `probecal export --format c-header`. It is C99 (designated\n"
          " * initialisers), not C++: include it from a C file.\n"
          " * Do not edit: export the calibration file again instead.\n"
@@ -80,7 +80,8 @@ std::string CommonHead(const std::string& precision_line,
          " *   sphere radius 12.5 mm\n"
          " *   residuals     4 points, rms 0.0001 mm\n"
          " *   solver        ceres, CONVERGENCE\n"
-         " *   orientations  2\n"
+         " *   orientations  2 (orientation model offset: one frame, "
+         "shared)\n"
          " *   precision     " +
          precision_line +
          "\n"
@@ -101,8 +102,8 @@ std::string CommonHead(const std::string& precision_line,
          "#include \"probecal/core/c_api.h\"\n"
          "\n"
          "#if !defined(PROBECAL_C_API_VERSION) || PROBECAL_C_API_VERSION != "
-         "2\n"
-         "#error \"probe_cal.h was exported for the probecal C API version 2; "
+         "3\n"
+         "#error \"probe_cal.h was exported for the probecal C API version 3; "
          "this probecal/core/c_api.h defines another PROBECAL_C_API_VERSION "
          "or none: export the calibration again with the probecal whose "
          "c_api.h you build with (probecal export CAL.json --format "
@@ -130,7 +131,7 @@ std::string StructHead(const std::string& type) {
          "    .flags = 0,\n"
          "    .num_orientations = 2,\n"
          "    .calibration_id = UINT64_C(0x0123456789abcdef),\n"
-         "    /* A, row-major */\n";
+         "    /* A, row-major; [0] serves every orientation */\n";
 }
 
 TEST(CHeaderExportTest, ExactTextDouble) {
@@ -144,10 +145,10 @@ TEST(CHeaderExportTest, ExactTextDouble) {
                  "2^-42 mm\n"
                  " * (0.2 pm): rounding is far below any probe's noise.\n") +
           StructHead("probecal_calibration") +
-          "    .machine_from_probe = {0, -1, 0,\n"
-          "                           1, 0, 0,\n"
-          "                           0, 0, 1},\n"
-          "    .tip_radius = 2.5, /* mm */\n"
+          "    .machine_from_probe = {[0] = {0, -1, 0,\n"
+          "                                  1, 0, 0,\n"
+          "                                  0, 0, 1}},\n"
+          "    .tip_radius = {[0] = 2.5}, /* mm */\n"
           "    /* mm; [0], the reference orientation's, is zero */\n"
           "    .offset_in_machine = {[0] = {0, 0, 0},\n"
           "                          [1] = {0.10000000000000001, -0.25, "
@@ -173,10 +174,10 @@ TEST(CHeaderExportTest, ExactTextFloat) {
           " * take it with this float calibration (within 0.081 um with\n"
           " * offsets up to 300 mm, see probecal/core/c_api.h).\n") +
           StructHead("probecal_calibration_f") +
-          "    .machine_from_probe = {0.0f, -1.0f, 0.0f,\n"
-          "                           1.0f, 0.0f, 0.0f,\n"
-          "                           0.0f, 0.0f, 1.0f},\n"
-          "    .tip_radius = 2.5f, /* mm */\n"
+          "    .machine_from_probe = {[0] = {0.0f, -1.0f, 0.0f,\n"
+          "                                  1.0f, 0.0f, 0.0f,\n"
+          "                                  0.0f, 0.0f, 1.0f}},\n"
+          "    .tip_radius = {[0] = 2.5f}, /* mm */\n"
           "    /* mm; [0], the reference orientation's, is zero */\n"
           "    .offset_in_machine = {[0] = {0.0f, 0.0f, 0.0f},\n"
           "                          [1] = {0.100000001f, -0.25f, "
@@ -219,6 +220,19 @@ std::vector<double> Numbers(const std::string& text, const char* begin,
   return values;
 }
 
+// Each value as written: the double exactly, or the float nearest it.
+void ExpectReadBack(const std::vector<double>& values,
+                    const std::vector<double>& expected, bool is_float) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (is_float) {
+      EXPECT_EQ(static_cast<float>(values[i]), static_cast<float>(expected[i]))
+          << i;
+    } else {
+      EXPECT_TRUE(Same(values[i], expected[i])) << i;
+    }
+  }
+}
+
 // 17 significant digits for double: they read back exactly; 9 and an f for
 // float: they read back as the float nearest each double.
 TEST(CHeaderExportTest, NumbersReadBackBitForBit) {
@@ -243,15 +257,64 @@ TEST(CHeaderExportTest, NumbersReadBackBitForBit) {
         expected.push_back(r.parameters.offsets[k](j));
       }
     }
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      if (is_float) {
-        EXPECT_EQ(static_cast<float>(values[i]),
-                  static_cast<float>(expected[i]))
-            << i;
-      } else {
-        EXPECT_TRUE(Same(values[i], expected[i])) << i;
+    ExpectReadBack(values, expected, is_float);
+  }
+}
+
+TEST(CHeaderExportTest, FramePerOrientationAndQuadraticTerms) {
+  // A star stylus of three tips on a non-linear probe: each tip its own
+  // matrix, radius and Q.
+  CalibrationResult r = Example(core::ModelType::kLinear, 3);
+  r.parameters.model = core::ModelType::kQuadratic;
+  r.parameters.orientation_model = OrientationModel::kTip;
+  r.parameters.frames.resize(3, r.parameters.frame());
+  for (int k = 0; k < 3; ++k) {
+    ProbeFrame& f = r.parameters.frames[static_cast<std::size_t>(k)];
+    f.machine_from_probe *= 1.0 + 0.125 * k;
+    f.tip_radius = 1.0 / 3.0 + k;
+    for (int i = 0; i < 18; ++i) f.quadratic(i / 6, i % 6) = 1e-3 * (i - 7 * k);
+  }
+  CHeaderOptions o = Options(CHeaderPrecision::kDouble);
+  o.force = true;  // the example's residuals are not a fit
+  for (const CHeaderPrecision precision :
+       {CHeaderPrecision::kDouble, CHeaderPrecision::kFloat}) {
+    o.precision = precision;
+    const bool is_float = precision == CHeaderPrecision::kFloat;
+    const std::string h = Header(r, o);
+    EXPECT_NE(h.find("    .flags = "
+                     "PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME |\n"
+                     "              PROBECAL_CALIBRATION_QUADRATIC,\n"),
+              std::string::npos)
+        << h;
+    EXPECT_NE(h.find(" *   orientations  3 (orientation model tip: a frame per "
+                     "orientation)\n"),
+              std::string::npos);
+    EXPECT_NE(h.find(" * tip = scale + A p + Q m(p) + offset[orientation] "
+                     "(mm), m(p) =\n"),
+              std::string::npos);
+    // In the struct's order: the matrices, the radii, the offsets, Q.
+    std::vector<double> expected;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Matrix3d& a = r.parameters.frames[k].machine_from_probe;
+      for (int i = 0; i < 9; ++i) expected.push_back(a(i / 3, i % 3));
+    }
+    for (int k = 0; k < 3; ++k) {
+      expected.push_back(r.parameters.frames[k].tip_radius);
+    }
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        expected.push_back(r.parameters.offsets[k](j));
       }
     }
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 18; ++i) {
+        expected.push_back(r.parameters.frames[k].quadratic(i / 6, i % 6));
+      }
+    }
+    const std::vector<double> values =
+        Numbers(h, "    .machine_from_probe = ", is_float);
+    ASSERT_EQ(values.size(), expected.size());
+    ExpectReadBack(values, expected, is_float);
   }
 }
 

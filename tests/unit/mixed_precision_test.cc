@@ -272,30 +272,31 @@ TEST(MixedPrecisionTest, OwnFramesAndQuadraticTermsWithinTheRoundingBound) {
 // and the C API's are the C++ ones.
 TEST(MixedPrecisionTest, CorrectionsAreWhatTheMixedResultsAdd) {
   for (const bool own_frames : {false, true}) {
-  const Calibrations setup(own_frames);
-  const Vector3<double> s(1234.5678, -987.6543, 1999.9999);
-  const Vector3<float> p(0.31f, -0.12f, 0.05f);
-  for (int k = 0; k < 2; ++k) {
-    Vector3<float> tip_c, surface_c, tip_c2;
-    ASSERT_EQ(setup.cal_f.TipCorrection(p, k, &tip_c), CoreStatus::kOk);
-    ASSERT_EQ(setup.cal_f.SurfaceCorrection(p, k, 1e-3f, &surface_c, &tip_c2),
-              CoreStatus::kOk);
-    EXPECT_EQ(tip_c, tip_c2);
-    Vector3<double> tip, surface;
-    ASSERT_EQ(setup.cal_f.SurfacePointMixed(s, p, k, 1e-3f, &surface, &tip),
-              CoreStatus::kOk);
-    EXPECT_EQ(tip, s + tip_c.cast<double>());
-    EXPECT_EQ(surface, s + surface_c.cast<double>());
-    float c[3], sc[3];
-    ASSERT_EQ(probecal_tip_correction_f(&setup.c_f, p.data(), k, c),
-              PROBECAL_OK);
-    ASSERT_EQ(probecal_surface_correction_f(&setup.c_f, p.data(), k, 1e-3f, sc),
-              PROBECAL_OK);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_EQ(c[i], tip_c(i));
-      EXPECT_EQ(sc[i], surface_c(i));
+    const Calibrations setup(own_frames);
+    const Vector3<double> s(1234.5678, -987.6543, 1999.9999);
+    const Vector3<float> p(0.31f, -0.12f, 0.05f);
+    for (int k = 0; k < 2; ++k) {
+      Vector3<float> tip_c, surface_c, tip_c2;
+      ASSERT_EQ(setup.cal_f.TipCorrection(p, k, &tip_c), CoreStatus::kOk);
+      ASSERT_EQ(setup.cal_f.SurfaceCorrection(p, k, 1e-3f, &surface_c, &tip_c2),
+                CoreStatus::kOk);
+      EXPECT_EQ(tip_c, tip_c2);
+      Vector3<double> tip, surface;
+      ASSERT_EQ(setup.cal_f.SurfacePointMixed(s, p, k, 1e-3f, &surface, &tip),
+                CoreStatus::kOk);
+      EXPECT_EQ(tip, s + tip_c.cast<double>());
+      EXPECT_EQ(surface, s + surface_c.cast<double>());
+      float c[3], sc[3];
+      ASSERT_EQ(probecal_tip_correction_f(&setup.c_f, p.data(), k, c),
+                PROBECAL_OK);
+      ASSERT_EQ(
+          probecal_surface_correction_f(&setup.c_f, p.data(), k, 1e-3f, sc),
+          PROBECAL_OK);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(c[i], tip_c(i));
+        EXPECT_EQ(sc[i], surface_c(i));
+      }
     }
-  }
   }
 }
 

@@ -22,8 +22,8 @@
 // one orientation (TipCenters, SurfacePoints): the batched forms check the
 // orientation once, test finiteness without a branch per coordinate and, for
 // float and double on x86 (SSE2) and a linear frame, compute several
-// readings at once in vector registers, for the same bits. Code with more than one reading in hand
-// should call the batched forms.
+// readings at once in vector registers, for the same bits. Code with more
+// than one reading in hand should call the batched forms.
 //
 // Header-only, no heap, no exceptions, templated on the scalar.
 #ifndef PROBECAL_CORE_APPLY_H_

@@ -8,7 +8,7 @@
  * flags have PROBECAL_CALIBRATION_PER_ORIENTATION_FRAME, else f = 0 (one
  * frame shared by every orientation):
  *
- *   d       = A_f p + Q_f m(p)     (Q_f only with PROBECAL_CALIBRATION_QUADRATIC)
+ *   d       = A_f p + Q_f m(p)    (Q_f only with the QUADRATIC flag)
  *   tip     = scale + d + offset[k]                          (offset[0] = 0)
  *   surface = tip - tip_radius[f] * d / |d|
  *

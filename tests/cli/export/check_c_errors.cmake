@@ -17,14 +17,18 @@ if(NOT code EQUAL 0)
 endif()
 file(WRITE "${WORK}/use.c" "#include \"probe_cal.h\"\n"
   "const void* use(void) { return &PROBECAL_CALIBRATION; }\n")
-# c_api.h as an older probecal shipped it: version 1, and before that none.
+# c_api.h as older probecals shipped it: version 2 (one frame), version 1,
+# and before that none.
 file(READ "${INCLUDE_DIR}/probecal/core/c_api.h" api)
+string(REGEX REPLACE "#define PROBECAL_C_API_VERSION [0-9]+"
+       "#define PROBECAL_C_API_VERSION 2" api_v2 "${api}")
 string(REGEX REPLACE "#define PROBECAL_C_API_VERSION [0-9]+"
        "#define PROBECAL_C_API_VERSION 1" api_v1 "${api}")
 string(REGEX REPLACE "#define PROBECAL_C_API_VERSION [0-9]+" "" api_v0 "${api}")
 if(api_v1 STREQUAL api OR api_v0 STREQUAL api)
   message(FATAL_ERROR "c_api.h defines no PROBECAL_C_API_VERSION to edit")
 endif()
+file(WRITE "${WORK}/fake2/probecal/core/c_api.h" "${api_v2}")
 file(WRITE "${WORK}/fake1/probecal/core/c_api.h" "${api_v1}")
 file(WRITE "${WORK}/fake0/probecal/core/c_api.h" "${api_v0}")
 
@@ -46,7 +50,9 @@ endfunction()
 
 set(c_args -std=c99 -Wall -Wextra -pedantic -Werror "${WORK}/use.c")
 compile(matching_api OK "${C_COMPILER}" ${c_args} "-I${INCLUDE_DIR}")
-set(version_error "probe_cal.h was exported for the probecal C API version 2; this probecal/core/c_api.h defines another PROBECAL_C_API_VERSION or none: export the calibration again")
+set(version_error "probe_cal.h was exported for the probecal C API version 3; this probecal/core/c_api.h defines another PROBECAL_C_API_VERSION or none: export the calibration again")
+compile(api_version_2 "${version_error}" "${C_COMPILER}" ${c_args}
+        "-I${WORK}/fake2")
 compile(api_version_1 "${version_error}" "${C_COMPILER}" ${c_args}
         "-I${WORK}/fake1")
 compile(api_without_version "${version_error}" "${C_COMPILER}" ${c_args}

@@ -1,5 +1,5 @@
 /* rot90_float.h: a probe calibration as constants for the probecal C API
- * (probecal/core/c_api.h, PROBECAL_C_API_VERSION 2), written by
+ * (probecal/core/c_api.h, PROBECAL_C_API_VERSION 3), written by
  * `probecal export --format c-header`. It is C99 (designated
  * initialisers), not C++: include it from a C file.
  * Do not edit: export the calibration file again instead.
@@ -13,7 +13,7 @@
  *   sphere radius 12.5 mm
  *   residuals     4 points, rms 0.0001 mm
  *   solver        ceres, CONVERGENCE
- *   orientations  2
+ *   orientations  2 (orientation model offset: one frame, shared)
  *   precision     float
  *
  * tip = scale + A deflection + offset[orientation] (mm), with
@@ -40,8 +40,8 @@
 
 #include "probecal/core/c_api.h"
 
-#if !defined(PROBECAL_C_API_VERSION) || PROBECAL_C_API_VERSION != 2
-#error "rot90_float.h was exported for the probecal C API version 2; this probecal/core/c_api.h defines another PROBECAL_C_API_VERSION or none: export the calibration again with the probecal whose c_api.h you build with (probecal export CAL.json --format c-header)"
+#if !defined(PROBECAL_C_API_VERSION) || PROBECAL_C_API_VERSION != 3
+#error "rot90_float.h was exported for the probecal C API version 3; this probecal/core/c_api.h defines another PROBECAL_C_API_VERSION or none: export the calibration again with the probecal whose c_api.h you build with (probecal export CAL.json --format c-header)"
 #endif
 #if PROBECAL_C_MAX_ORIENTATIONS < 2
 #error "rot90_float.h holds 2 head orientations; PROBECAL_C_MAX_ORIENTATIONS is smaller: build with -DPROBECAL_C_MAX_ORIENTATIONS=2 or more"
@@ -58,11 +58,11 @@ static const probecal_calibration_f PROBECAL_CALIBRATION = {
     .flags = 0,
     .num_orientations = 2,
     .calibration_id = UINT64_C(0x2e6a170d48922318),
-    /* A, row-major */
-    .machine_from_probe = {0.0f, -1.0f, 0.0f,
-                           1.0f, 0.0f, 0.0f,
-                           0.0f, 0.0f, 1.0f},
-    .tip_radius = 2.5f, /* mm */
+    /* A, row-major; [0] serves every orientation */
+    .machine_from_probe = {[0] = {0.0f, -1.0f, 0.0f,
+                                  1.0f, 0.0f, 0.0f,
+                                  0.0f, 0.0f, 1.0f}},
+    .tip_radius = {[0] = 2.5f}, /* mm */
     /* mm; [0], the reference orientation's, is zero */
     .offset_in_machine = {[0] = {0.0f, 0.0f, 0.0f},
                           [1] = {0.5f, -0.25f, 2.0f}}};

@@ -48,7 +48,8 @@ int main(void) {
     expected_a[i] = scale[i] + STYLUS_A.offset_in_machine[1][i];
     expected_b[i] = scale[i] + STYLUS_B.offset_in_machine[2][i];
     for (j = 0; j < 3; ++j) {
-      expected_a[i] += STYLUS_A.machine_from_probe[0][3 * i + j] * deflection[j];
+      expected_a[i] +=
+          STYLUS_A.machine_from_probe[0][3 * i + j] * deflection[j];
       expected_b[i] +=
           (double)STYLUS_B.machine_from_probe[0][3 * i + j] * deflection[j];
     }

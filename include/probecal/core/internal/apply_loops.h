@@ -1,9 +1,9 @@
 // The loops behind the batched apply functions (TipCentersInMachine,
 // SurfacePointsInMachine in probecal/core/apply.h): the readings of one
 // orientation, the SSE2 kernels (internal/apply_sse2.h) first where they are
-// built (linear frames only), the rest with the per-point expressions; finiteness checked without
-// a branch per reading, and a second pass that finds the exceptions only when
-// there are some.
+// built (linear frames only), the rest with the per-point expressions;
+// finiteness checked without a branch per reading, and a second pass that
+// finds the exceptions only when there are some.
 #ifndef PROBECAL_CORE_INTERNAL_APPLY_LOOPS_H_
 #define PROBECAL_CORE_INTERNAL_APPLY_LOOPS_H_
 
