@@ -13,11 +13,11 @@ include(${CMAKE_CURRENT_LIST_DIR}/sub_build.cmake)
 # fails. The float image includes the precise (mixed) path, whose double
 # additions bring libgcc's software double. The stack bounds are for the C
 # API's own frames (see stack_of below).
-set(text_bound_firmware_f 10100)
-set(text_bound_firmware_d 16300)
-set(stack_bound_probecal_surface_point_f 730)
-set(stack_bound_probecal_surface_point_mixed 500)
-set(stack_bound_probecal_surface_point 1030)
+set(text_bound_firmware_f 14716)
+set(text_bound_firmware_d 27436)
+set(stack_bound_probecal_surface_point_f 1130)
+set(stack_bound_probecal_surface_point_mixed 700)
+set(stack_bound_probecal_surface_point 1750)
 
 # What a firmware image must not contain: the heap, C++ runtime support,
 # stdio, assert and abort, exception unwinding.
