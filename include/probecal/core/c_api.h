@@ -266,8 +266,8 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
 /* Mixed precision: a float calibration (fast on float hardware, e.g. a
  * Cortex-M4F) with the scale reading in double or integer counts.
  *
- * probecal_tip_correction_f gives A p + offset[orientation] and
- * probecal_surface_correction_f A p + offset - tip_radius A p / |A p|, in
+ * probecal_tip_correction_f gives d + offset[orientation] and
+ * probecal_surface_correction_f d + offset - tip_radius d / |d|, in
  * float: firmware adds them to its scale reading in the scale's own
  * precision. probecal_tip_center_mixed and probecal_surface_point_mixed do
  * that addition in double (tip_in_machine may be NULL). Statuses and outputs
@@ -276,16 +276,19 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
  *
  * Error against applying the double calibration exactly, per coordinate i,
  * with u = 2^-24 (float rounding), c the tip correction, S_i = sum_j
- * |a_ij p_j|, and (surface) d = A p, n = d / |d|, E = (4u S_1, 4u S_2, 4u S_3):
- *   tip correction      u (|offset_i| + |c_i| + 4 S_i)
+ * |a_ij p_j| (with QUADRATIC plus 2 sum_j |q_ij m_j(p)|), K = 4 (5 with
+ * QUADRATIC), and (surface) n = d / |d|, E = (K u S_1, K u S_2, K u S_3):
+ *   tip correction      u (|offset_i| + |c_i| + K S_i)
  *   surface correction  the above + u |surface correction_i|
  *                       + r (6u |n_i| + 2 |E| / |d|)
  *   mixed results       the correction's bound + 2^-53 |result_i|
  * (the double calibration rounded to float: u |offset_i| and u S_i; the
- * float products and sums of A p: 3u S_i; adding the offset: u |c_i|; the
- * surface term: r, |A p|, the division and the product, 6u r |n_i|, and the
- * direction of the rounded A p, 2 r |E| / |d|; the subtraction; the double
- * addition of the scale reading.)
+ * float products and sums of A p: 3u S_i; with Q, its rounding, m_j(p)'s
+ * and the products, and the longer sums: 5u sum_j |a_ij p_j| and 9u sum_j
+ * |q_ij m_j|; adding the offset: u |c_i|; the surface term: r, |d|, the
+ * division and the product, 6u r |n_i|, and the direction of the rounded d,
+ * 2 r |E| / |d|; the subtraction; the double addition of the scale
+ * reading.)
  * The offset term dominates: |offset| 2^-23 is 0.036 um at 300 mm, whatever
  * the machine coordinate. The all-float functions (probecal_tip_center_f,
  * probecal_surface_point_f) also round the scale reading and the sums at its
@@ -299,7 +302,8 @@ int probecal_surface_points_f(const probecal_calibration_f* calibration,
  *                  mixed       0.036   0.036   0.036
  *   surface point  float       0.112   0.211   0.445
  *                  mixed       0.053   0.054   0.055
- * and the mixed bound above stays below 0.081 um there.
+ * and the mixed bound above stays below 0.081 um there (and with its own
+ * frame per orientation and Q terms of up to 2.5 um at 0.5 mm, at 1000 mm).
  * Use the mixed path (or the corrections) for sub-micrometre work beyond a
  * few hundred mm. tests/unit/mixed_precision_test.cc checks the bound. */
 int probecal_tip_correction_f(const probecal_calibration_f* calibration,
