@@ -7,11 +7,9 @@
 #         [-DHARNESS_OUT=] -P m4_image.cmake
 include(${CMAKE_CURRENT_LIST_DIR}/sub_build.cmake)
 
-# Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin (5 to
-# 7 %: the 10 % of the version 2 struct's images, raised by the measured
-# growth of version 3's), so that a compiler update passes and a new
-# dependency (the assert path, __assert_func with fiprintf and malloc, adds
-# about 8 KB) fails. The float image includes the precise (mixed) path, whose double
+# Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin of 5 to
+# 7 %, so that a compiler update passes and a new dependency (the assert
+# path, __assert_func with fiprintf and malloc, adds about 8 KB) fails. The float image includes the precise (mixed) path, whose double
 # additions bring libgcc's software double. The stack bounds are for the C
 # API's own frames (see stack_of below).
 set(text_bound_firmware_f 14716)
