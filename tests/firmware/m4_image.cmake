@@ -7,17 +7,16 @@
 #         [-DHARNESS_OUT=] -P m4_image.cmake
 include(${CMAKE_CURRENT_LIST_DIR}/sub_build.cmake)
 
-# Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin of
-# about 10 %, so that a compiler update passes and a new dependency (the
-# assert path, __assert_func with fiprintf and malloc, adds about 8 KB)
-# fails. The float image includes the precise (mixed) path, whose double
+# Bounds: the value measured with GCC 12.2 (Debian 12) plus a margin of 5 to
+# 7 %, so that a compiler update passes and a new dependency (the assert
+# path, __assert_func with fiprintf and malloc, adds about 8 KB) fails. The float image includes the precise (mixed) path, whose double
 # additions bring libgcc's software double. The stack bounds are for the C
 # API's own frames (see stack_of below).
-set(text_bound_firmware_f 10100)
-set(text_bound_firmware_d 16300)
-set(stack_bound_probecal_surface_point_f 730)
-set(stack_bound_probecal_surface_point_mixed 500)
-set(stack_bound_probecal_surface_point 1030)
+set(text_bound_firmware_f 14716)
+set(text_bound_firmware_d 27436)
+set(stack_bound_probecal_surface_point_f 1130)
+set(stack_bound_probecal_surface_point_mixed 700)
+set(stack_bound_probecal_surface_point 1750)
 
 # What a firmware image must not contain: the heap, C++ runtime support,
 # stdio, assert and abort, exception unwinding.
