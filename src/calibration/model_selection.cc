@@ -30,11 +30,13 @@ int NumOrientations(const Dataset& dataset) {
   return max_id + 1;
 }
 
-// The stage of the choice a candidate enters at: 0 solved, determined and
-// adequate; 1 solved and determined; 2 solved; 3 not solved.
+// The stage of the choice a candidate enters at: 0 solved and adequate;
+// 1 solved; 2 not solved. Whether every quantity is determined is reported,
+// not a gate: BIC already charges each unknown, and a model whose extra
+// terms are known only to a few um (the quadratic's Q on a short range) can
+// still be the one the data need.
 int Rank(const ModelCandidate& c) {
-  if (!c.solved) return 3;
-  if (!c.determined) return 2;
+  if (!c.solved) return 2;
   return c.adequate ? 0 : 1;
 }
 
@@ -47,7 +49,8 @@ std::vector<ModelCandidate> ModelCandidates(const Dataset& dataset,
   if (base.orientations == OrientationModel::kTip) {
     orientation_models = {OrientationModel::kTip};
   } else if (num_orientations > 1) {
-    orientation_models = {OrientationModel::kOffset, OrientationModel::kFrame};
+    orientation_models = {OrientationModel::kOffset, OrientationModel::kFrame,
+                          OrientationModel::kTip};
   } else {
     orientation_models = {OrientationModel::kOffset};
   }
@@ -163,11 +166,9 @@ Status SelectModel(const Dataset& dataset, const CalibrationOptions& base,
                       first_failure.message());
   }
   static constexpr const char* kCriteria[] = {
-      "least BIC among the candidates that solved, are determined and pass "
-      "every adequacy check (docs/model_selection.md)",
+      "least BIC among the candidates that solved and pass every adequacy "
+      "check (docs/model_selection.md)",
       "no candidate passes every adequacy check: least BIC among those "
-      "solved and determined (docs/model_selection.md)",
-      "no candidate is determined by these data: least BIC among those "
       "solved (docs/model_selection.md)"};
   ModelSelection selection;
   selection.used = true;

@@ -240,3 +240,40 @@ add_test(NAME cli.export_output_is_calibration_unchanged
 set_tests_properties(cli.export_output_is_calibration_unchanged PROPERTIES
   LABELS cli FIXTURES_REQUIRED export_copy
   DEPENDS cli.export_output_is_calibration)
+
+# A frame per orientation, a tip per orientation and the quadratic model, end
+# to end on the studies' independently generated scans (tests/studies):
+# calibrate writes JSON version 2, and the C API with the exported header
+# reproduces apply's tip centres and surface points, each orientation with
+# its own frame, tip radius and Q, in both precisions. (The quadratic
+# study's Q entries are each known to a few um only, so its calibration is
+# not determined: --force exports it.)
+if(PROBECAL_BUILD_SIM_TESTS)
+  set(studies_data ${PROJECT_BINARY_DIR}/tests/studies/data)
+  foreach(study "head|frame|linear" "star|tip|linear"
+                "quadratic|offset|quadratic")
+    string(REPLACE "|" ";" study "${study}")
+    list(GET study 0 name)
+    list(GET study 1 orientations)
+    list(GET study 2 model)
+    probecal_cli_test(NAME calibrate_study_${name} CODE 0
+      ARGS calibrate ${studies_data}/${name}.csv --sphere-radius 25
+           --orientations ${orientations} --model ${model}
+           --json ${export_out}/study_${name}_cal.json)
+    set_tests_properties(cli.calibrate_study_${name} PROPERTIES
+      FIXTURES_REQUIRED "probecal_studies_data;export_dir"
+      FIXTURES_SETUP study_${name}_calibration)
+    set(force)
+    if(model STREQUAL "quadratic")
+      set(force --force)
+    endif()
+    foreach(precision double float)
+      probecal_c_export_test(export_c_study_${name}_${precision}
+        ${export_out}/study_${name}_cal.json ${studies_data}/${name}.csv 7
+        ${precision} ${force})
+      set_property(TEST cli.export_c_study_${name}_${precision} APPEND
+        PROPERTY FIXTURES_REQUIRED
+          "probecal_studies_data;study_${name}_calibration")
+    endforeach()
+  endforeach()
+endif()

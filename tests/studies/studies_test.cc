@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "probecal/calibration/calibration.h"
+#include "probecal/calibration/model_selection.h"
 #include "probecal/core/probe_model.h"
 #include "probecal/dataset.h"
 #include "probecal/io/csv.h"
@@ -275,8 +276,46 @@ TEST(StudiesTest, RotatingHeadInOffsetModeIsFoundInadequateOrFarOff) {
       result.adequacy.adequate ? "yes" : "no",
       result.adequacy.inadequacies.size(), result.residuals.sigma * 1e3,
       c.sigma * 1e3, d.Max());
-  EXPECT_TRUE(!result.adequacy.adequate || d.Max() > kMaxBoundSds)
+  EXPECT_FALSE(result.adequacy.adequate)
       << "a frame shared by orientations turned 30 and 90 deg was accepted";
+  EXPECT_GT(d.Max(), kMaxBoundSds);
+}
+
+// --model auto on each case picks the generator's model: quadratic for the
+// non-linear probe, linear for the control, a frame per angle for the head
+// and a tip per ball for the star (docs/model_selection.md). The simpler
+// candidates fail the adequacy checks by hundreds of sigmas here (the
+// head in offset mode: 24 um against 0.5 um), the richer ones pay BIC's
+// u ln N for unknowns the data do not need.
+void ExpectAutoChooses(const std::string& name, core::ModelType model,
+                       OrientationModel orientations) {
+  const StudyCase c = LoadCase(name, model, orientations);
+  CalibrationOptions options;
+  options.sphere_radius = c.truth.sphere_radius;
+  CalibrationResult result;
+  const Status status = SelectModel(c.data, options, &result);
+  ASSERT_TRUE(status.ok()) << name << ": " << status.message();
+  const ModelSelection& selection = result.model_selection;
+  ASSERT_GE(selection.chosen, 0);
+  const ModelCandidate& chosen =
+      selection.candidates[static_cast<std::size_t>(selection.chosen)];
+  std::printf("study %-9s --model auto: %s/%s of %zu candidates (%s)\n",
+              name.c_str(), core::ModelName(chosen.model),
+              OrientationModelName(chosen.orientations),
+              selection.candidates.size(), selection.criterion.c_str());
+  EXPECT_EQ(chosen.model, model) << name;
+  EXPECT_EQ(chosen.orientations, orientations) << name;
+  EXPECT_EQ(result.parameters.model, model) << name;
+  EXPECT_TRUE(chosen.adequate) << name;
+}
+
+TEST(StudiesTest, AutoChoosesTheModelOfEachCase) {
+  ExpectAutoChooses("quadratic", core::ModelType::kQuadratic,
+                    OrientationModel::kOffset);
+  ExpectAutoChooses("linear", core::ModelType::kLinear,
+                    OrientationModel::kOffset);
+  ExpectAutoChooses("head", core::ModelType::kLinear, OrientationModel::kFrame);
+  ExpectAutoChooses("star", core::ModelType::kLinear, OrientationModel::kTip);
 }
 
 }  // namespace

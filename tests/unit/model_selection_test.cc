@@ -59,16 +59,20 @@ TEST(ModelSelectionTest, CandidatesSimplestFirst) {
   Dataset two = one;
   two.Add(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, 2);
   c = ModelCandidates(two, base);
-  // Frame parameters with 3 orientations: rigid 3, rigid/frame 9 (after
-  // linear's 9: ties keep the offset model first), linear/frame 27 ...
-  ASSERT_EQ(c.size(), 6u);
+  // Frame parameters with 3 orientations: rigid 3, rigid/frame and
+  // rigid/tip 9 (after linear's 9: ties keep the order offset, frame, tip),
+  // linear/frame 27 ...
+  ASSERT_EQ(c.size(), 9u);
   EXPECT_EQ(c[0].model, core::ModelType::kRigid);
   EXPECT_EQ(c[1].model, core::ModelType::kLinear);
   EXPECT_EQ(c[1].orientations, OrientationModel::kOffset);
   EXPECT_EQ(c[2].model, core::ModelType::kRigid);
   EXPECT_EQ(c[2].orientations, OrientationModel::kFrame);
-  EXPECT_EQ(c[5].model, core::ModelType::kQuadratic);
-  EXPECT_EQ(c[5].orientations, OrientationModel::kFrame);
+  EXPECT_EQ(c[3].model, core::ModelType::kRigid);
+  EXPECT_EQ(c[3].orientations, OrientationModel::kTip);
+  EXPECT_EQ(c[7].model, core::ModelType::kQuadratic);
+  EXPECT_EQ(c[7].orientations, OrientationModel::kFrame);
+  EXPECT_EQ(c[8].orientations, OrientationModel::kTip);
   base.orientations = OrientationModel::kTip;
   c = ModelCandidates(two, base);
   ASSERT_EQ(c.size(), 3u);
