@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <string>
+#include <vector>
 #include <utility>
 
 #include "probecal/core/c_api.h"
@@ -118,9 +119,16 @@ bool StartsWith(std::string_view s, std::string_view prefix) {
 std::string Unfitness(const CalibrationResult& r) {
   std::string why;
   if (!r.uncertainty.determined) {
+    // The first few by name (a calibration with a frame per orientation can
+    // leave a hundred undetermined), then how many more.
+    constexpr std::size_t kNamed = 6;
+    const std::vector<Undetermined>& all = r.uncertainty.undetermined;
     std::string quantities;
-    for (const Undetermined& u : r.uncertainty.undetermined) {
-      quantities += (quantities.empty() ? "" : ", ") + u.quantity;
+    for (std::size_t i = 0; i < all.size() && i < kNamed; ++i) {
+      quantities += (quantities.empty() ? "" : ", ") + all[i].quantity;
+    }
+    if (all.size() > kNamed) {
+      quantities += " and " + std::to_string(all.size() - kNamed) + " more";
     }
     why = "the data do not determine it (" +
           (quantities.empty() ? std::string("no quantity named")

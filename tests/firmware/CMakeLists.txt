@@ -16,15 +16,19 @@
 set(_work ${CMAKE_CURRENT_BINARY_DIR})
 set(_toolchains ${PROJECT_SOURCE_DIR}/cmake/toolchains)
 
-# The header the M4 image includes, exported by the tool from a calibration.
-file(MAKE_DIRECTORY ${_work}/header)
 # The headers the M4 images include, exported by the tool from a calibration:
-# float for the float hardware, double for the double API.
+# float for the float hardware, double for the double API. The calibration
+# has every field of the version 3 struct in use: a five-tip star stylus,
+# each tip its own frame, tip radius, offset and Q (`probecal calibrate` of
+# the studies' star scan with --orientations tip --model quadratic; its Q
+# entries are known to a few um each, so it is not determined: --force).
+file(MAKE_DIRECTORY ${_work}/header)
+set(_calibration ${CMAKE_CURRENT_SOURCE_DIR}/star_quadratic_cal.json)
 add_test(NAME firmware.export_header
-  COMMAND probecal_cli export ${PROJECT_SOURCE_DIR}/tests/cli/apply/rot90_cal.json
+  COMMAND probecal_cli export ${_calibration} --force
           --format c-header --name PROBE_CAL -o ${_work}/header/probe_cal.h)
 add_test(NAME firmware.export_header_float
-  COMMAND probecal_cli export ${PROJECT_SOURCE_DIR}/tests/cli/apply/rot90_cal.json
+  COMMAND probecal_cli export ${_calibration} --force
           --format c-header --precision float --name PROBE_CAL_F
           -o ${_work}/header/probe_cal_f.h)
 set_tests_properties(firmware.export_header firmware.export_header_float
