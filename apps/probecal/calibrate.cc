@@ -34,10 +34,12 @@ std::function<int()> SetupCalibrate(CLI::App& app) {
   sub->add_option("--model", o->model,
                   "Probe model: paper5, rigid (a rotation), linear (any "
                   "3x3 matrix), quadratic (linear plus 18 second-order "
-                  "terms; needs three or more deflection depths) or auto "
-                  "(fit rigid, linear and quadratic, with several "
-                  "orientations each with --orientations offset and frame, "
-                  "and keep the one of least BIC that fits the data: "
+                  "terms; needs two or more deflection depths, three "
+                  "spread over the range to know Q well) or auto (fit "
+                  "rigid, linear and quadratic, with several orientations "
+                  "each with --orientations offset, frame and tip, and keep "
+                  "the one of least BIC that fits the data; --orientations "
+                  "frame or tip limits it to that mode: "
                   "docs/model_selection.md)")
       ->check(CLI::IsMember({"paper5", "rigid", "linear", "quadratic", "auto"}))
       ->default_str("linear");

@@ -356,7 +356,7 @@ AdequacyCheck SerialCheck(const Labels& groups,
         "that changes (head rotation between orientations, a non-linear "
         "probe; see the orientation and depth breakdowns), the sphere's form "
         "error, or scanning dynamics; check the sphere's certificate, scan "
-        "slower, or calibrate each orientation on its own [" +
+        "slower, or calibrate with --orientations frame or --model auto [" +
         rule + "]";
   } else {
     check.detail =
@@ -550,27 +550,36 @@ Status AssessAdequacy(const Dataset& dataset, const CalibrationOptions& options,
           {&result.by_orientation,
            {"orientation_means", "orientation", "orientations",
             ": the head may rotate the probe frame between orientations, or "
-            "an orientation's data disagree with the others; calibrate each "
-            "orientation on its own, or check the head's repeatability"}},
+            "an orientation's data disagree with the others; calibrate with "
+            "--orientations frame (each orientation its own frame) or tip "
+            "(its own tip radius too), or --model auto, or check the head's "
+            "repeatability"}},
           {&result.by_depth,
            {"depth_means", nullptr, "depth bands",
-            ": a non-linear probe, or depths that disagree; calibrate at the "
-            "depth the probe will scan at, or within a narrower range of "
-            "depths"}},
+            ": a non-linear probe, or depths that disagree; calibrate with "
+            "--model quadratic (or auto), at the depth the probe will scan "
+            "at, or within a narrower range of depths"}},
           {&result.by_group,
            {"group_means", "group", "groups",
             ": that scan segment disagrees with the others (dirt or a form "
             "error of the sphere where it ran, a collision, a wrong group or "
             "orientation id); clean the sphere, check that segment's data "
             "and rescan it"}}};
+  // With a tip radius per orientation each orientation's mean residual is
+  // fitted away: its means check cannot fail and is not run.
+  const auto runs = [&](const std::vector<ResidualBreakdown>* breakdown) {
+    return breakdown->size() > 1 &&
+           !(breakdown == &result.by_orientation &&
+             HasTipPerOrientation(options.orientations));
+  };
   int num_checks = (serial ? 1 : 0) + (options.noise.given() ? 1 : 0);
   for (const auto& [breakdown, text] : means) {
-    num_checks += breakdown->size() > 1 ? 1 : 0;
+    num_checks += runs(breakdown) ? 1 : 0;
   }
   result.p_threshold = options.adequacy.alpha / std::max(1, num_checks);
   const double t = result.p_threshold;
   for (const auto& [breakdown, text] : means) {
-    if (breakdown->size() > 1) {
+    if (runs(breakdown)) {
       result.checks.push_back(MeansCheck(*breakdown, text, t));
     }
   }

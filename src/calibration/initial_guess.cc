@@ -370,8 +370,16 @@ Status ComputeStartParameters(const Dataset& dataset, int num_orientations,
     StartValues values;
     const Status status = ComputeStartValues(alone, 1, options, &values);
     if (!status.ok()) {
+      // The fit saw orientation k's points as orientation 0.
+      std::string message = status.message();
+      const std::string inner = "orientation 0";
+      const std::size_t at = message.find(inner);
+      if (at != std::string::npos) {
+        message.replace(at, inner.size(), "orientation " + std::to_string(k));
+      }
       return Status(status.code(), "orientation " + std::to_string(k) +
-                                       " alone: " + status.message());
+                                       " (fitted alone for its start): " +
+                                       message);
     }
     out.frames[k] = frame_of(values);
     centers[k] = values.sphere_center;

@@ -46,8 +46,9 @@ std::vector<ModelCandidate> ModelCandidates(const Dataset& dataset,
                                             const CalibrationOptions& base) {
   const int num_orientations = NumOrientations(dataset);
   std::vector<OrientationModel> orientation_models;
-  if (base.orientations == OrientationModel::kTip) {
-    orientation_models = {OrientationModel::kTip};
+  if (base.orientations != OrientationModel::kOffset) {
+    // Asked for: frame or tip only.
+    orientation_models = {base.orientations};
   } else if (num_orientations > 1) {
     orientation_models = {OrientationModel::kOffset, OrientationModel::kFrame,
                           OrientationModel::kTip};
@@ -110,6 +111,14 @@ Status SelectModel(const Dataset& dataset, const CalibrationOptions& base,
                    CalibrationResult* result) {
   if (result == nullptr) {
     return Status::InvalidArgument("SelectModel: result is null");
+  }
+  if (base.loss != LossType::kNone || base.outliers.exclude) {
+    // Each candidate would down-weight or drop its own outliers, so their
+    // likelihoods would be of different points.
+    return Status::InvalidArgument(
+        "--model auto compares the candidates on the same points: it takes "
+        "no robust loss and no --exclude-outliers (remove the outliers from "
+        "the file, or choose the model)");
   }
   std::vector<ModelCandidate> candidates = ModelCandidates(dataset, base);
   {

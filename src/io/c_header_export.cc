@@ -354,8 +354,10 @@ Status CalibrationToCHeader(const CalibrationResult& r,
        ", " + TerminationTypeName(r.summary.termination) + "\n";
   h += " *   orientations  " + count + " (orientation model " +
        OrientationModelName(p.orientation_model) + ": " +
-       (per_orientation ? "a frame per orientation"
-                        : "one frame, shared") +
+       (!per_orientation ? "one frame and tip radius, shared"
+        : HasTipPerOrientation(p.orientation_model)
+            ? "a frame and tip radius per orientation"
+            : "a frame per orientation, one tip radius") +
        ")\n";
   h += " *   precision     " + std::string(is_float ? "float" : "double") +
        "\n *\n";
@@ -364,10 +366,13 @@ Status CalibrationToCHeader(const CalibrationResult& r,
                  CommentSafe(unfit) + ".") +
          " *\n";
   }
-  h += quadratic ? " * tip = scale + A p + Q m(p) + offset[orientation] (mm), "
-                   "m(p) =\n * (px^2, py^2, pz^2, px py, px pz, py pz), with\n"
-                 : " * tip = scale + A deflection + offset[orientation] (mm), "
-                   "with\n";
+  const std::string k = per_orientation ? "[k]" : "";
+  h += quadratic ? " * tip = scale + A" + k + " p + Q" + k +
+                       " m(p) + offset[k] (mm), k the orientation, m(p) =\n"
+                       " * (px^2, py^2, pz^2, px py, px pz, py pz), with\n"
+                 : " * tip = scale + A" + k +
+                       " deflection + offset[k] (mm), k the orientation, "
+                       "with\n";
   h += std::string(is_float ? " * probecal_tip_center_f() and "
                               "probecal_surface_point_f()"
                             : " * probecal_tip_center() and "

@@ -18,7 +18,7 @@ set_tests_properties(cli.calibrate_auto_sample_json PROPERTIES LABELS cli
   DEPENDS cli.calibrate_auto_sample)
 
 # Three orientations of one frame (the simulator's head translates only):
-# offset and frame for each frame model, and offset is chosen.
+# offset, frame and tip for each frame model, and offset is chosen.
 probecal_cli_test(NAME calibrate_auto_orientations CODE 0
   ARGS calibrate ${sim}/own.csv --sphere-radius 25 --model auto
        --json ${sim}/own_auto.json
@@ -26,7 +26,7 @@ probecal_cli_test(NAME calibrate_auto_orientations CODE 0
 probecal_sim_requires(calibrate_auto_orientations sim_own)
 add_test(NAME cli.calibrate_auto_orientations_json
   COMMAND ${CMAKE_COMMAND} -DJSON=${sim}/own_auto.json
-          -DEXPECT_MODEL_SELECTION=6 -DEXPECT_ORIENTATION_MODEL=offset
+          -DEXPECT_MODEL_SELECTION=9 -DEXPECT_ORIENTATION_MODEL=offset
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration_json.cmake)
 set_tests_properties(cli.calibrate_auto_orientations_json PROPERTIES
   LABELS cli DEPENDS cli.calibrate_auto_orientations)

@@ -163,7 +163,7 @@ TEST(AdequacyTest, FlagsASystematicOrientation) {
   const std::string& detail = Find(a, "orientation_means")->detail;
   EXPECT_NE(detail.find("the residuals of orientation"), std::string::npos);
   EXPECT_NE(detail.find("rotate the probe frame"), std::string::npos);
-  EXPECT_NE(detail.find("calibrate each orientation on its own"),
+  EXPECT_NE(detail.find("--orientations frame"),
             std::string::npos);
   EXPECT_FALSE(Fails(a, "depth_means"));
   EXPECT_FALSE(Fails(a, "serial_correlation"));

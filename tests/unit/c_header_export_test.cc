@@ -80,13 +80,14 @@ std::string CommonHead(const std::string& precision_line,
          " *   sphere radius 12.5 mm\n"
          " *   residuals     4 points, rms 0.0001 mm\n"
          " *   solver        ceres, CONVERGENCE\n"
-         " *   orientations  2 (orientation model offset: one frame, "
-         "shared)\n"
+         " *   orientations  2 (orientation model offset: one frame and tip "
+         "radius, shared)\n"
          " *   precision     " +
          precision_line +
          "\n"
          " *\n"
-         " * tip = scale + A deflection + offset[orientation] (mm), with\n" +
+         " * tip = scale + A deflection + offset[k] (mm), k the orientation, "
+         "with\n" +
          functions + rounding +
          " */\n"
          "#ifndef PROBECAL_PROBE_CAL_H_\n"
@@ -286,11 +287,11 @@ TEST(CHeaderExportTest, FramePerOrientationAndQuadraticTerms) {
                      "              PROBECAL_CALIBRATION_QUADRATIC,\n"),
               std::string::npos)
         << h;
-    EXPECT_NE(h.find(" *   orientations  3 (orientation model tip: a frame per "
-                     "orientation)\n"),
+    EXPECT_NE(h.find(" *   orientations  3 (orientation model tip: a frame and "
+                     "tip radius per orientation)\n"),
               std::string::npos);
-    EXPECT_NE(h.find(" * tip = scale + A p + Q m(p) + offset[orientation] "
-                     "(mm), m(p) =\n"),
+    EXPECT_NE(h.find(" * tip = scale + A[k] p + Q[k] m(p) + offset[k] (mm), k "
+                     "the orientation, m(p) =\n"),
               std::string::npos);
     // In the struct's order: the matrices, the radii, the offsets, Q.
     std::vector<double> expected;

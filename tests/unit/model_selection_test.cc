@@ -82,6 +82,25 @@ TEST(ModelSelectionTest, CandidatesSimplestFirst) {
 }
 
 // BIC = N ln(RSS / N) + u ln N, on residuals built by hand.
+TEST(ModelSelectionTest, RefusesALossOrExcludedOutliers) {
+  // The candidates' criteria must be of the same points.
+  Dataset data;
+  for (int i = 0; i < 20; ++i) {
+    data.Add(Eigen::Vector3d(i, 0, 0), Eigen::Vector3d::Zero(), 0, 0);
+  }
+  CalibrationOptions base;
+  base.sphere_radius = 25.0;
+  CalibrationResult result;
+  base.loss = LossType::kHuber;
+  Status status = SelectModel(data, base, &result);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("no robust loss"), std::string::npos);
+  base.loss = LossType::kNone;
+  base.outliers.exclude = true;
+  status = SelectModel(data, base, &result);
+  EXPECT_NE(status.message().find("--exclude-outliers"), std::string::npos);
+}
+
 TEST(ModelSelectionTest, BicOfTheResiduals) {
   CalibrationResult fit;
   fit.point_residuals = {1e-3, -1e-3, 2e-3, -2e-3, 0.0, 1e-3};

@@ -13,10 +13,10 @@
  *   sphere radius 12.5 mm
  *   residuals     4 points, rms 0.0001 mm
  *   solver        ceres, CONVERGENCE
- *   orientations  2 (orientation model offset: one frame, shared)
+ *   orientations  2 (orientation model offset: one frame and tip radius, shared)
  *   precision     double
  *
- * tip = scale + A deflection + offset[orientation] (mm), with
+ * tip = scale + A deflection + offset[k] (mm), k the orientation, with
  * probecal_tip_center() and probecal_surface_point(); link
  * probecal::core_c.
  * Rounding: double. Below 2048 mm a double's spacing is 2^-42 mm
