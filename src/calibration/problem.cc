@@ -147,7 +147,8 @@ UnknownLayout LayoutOf(const Parameters& params, int frame_size) {
   layout.frame_size = frame_size;
   layout.num_frames = static_cast<int>(params.frames.size());
   layout.num_tip_radii = static_cast<int>(params.tip_radii.size());
-  layout.num_orientations = std::max<int>(1, params.offsets.size());
+  layout.num_orientations =
+      std::max(1, static_cast<int>(params.offsets.size()));
   return layout;
 }
 
@@ -239,14 +240,16 @@ void UnpackParameters(const Eigen::VectorXd& x, int num_model,
 }
 
 bool ToCalibrationParameters(core::ModelType model,
-                             OrientationModel orientations, double sphere_radius,
+                             OrientationModel orientations,
+                             double sphere_radius,
                              const Parameters& params,
                              CalibrationParameters* out) {
   CalibrationParameters solved;
   solved.model = model;
   solved.orientation_model = orientations;
   solved.sphere_radius = sphere_radius;
-  const int num_orientations = std::max<int>(1, params.offsets.size());
+  const int num_orientations =
+      std::max(1, static_cast<int>(params.offsets.size()));
   solved.frames.assign(params.frames.size(), ProbeFrame());
   bool ok = true;
   for (std::size_t f = 0; f < params.frames.size(); ++f) {

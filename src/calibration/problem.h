@@ -113,7 +113,8 @@ void UnpackParameters(const Eigen::VectorXd& x, int num_model,
 // CalibrationParameters of `model` and `orientations`; false when a frame's
 // matrix or axes cannot be formed (a singular parameter set).
 bool ToCalibrationParameters(core::ModelType model,
-                             OrientationModel orientations, double sphere_radius,
+                             OrientationModel orientations,
+                             double sphere_radius,
                              const Parameters& params,
                              CalibrationParameters* out);
 

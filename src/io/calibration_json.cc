@@ -226,7 +226,8 @@ std::string CalibrationToJson(const CalibrationResult& r,
   doc["orientations"] = internal::JsonOrientations(r);
   if (core::HasQuadratic(p.model)) {
     doc["quadratic"] = internal::JsonQuadratic(frame.quadratic);
-    doc["std_dev"]["quadratic"] = internal::JsonQuadratic(frame_sd.quadratic_sd);
+    doc["std_dev"]["quadratic"] =
+        internal::JsonQuadratic(frame_sd.quadratic_sd);
   }
   if (r.model_selection.used) {
     doc["model_selection"] = internal::JsonModelSelection(r.model_selection);

@@ -75,10 +75,11 @@ json JsonOrientations(const CalibrationResult& r) {
   for (std::size_t k = 0; k < p.offsets.size(); ++k) {
     const ProbeFrame& frame = FrameAt(p, k);
     const FrameUncertainty& sd = FrameSdAt(unc, k);
-    const Eigen::Vector3d offset_sd = k < unc.offsets_sd.size()
-                                          ? unc.offsets_sd[k]
-                                          : Eigen::Vector3d::Constant(
-                                                std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Vector3d offset_sd =
+        k < unc.offsets_sd.size()
+            ? unc.offsets_sd[k]
+            : Eigen::Vector3d::Constant(
+                  std::numeric_limits<double>::quiet_NaN());
     json std_dev = {{"matrix", JsonMatrix(sd.matrix_sd)},
                     {"axes", JsonAxes(sd.unit_axes_sd)},
                     {"tip_radius", JsonNumber(sd.tip_radius_sd)},

@@ -679,9 +679,9 @@ bool ReadOrientations(const json& doc, internal::JsonSchemaReader& r,
   if (!r.Array(list, "orientations")) return false;
   const std::size_t n = p.offsets.size();
   if (list.size() != n) {
-    return r.Fail("orientations", "expected one per orientation (" +
-                                      std::to_string(n) + ", as offsets), got " +
-                                      Describe(list));
+    return r.Fail("orientations",
+                  "expected one per orientation (" + std::to_string(n) +
+                      ", as offsets), got " + Describe(list));
   }
   if (HasFramePerOrientation(p.orientation_model)) {
     p.frames.resize(n, p.frames[0]);

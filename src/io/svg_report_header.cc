@@ -106,8 +106,9 @@ template <typename IsRed>
 void AddQuadraticRows(const ProbeFrame& frame, const FrameUncertainty& sd,
                       double max_deflection, const std::string& name,
                       const IsRed& is_red, std::vector<Row>* rows) {
-  static constexpr const char* kBlocks[2] = {"Q px\xC2\xB2 py\xC2\xB2 pz\xC2\xB2",
-                                             "Q px\xC2\xB7py px\xC2\xB7pz py\xC2\xB7pz"};
+  static constexpr const char* kBlocks[2] = {
+      "Q px\xC2\xB2 py\xC2\xB2 pz\xC2\xB2",
+      "Q px\xC2\xB7py px\xC2\xB7pz py\xC2\xB7pz"};
   for (int block = 0; block < 2; ++block) {
     for (int i = 0; i < 3; ++i) {
       Row row;
@@ -399,7 +400,9 @@ double DrawReportHeader(Svg* svg, const Dataset& dataset,
   svg->Text(l.label, y, "solver  " + r.summary.BriefReport(),
             StringPrintf(R"(fill="%s" font-size="11")", kGrey));
   y += kReportLine;
-  if (r.model_selection.used) y = DrawModelSelection(svg, l, r.model_selection, y);
+  if (r.model_selection.used) {
+    y = DrawModelSelection(svg, l, r.model_selection, y);
+  }
   svg->Raw("</g>\n");
 
   // A model that does not fit the data, loud (docs/adequacy.md): each failed
